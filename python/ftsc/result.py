@@ -1,0 +1,189 @@
+"""Results of a run: named signals with time first, labels, metrics, status,
+conversion to pandas, saving to and loading from ``.npz``."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .scenario import Scenario
+
+__all__ = ["SimResult", "load", "SIGNALS", "LABELS"]
+
+#: Recorded signals and their widths, in the core's column order (SPEC §12).
+SIGNALS: tuple[tuple[str, int], ...] = tuple((str(n), int(w)) for n, w in _core.SIGNALS)
+
+#: Channel labels (with units) of each signal.
+LABELS: dict[str, tuple[str, ...]] = {
+    "t": ("t [s]",),
+    "position": ("x [m]", "y [m]", "z [m]"),
+    "attitude": ("φ [rad]", "θ [rad]", "ψ [rad]"),
+    "velocity": ("ẋ [m/s]", "ẏ [m/s]", "ż [m/s]"),
+    "attitude_rate": ("φ̇ [rad/s]", "θ̇ [rad/s]", "ψ̇ [rad/s]"),
+    "position_ref": ("x_d [m]", "y_d [m]", "z_d [m]"),
+    "attitude_ref": ("φ_d [rad]", "θ_d [rad]", "ψ_d [rad]"),
+    "virtual_control": ("Ux [m/s²]", "Uy [m/s²]", "Uz [m/s²]"),
+    "thrust": ("U_F [N]",),
+    "torque": ("τx [N·m]", "τy [N·m]", "τz [N·m]"),
+    "rotor_speed": ("ω1 [rad/s]", "ω2 [rad/s]", "ω3 [rad/s]", "ω4 [rad/s]"),
+    "disturbance": ("dx [m/s²]", "dy [m/s²]", "dz [m/s²]", "dφ [rad/s²]", "dθ [rad/s²]", "dψ [rad/s²]"),
+    "disturbance_estimate": ("D̂x [m/s²]", "D̂y [m/s²]", "D̂z [m/s²]", "D̂φ [rad/s²]", "D̂θ [rad/s²]", "D̂ψ [rad/s²]"),
+    "sliding": ("s_x", "s_y", "s_z", "s_φ", "s_θ", "s_ψ"),
+}
+_COLUMN_SUFFIX: dict[str, tuple[str, ...]] = {
+    3: ("x", "y", "z"),
+    4: ("1", "2", "3", "4"),
+    6: ("x", "y", "z", "phi", "theta", "psi"),
+}
+_ATTITUDE_SUFFIX = ("phi", "theta", "psi")
+_TORQUE_SUFFIX = ("x", "y", "z")
+
+
+def _column_names() -> list[str]:
+    names = []
+    for name, width in SIGNALS:
+        if width == 1:
+            names.append(name)
+            continue
+        suffix = _ATTITUDE_SUFFIX if name.startswith("attitude") else _COLUMN_SUFFIX[width]
+        names.extend(f"{name}.{s}" for s in suffix)
+    return names
+
+
+COLUMNS: tuple[str, ...] = tuple(_column_names())
+
+
+class SimResult:
+    """One run. Signals are numpy arrays with time first (``t`` is ``(n,)``,
+    ``position`` is ``(n, 3)``, …); see :data:`SIGNALS` and :data:`LABELS`.
+
+    ``success`` is False for a run that diverged (it then holds what was recorded
+    before) and ``message`` says why; ``metrics`` maps a SPEC §12 metric name to an
+    array over the channels ``x, y, z, φ, θ, ψ`` (``IAE``, ``ISE``, ``ITAE``,
+    ``final_error``, ``overshoot``, ``settling_time``) or the controls
+    ``Ux, Uy, Uz, τx, τy, τz`` (``effort``, ``chattering``).
+    """
+
+    t: np.ndarray
+    position: np.ndarray
+    attitude: np.ndarray
+    velocity: np.ndarray
+    attitude_rate: np.ndarray
+    position_ref: np.ndarray
+    attitude_ref: np.ndarray
+    virtual_control: np.ndarray
+    thrust: np.ndarray
+    torque: np.ndarray
+    rotor_speed: np.ndarray
+    disturbance: np.ndarray
+    disturbance_estimate: np.ndarray
+    sliding: np.ndarray
+
+    labels = LABELS
+    channels: tuple[str, ...] = tuple(_core.CHANNELS)
+    controls: tuple[str, ...] = tuple(_core.CONTROLS)
+
+    def __init__(
+        self,
+        data: np.ndarray,
+        metrics: dict[str, np.ndarray],
+        scenario: Scenario,
+        *,
+        steps: int,
+        success: bool = True,
+        message: str = "",
+    ):
+        data = np.asarray(data, dtype=np.float64)
+        if data.ndim != 2 or data.shape[1] != len(COLUMNS):
+            raise ValueError(f"data must be (rows, {len(COLUMNS)}), not {data.shape}")
+        data.setflags(write=False)
+        self.data = data
+        col = 0
+        for name, width in SIGNALS:
+            view = data[:, col] if width == 1 else data[:, col : col + width]
+            setattr(self, name, view)
+            col += width
+        self.metrics = {k: np.asarray(v, dtype=np.float64) for k, v in metrics.items()}
+        self.scenario = scenario
+        self.steps = int(steps)
+        self.success = bool(success)
+        self.message = message or ("ok" if success else "failed")
+
+    @classmethod
+    def _from_core(cls, raw: dict[str, Any], scenario: Scenario, success: bool = True, message: str = "") -> "SimResult":
+        return cls(raw["data"], raw["metrics"], scenario, steps=raw["steps"], success=success, message=message)
+
+    # --- derived signals ----------------------------------------------------------
+    @property
+    def error(self) -> np.ndarray:
+        """Tracking error ``e = X − X_d`` over x, y, z, φ, θ, ψ, ``(n, 6)``."""
+        return np.hstack([self.position - self.position_ref, self.attitude - self.attitude_ref])
+
+    @property
+    def name(self) -> str:
+        return self.scenario.name
+
+    def __len__(self) -> int:
+        return self.data.shape[0]
+
+    def __repr__(self) -> str:
+        status = "ok" if self.success else f"FAILED: {self.message}"
+        return f"<SimResult {self.name!r}: {len(self)} samples, t = 0…{self.t[-1] if len(self) else float('nan'):g} s, {status}>"
+
+    # --- conversions --------------------------------------------------------------
+    def to_pandas(self):
+        """A DataFrame indexed by ``t`` with one column per channel
+        (``position.x``, ``attitude.phi``, ``rotor_speed.1``, …). Needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover
+            raise ImportError("to_pandas() needs pandas: pip install 'ftsc[pandas]'") from e
+        df = pd.DataFrame(self.data[:, 1:], columns=list(COLUMNS[1:]), index=pd.Index(self.t, name="t"))
+        df.attrs["scenario"] = self.scenario.name
+        return df
+
+    def metrics_frame(self):
+        """The metrics as a DataFrame: rows are metrics, columns are channels."""
+        import pandas as pd
+
+        rows = {k: v for k, v in self.metrics.items()}
+        return pd.DataFrame(rows, index=[f"{a}/{b}" for a, b in zip(self.channels, self.controls)]).T
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Writes the result, its metrics and its scenario to a ``.npz`` file that
+        :func:`ftsc.load` reads back (and whose scenario can be re-run)."""
+        p = Path(path)
+        if p.suffix != ".npz":
+            p = p.with_suffix(p.suffix + ".npz") if p.suffix else p.with_suffix(".npz")
+        np.savez_compressed(
+            p,
+            data=self.data,
+            columns=np.array(COLUMNS),
+            scenario=np.array(self.scenario.to_json()),
+            status=np.array(json.dumps({"success": self.success, "message": self.message, "steps": self.steps})),
+            **{f"metric.{k}": v for k, v in self.metrics.items()},
+        )
+        return p
+
+    def plot(self, **kwargs: Any):
+        """An overview figure (position, attitude, controls); see :mod:`ftsc.plot`."""
+        from . import plot
+
+        return plot.overview(self, **kwargs)
+
+
+def load(path: str | os.PathLike[str]) -> SimResult:
+    """Reads a result written by :meth:`SimResult.save`."""
+    with np.load(Path(path), allow_pickle=False) as z:
+        columns = tuple(str(c) for c in z["columns"])
+        if columns != COLUMNS:
+            raise ValueError(f"{path}: columns {columns} do not match this version's {COLUMNS}")
+        scenario = Scenario(json.loads(str(z["scenario"])))
+        status = json.loads(str(z["status"]))
+        metrics = {k[len("metric.") :]: z[k] for k in z.files if k.startswith("metric.")}
+        return SimResult(z["data"], metrics, scenario, steps=status["steps"], success=status["success"], message=status["message"])

@@ -1,0 +1,315 @@
+"""Scenarios: loading (TOML, dict, built-in name), key checking and defaults,
+overrides, and writing back to TOML.
+
+Defaults come from the Rust core (one source of truth); this module merges user
+input onto them, rejects unknown keys with the closest valid key suggested, checks
+types, and hands the result to the core, which checks every value against
+SPEC.md. The format is documented in ``docs/scenario.md``.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import functools
+import json
+import math
+import numbers
+import os
+from collections.abc import Mapping, Sequence
+from importlib import resources
+from pathlib import Path
+from typing import Any, Union
+
+from . import _core
+from ._toml import dumps as _toml_dumps
+from ._toml import tomllib
+from .errors import ConfigError
+
+__all__ = ["Scenario", "scenarios", "as_scenario", "ScenarioLike"]
+
+_DEFAULTS: dict[str, Any] = json.loads(_core.defaults())
+
+#: Allowed values of the string-valued keys ("*" stands for a list index).
+CHOICES: dict[str, tuple[str, ...]] = {
+    "controller.kind": tuple(_DEFAULTS["controller"]),
+    "reference.kind": ("constant",),
+    "plant.model": ("paper",),
+    "disturbance.*.kind": ("constant", "sine"),
+    "disturbance.*.channel": ("x", "y", "z", "phi", "theta", "psi"),
+}
+#: Vehicle parameters that ``[plant]`` may override (model mismatch).
+PLANT_OVERRIDES = ("m", "L", "kF", "kM", "Ix", "Iy", "Iz")
+
+
+def _fail(path: str, value: Any, allowed: str) -> ConfigError:
+    return ConfigError(f"{path} = {value!r}: {allowed}")
+
+
+def _unknown(path: str, key: str, valid: Sequence[str]) -> ConfigError:
+    full = f"{path}.{key}" if path else key
+    close = difflib.get_close_matches(key, list(valid), n=1, cutoff=0.5)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return ConfigError(f"{full}: unknown key{hint} (valid keys here: {', '.join(valid)})")
+
+
+def _choice_key(path: str) -> str:
+    parts = path.split(".")
+    return ".".join("*" if p.isdigit() else p for p in parts)
+
+
+def _coerce(path: str, default: Any, value: Any) -> Any:
+    """Checks `value` against the type of `default` and returns it normalised."""
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise _fail(path, value, "must be true or false")
+        return value
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise _fail(path, value, "must be a string")
+        allowed = CHOICES.get(_choice_key(path))
+        if allowed is not None and value not in allowed:
+            close = difflib.get_close_matches(value, allowed, n=1, cutoff=0.5)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise _fail(path, value, f"must be one of {', '.join(map(repr, allowed))}{hint}")
+        return value
+    if isinstance(default, numbers.Real):
+        return _number(path, value, integer=isinstance(default, int))
+    if isinstance(default, list):
+        if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (Sequence,)) and not hasattr(value, "__len__"):
+            raise _fail(path, value, f"must be an array of {len(default)} numbers")
+        items = list(value)
+        if len(items) != len(default):
+            raise _fail(path, items, f"must be an array of {len(default)} numbers")
+        return [_number(f"{path}.{k}", v) for k, v in enumerate(items)]
+    raise AssertionError(f"no rule for {path}")  # pragma: no cover
+
+
+def _number(path: str, value: Any, integer: bool = False) -> float | int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise _fail(path, value, "must be a number")
+    x = float(value)
+    if not math.isfinite(x):
+        raise ConfigError(f"{path} = {x}: must be a finite number")
+    if integer:
+        if x != int(x):
+            raise _fail(path, value, "must be an integer")
+        return int(x)
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    return x
+
+
+def _merge(path: str, base: dict[str, Any], user: Any) -> None:
+    if not isinstance(user, Mapping):
+        raise _fail(path or "scenario", user, "must be a table")
+    for key, value in user.items():
+        if not isinstance(key, str):
+            raise _fail(path, key, "keys must be strings")
+        sub = f"{path}.{key}" if path else key
+        if path == "plant" and key in PLANT_OVERRIDES:
+            base[key] = _number(sub, value)
+            continue
+        if key not in base:
+            valid = list(base) + (list(PLANT_OVERRIDES) if path == "plant" else [])
+            raise _unknown(path, key, valid)
+        if sub == "disturbance":
+            base[key] = _disturbances(value)
+        elif isinstance(base[key], dict):
+            _merge(sub, base[key], value)
+        else:
+            base[key] = _coerce(sub, base[key], value)
+
+
+def _disturbances(value: Any) -> list[dict[str, Any]]:
+    if isinstance(value, Mapping):
+        value = [value]
+    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+        raise _fail("disturbance", value, "must be an array of tables ([[disturbance]] in TOML)")
+    out = []
+    for k, term in enumerate(value):
+        item = copy.deepcopy(_DEFAULTS["disturbance"])
+        _merge(f"disturbance.{k}", item, term)
+        out.append(item)
+    return out
+
+
+def resolve(user: Mapping[str, Any]) -> dict[str, Any]:
+    """Merges `user` onto the defaults, checking keys and types (not values)."""
+    if not isinstance(user, Mapping):
+        raise _fail("scenario", user, "must be a table (dict)")
+    base = copy.deepcopy(_DEFAULTS["scenario"])
+    ctrl = user.get("controller", {})
+    if isinstance(ctrl, Mapping) and "kind" in ctrl:
+        kind = _coerce("controller.kind", "", ctrl["kind"])
+        base["controller"] = copy.deepcopy(_DEFAULTS["controller"][kind])
+    _merge("", base, user)
+    return base
+
+
+def _set_path(data: dict[str, Any], path: str, value: Any) -> None:
+    parts = path.split(".")
+    node: Any = data
+    for depth, part in enumerate(parts[:-1]):
+        here = ".".join(parts[: depth + 1])
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise ConfigError(f"{path}: {here} has no element {part} (it has {len(node)})")
+            node = node[int(part)]
+        else:
+            if part not in node:
+                raise _unknown(".".join(parts[:depth]), part, list(node))
+            node = node[part]
+    last = parts[-1]
+    if isinstance(node, list):
+        if not last.isdigit() or int(last) >= len(node):
+            raise ConfigError(f"{path}: no element {last}")
+        node[int(last)] = value
+    else:
+        node[last] = value
+
+
+class Scenario:
+    """One closed-loop run's full description, validated.
+
+    Build one with :meth:`from_toml`, :meth:`from_dict`, :meth:`builtin` or
+    ``Scenario(dict)``; every omitted field takes its default (the paper's Case I).
+    Unknown keys, wrong types and out-of-range values raise
+    :class:`ftsc.ConfigError` naming the field.
+    """
+
+    __slots__ = ("_data", "_json")
+
+    def __init__(self, data: Mapping[str, Any] | None = None):
+        resolved = resolve(data or {})
+        text = json.dumps(resolved)
+        _core.validate(text)  # value checks (SPEC §5 gains, positivity, ordering)
+        self._data = resolved
+        self._json = text
+
+    # --- constructors -----------------------------------------------------------
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Scenario":
+        return cls(data)
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike[str]) -> "Scenario":
+        p = Path(path)
+        try:
+            with p.open("rb") as f:
+                data = tomllib.load(f)
+        except tomllib.TOMLDecodeError as e:
+            raise ConfigError(f"{p}: not valid TOML: {e}") from None
+        try:
+            return cls(data)
+        except ConfigError as e:
+            raise ConfigError(f"{p}: {e}") from None
+
+    @classmethod
+    def from_toml_string(cls, text: str) -> "Scenario":
+        try:
+            return cls(tomllib.loads(text))
+        except tomllib.TOMLDecodeError as e:
+            raise ConfigError(f"not valid TOML: {e}") from None
+
+    @classmethod
+    def builtin(cls, name: str) -> "Scenario":
+        return _builtin(name)
+
+    # --- views ------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The full resolved scenario (a deep copy)."""
+        return copy.deepcopy(self._data)
+
+    def to_json(self) -> str:
+        return self._json
+
+    def to_toml(self, path: str | os.PathLike[str] | None = None) -> str:
+        """The full scenario as TOML text; also written to `path` when given."""
+        text = _toml_dumps(self._data)
+        if path is not None:
+            Path(path).write_text(text, encoding="utf-8")
+        return text
+
+    @property
+    def name(self) -> str:
+        return self._data["name"]
+
+    def __getitem__(self, path: str) -> Any:
+        node: Any = self._data
+        for part in path.split("."):
+            node = node[int(part)] if isinstance(node, list) else node[part]
+        return copy.deepcopy(node)
+
+    def replace(self, overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> "Scenario":
+        """A copy with fields changed by path: ``{"controller.position.alpha": 2}``
+        or keyword arguments with ``__`` for dots (``controller__position__alpha=2``).
+        List elements are addressed by index (``"disturbance.0.amplitude"``)."""
+        changes = dict(overrides or {})
+        changes.update({k.replace("__", "."): v for k, v in kwargs.items()})
+        data = self.to_dict()
+        kind = changes.get("controller.kind")
+        if kind is not None and kind != data["controller"]["kind"]:
+            # another controller has other gains: start from its defaults
+            data["controller"] = {"kind": kind, "filter": data["controller"]["filter"]}
+        for path, value in changes.items():
+            if path in ("controller.kind",):
+                continue
+            _set_path(data, path, value)
+        return Scenario(data)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Scenario) and self._data == other._data
+
+    def __hash__(self) -> int:
+        return hash(self._json)
+
+    def __repr__(self) -> str:
+        return f"Scenario(name={self.name!r}, controller={self._data['controller']['kind']!r})"
+
+    def __reduce__(self):
+        return (Scenario, (self._data,))
+
+
+def _scenario_dir():
+    return resources.files("ftsc") / "scenarios"
+
+
+def scenarios() -> dict[str, str]:
+    """The built-in scenarios: name → description."""
+    out = {}
+    for entry in sorted(_scenario_dir().iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".toml"):
+            out[entry.name[:-5]] = _builtin(entry.name[:-5]).to_dict()["description"]
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def _builtin(name: str) -> Scenario:
+    entry = _scenario_dir() / f"{name}.toml"
+    if not entry.is_file():
+        names = [e.name[:-5] for e in _scenario_dir().iterdir() if e.name.endswith(".toml")]
+        close = difflib.get_close_matches(name, names, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ConfigError(f"unknown scenario {name!r}{hint} (built-in: {', '.join(sorted(names))}; or give a path to a .toml file)")
+    with entry.open("rb") as f:
+        return Scenario(tomllib.load(f))
+
+
+ScenarioLike = Union[str, os.PathLike, Scenario, Mapping[str, Any]]
+
+
+def as_scenario(scenario: ScenarioLike) -> Scenario:
+    """A built-in name, a TOML path, a :class:`Scenario` or a dict → :class:`Scenario`."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, Mapping):
+        return Scenario(scenario)
+    if isinstance(scenario, (str, os.PathLike)):
+        s = os.fspath(scenario)
+        if isinstance(scenario, str) and not s.endswith(".toml") and os.sep not in s and not os.path.exists(s):
+            return _builtin(s)
+        if not os.path.exists(s):
+            raise ConfigError(f"scenario file {s!r} does not exist")
+        return Scenario.from_toml(s)
+    raise TypeError(f"scenario must be a name, a path, a Scenario or a dict, not {type(scenario).__name__}")

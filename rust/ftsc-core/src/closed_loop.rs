@@ -1,0 +1,313 @@
+//! The closed loop of SPEC §9: one augmented state (plant 12, command filter 4,
+//! position DO 3, attitude DO 3), the whole controller evaluated at every RK4 stage,
+//! recording and metrics.
+//!
+//! [`ClosedLoop`] is generic over the plant, the reference and the group law, so a
+//! stage is straight-line code with no dynamic dispatch; [`simulate`] picks the
+//! instantiation from the scenario once, outside the loop.
+
+use crate::actuators::{rotor_speed, Actuators};
+use crate::controller::{Ftsc, GroupLaw, GroupState, Tsmc};
+use crate::decoupling::{decouple, AttitudeCommand};
+use crate::disturbance::Disturbance;
+use crate::error::{Divergence, Error, Result};
+use crate::filter::CommandFilter;
+use crate::integrate::rk4_step_from;
+use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::observer::Observer;
+use crate::plant::{AttitudeTrig, PaperPlant, Plant, RotationalModel, Wrench, NQ};
+use crate::reference::{Constant, RefSample, Reference};
+use crate::scenario::{ControllerSpec, PlantModel, Scenario};
+
+/// Size of the augmented state.
+pub const NX: usize = 22;
+const XI: usize = 12; // ξ_φ, ξ_θ
+const XI_DOT: usize = 14; // ξ̇_φ, ξ̇_θ
+const Z_P: usize = 16; // position DO ẑ
+const Z_A: usize = 19; // attitude DO ẑ
+
+/// Recorded signals and their widths, in column order (SPEC §12).
+pub const SIGNALS: [(&str, usize); 14] = [
+    ("t", 1),
+    ("position", 3),
+    ("attitude", 3),
+    ("velocity", 3),
+    ("attitude_rate", 3),
+    ("position_ref", 3),
+    ("attitude_ref", 3),
+    ("virtual_control", 3),
+    ("thrust", 1),
+    ("torque", 3),
+    ("rotor_speed", 4),
+    ("disturbance", 6),
+    ("disturbance_estimate", 6),
+    ("sliding", 6),
+];
+/// Number of recorded columns.
+pub const N_COLUMNS: usize = 48;
+
+/// Everything the controller computes at one stage, besides the state derivative.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Signals {
+    pub position_ref: [f64; 3],
+    pub attitude_ref: [f64; 3],
+    /// `e = X − X_d` over x, y, z, φ, θ, ψ
+    pub error: [f64; 6],
+    pub virtual_control: [f64; 3],
+    pub applied: Wrench,
+    pub omega_sq: [f64; 4],
+    pub disturbance: [f64; 6],
+    pub disturbance_estimate: [f64; 6],
+    pub sliding: [f64; 6],
+}
+
+impl Signals {
+    /// `(Ux, Uy, Uz, τx, τy, τz)`, the channels of the effort and chattering metrics.
+    pub fn controls(&self) -> [f64; 6] {
+        let (u, tq) = (&self.virtual_control, &self.applied.torque);
+        [u[0], u[1], u[2], tq[0], tq[1], tq[2]]
+    }
+
+    fn write_row(&self, t: f64, x: &[f64; NX], out: &mut Vec<f64>) {
+        out.push(t);
+        out.extend_from_slice(&x[0..NQ]);
+        out.extend_from_slice(&self.position_ref);
+        out.extend_from_slice(&self.attitude_ref);
+        out.extend_from_slice(&self.virtual_control);
+        out.push(self.applied.thrust);
+        out.extend_from_slice(&self.applied.torque);
+        out.extend_from_slice(&rotor_speed(&self.omega_sq));
+        out.extend_from_slice(&self.disturbance);
+        out.extend_from_slice(&self.disturbance_estimate);
+        out.extend_from_slice(&self.sliding);
+    }
+}
+
+/// The result of a run: recorded rows and metrics.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// Row-major `rows × N_COLUMNS` (empty when recording is off).
+    pub data: Vec<f64>,
+    pub rows: usize,
+    pub metrics: Metrics,
+    /// RK4 steps completed.
+    pub steps: u64,
+}
+
+/// Position group at one stage: `D̂_p`, `U_p`, `s_p` and the decoupled command (5).
+struct PositionPart {
+    d_hat: [f64; 3],
+    up: [f64; 3],
+    s: [f64; 3],
+    e: [f64; 3],
+    cmd: AttitudeCommand,
+}
+
+pub struct ClosedLoop<P: Plant, R: Reference, L: GroupLaw> {
+    plant: P,
+    reference: R,
+    position_law: L,
+    attitude_law: L,
+    actuators: Actuators,
+    filter: CommandFilter,
+    position_observer: Observer,
+    attitude_observer: Observer,
+    disturbance: Disturbance,
+    /// The controller's model (not the plant's when they differ).
+    m: f64,
+    g: f64,
+    rot: RotationalModel,
+}
+
+impl<P: Plant, R: Reference, L: GroupLaw> ClosedLoop<P, R, L> {
+    pub fn new(sc: &Scenario, plant: P, reference: R, position_law: L, attitude_law: L) -> Self {
+        let f = sc.controller.filter();
+        let plant_vehicle = sc.plant.vehicle(&sc.vehicle);
+        Self {
+            plant,
+            reference,
+            position_law,
+            attitude_law,
+            actuators: Actuators::new(&sc.actuators, &sc.vehicle, &plant_vehicle),
+            filter: CommandFilter::new(f.omega, f.zeta),
+            position_observer: Observer::new(sc.observer.position.enabled, sc.observer.position.kd),
+            attitude_observer: Observer::new(sc.observer.attitude.enabled, sc.observer.attitude.kd),
+            disturbance: Disturbance::new(&sc.disturbance),
+            m: sc.vehicle.m,
+            g: sc.vehicle.g,
+            rot: RotationalModel::new(&sc.vehicle),
+        }
+    }
+
+    #[inline(always)]
+    fn position_part(&self, r: &RefSample, x: &[f64; NX]) -> PositionPart {
+        let d_hat = self.position_observer.estimate(&x[Z_P..Z_P + 3], &x[6..9]);
+        let e = [x[0] - r.position[0], x[1] - r.position[1], x[2] - r.position[2]];
+        let e_dot = [x[6] - r.velocity[0], x[7] - r.velocity[1], x[8] - r.velocity[2]];
+        // B = I, f = 0 for the position group (SPEC §5)
+        let (up, s) =
+            self.position_law.evaluate(&GroupState { e, e_dot, acc_ref: r.acceleration, drift: [0.0; 3], d_hat });
+        let cmd = decouple(&up, self.m, self.g, r.sin_yaw, r.cos_yaw);
+        PositionPart { d_hat, up, s, e, cmd }
+    }
+
+    /// The initial augmented state: filter at `cmd(0)` at rest, `D̂(0) = 0` (SPEC §7, §8).
+    pub fn initial_state(&self, q0: &[f64; NQ]) -> [f64; NX] {
+        let mut x = [0.0; NX];
+        x[..NQ].copy_from_slice(q0);
+        x[Z_P..Z_P + 3].copy_from_slice(&self.position_observer.initial_state(&q0[6..9]));
+        x[Z_A..Z_A + 3].copy_from_slice(&self.attitude_observer.initial_state(&q0[9..12]));
+        let cmd = self.position_part(&self.reference.sample(0.0), &x).cmd;
+        x[XI] = cmd.phi;
+        x[XI + 1] = cmd.theta;
+        x
+    }
+
+    /// One stage (SPEC §9 order): references → D̂_p → U_p → (5) → filter → D̂_a → τ →
+    /// actuators → plant with d(t) → observers.
+    #[inline(always)]
+    pub fn stage(&self, t: f64, x: &[f64; NX]) -> ([f64; NX], Signals) {
+        let r = self.reference.sample(t);
+        let pos = self.position_part(&r, x);
+
+        let (xi, xi_dot) = ([x[XI], x[XI + 1]], [x[XI_DOT], x[XI_DOT + 1]]);
+        let xi_ddot = [
+            self.filter.acceleration(pos.cmd.phi, xi[0], xi_dot[0]),
+            self.filter.acceleration(pos.cmd.theta, xi[1], xi_dot[1]),
+        ];
+        let eta_d = [xi[0], xi[1], r.yaw[0]];
+        let eta_d_dot = [xi_dot[0], xi_dot[1], r.yaw[1]];
+        let eta_d_ddot = [xi_ddot[0], xi_ddot[1], r.yaw[2]];
+
+        let rate = &x[9..12];
+        let d_hat_a = self.attitude_observer.estimate(&x[Z_A..Z_A + 3], rate);
+        let drift = self.rot.drift(rate);
+        let e_a = [x[3] - eta_d[0], x[4] - eta_d[1], x[5] - eta_d[2]];
+        let e_a_dot = [rate[0] - eta_d_dot[0], rate[1] - eta_d_dot[1], rate[2] - eta_d_dot[2]];
+        let (bu, s_a) =
+            self.attitude_law.evaluate(&GroupState { e: e_a, e_dot: e_a_dot, acc_ref: eta_d_ddot, drift, d_hat: d_hat_a });
+        let inertia = &self.rot.inertia; // B⁻¹ = diag(Ix, Iy, Iz)
+        let torque = [inertia[0] * bu[0], inertia[1] * bu[1], inertia[2] * bu[2]];
+
+        let (applied, omega_sq) = self.actuators.apply(&Wrench { thrust: pos.cmd.thrust, torque });
+
+        let d = self.disturbance.at(t);
+        let q: &[f64; NQ] = x[..NQ].try_into().unwrap();
+        let trig = AttitudeTrig::new(&x[3..6]);
+        let dq = self.plant.derivative(q, &trig, &applied, &d);
+
+        // B U_applied as the controller's model sees it (SPEC §8)
+        let zp_dot = self
+            .position_observer
+            .derivative(&trig.thrust_acceleration(applied.thrust, self.m, self.g), &pos.d_hat);
+        let b = &self.rot.b;
+        let known_a = [
+            drift[0] + b[0] * applied.torque[0],
+            drift[1] + b[1] * applied.torque[1],
+            drift[2] + b[2] * applied.torque[2],
+        ];
+        let za_dot = self.attitude_observer.derivative(&known_a, &d_hat_a);
+
+        let mut dx = [0.0; NX];
+        dx[..NQ].copy_from_slice(&dq);
+        dx[XI..XI + 2].copy_from_slice(&xi_dot);
+        dx[XI_DOT..XI_DOT + 2].copy_from_slice(&xi_ddot);
+        dx[Z_P..Z_P + 3].copy_from_slice(&zp_dot);
+        dx[Z_A..Z_A + 3].copy_from_slice(&za_dot);
+
+        let signals = Signals {
+            position_ref: r.position,
+            attitude_ref: eta_d,
+            error: [pos.e[0], pos.e[1], pos.e[2], e_a[0], e_a[1], e_a[2]],
+            virtual_control: pos.up,
+            applied,
+            omega_sq,
+            disturbance: d,
+            disturbance_estimate: [pos.d_hat[0], pos.d_hat[1], pos.d_hat[2], d_hat_a[0], d_hat_a[1], d_hat_a[2]],
+            sliding: [pos.s[0], pos.s[1], pos.s[2], s_a[0], s_a[1], s_a[2]],
+        };
+        (dx, signals)
+    }
+
+    /// Integrates `n_steps` RK4 steps of `dt` from `q0`, recording every
+    /// `record_every` steps when `record` is set; metrics are always computed.
+    pub fn run(&self, q0: &[f64; NQ], dt: f64, n_steps: u64, record_every: u64, record: bool) -> Result<Run> {
+        let rows_total = (n_steps / record_every + 1) as usize;
+        let mut data = Vec::with_capacity(if record { rows_total * N_COLUMNS } else { 0 });
+        let mut metrics = MetricsAccumulator::new(self.step_sizes(q0));
+        let mut x = self.initial_state(q0);
+        let mut f = |t: f64, x: &[f64; NX]| self.stage(t, x).0;
+        let mut k: u64 = 0;
+        loop {
+            let t = k as f64 * dt; // multiplied, not accumulated (SPEC §9)
+            let (k1, sig) = self.stage(t, &x);
+            let u = sig.controls();
+            metrics.step_control(&u);
+            if k % record_every == 0 {
+                metrics.sample(t, &sig.error, &u);
+                if record {
+                    sig.write_row(t, &x, &mut data);
+                }
+            }
+            if k == n_steps {
+                break;
+            }
+            x = rk4_step_from(&mut f, t, &x, &k1, dt);
+            k += 1;
+            if !x.iter().all(|v| v.is_finite()) {
+                let rows = data.len() / N_COLUMNS;
+                return Err(Error::Diverged(Box::new(Divergence {
+                    t: k as f64 * dt,
+                    state: x[..NQ].try_into().unwrap(),
+                    partial: Run { data, rows, metrics: metrics.finish(), steps: k },
+                })));
+            }
+        }
+        let rows = data.len() / N_COLUMNS;
+        Ok(Run { data, rows, metrics: metrics.finish(), steps: n_steps })
+    }
+
+    /// Steps asked of x, y, z, ψ by a set-point reference (NaN for φ, θ, whose
+    /// references come from the filter).
+    fn step_sizes(&self, q0: &[f64; NQ]) -> [f64; 6] {
+        match self.reference.step_target() {
+            Some(p) => [p[0] - q0[0], p[1] - q0[1], p[2] - q0[2], f64::NAN, f64::NAN, p[3] - q0[5]],
+            None => [f64::NAN; 6],
+        }
+    }
+}
+
+/// Initial plant state `P, η, Ṗ, η̇` of a scenario.
+pub fn initial_plant_state(sc: &Scenario) -> [f64; NQ] {
+    let i = &sc.initial;
+    let mut q = [0.0; NQ];
+    q[0..3].copy_from_slice(&i.position);
+    q[3..6].copy_from_slice(&i.attitude);
+    q[6..9].copy_from_slice(&i.velocity);
+    q[9..12].copy_from_slice(&i.attitude_rate);
+    q
+}
+
+/// Runs a validated scenario. With `record` off only the metrics are kept.
+pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
+    sc.validate()?;
+    let q0 = initial_plant_state(sc);
+    let (dt, n, every) = (sc.simulation.dt, sc.n_steps(), sc.simulation.record_every);
+    let plant = match sc.plant.model {
+        PlantModel::Paper => PaperPlant::new(&sc.plant.vehicle(&sc.vehicle)),
+    };
+    let reference = Constant::from_spec(&sc.reference);
+    match &sc.controller {
+        ControllerSpec::Ftsc { position, attitude, .. } => {
+            ClosedLoop::new(sc, plant, reference, Ftsc::new(position), Ftsc::new(attitude)).run(&q0, dt, n, every, record)
+        }
+        ControllerSpec::Tsmc { position, attitude, .. } => {
+            ClosedLoop::new(sc, plant, reference, Tsmc::new(position), Tsmc::new(attitude)).run(&q0, dt, n, every, record)
+        }
+    }
+}
+
+/// Runs a scenario and records its signals.
+pub fn simulate(sc: &Scenario) -> Result<Run> {
+    simulate_with(sc, true)
+}
