@@ -1,14 +1,25 @@
-//! Runs the paper's four scenarios and prints a few numbers and the wall time.
-use ftsc_core::{simulate, Scenario};
+//! Runs the paper's four scenarios and prints a few numbers and the wall time
+//! (best of five): `cargo run --release -p ftsc-core --example paper_runs`.
+use ftsc_core::{simulate_with, Scenario};
 use std::time::Instant;
 
 fn main() {
     for name in Scenario::PAPER_NAMES {
         let sc = Scenario::paper(name).unwrap();
-        let t0 = Instant::now();
-        let run = simulate(&sc).unwrap();
-        let dt = t0.elapsed();
-        let row = &run.data[(run.rows - 1) * 48..];
-        println!("{name:12} {:>8.3} ms  final P = {:?} psi = {:.4}  final err x = {:.4}  IAE x = {:.4}", dt.as_secs_f64() * 1e3, &row[1..4], row[6], run.metrics.final_error[0], run.metrics.iae[0]);
+        for record in [true, false] {
+            let mut best = f64::INFINITY;
+            let mut run = None;
+            for _ in 0..5 {
+                let t0 = Instant::now();
+                run = Some(simulate_with(&sc, record).unwrap());
+                best = best.min(t0.elapsed().as_secs_f64());
+            }
+            let m = run.unwrap().metrics;
+            println!(
+                "{name:12} record={record:<5} {:>7.3} ms   final error {:?}",
+                best * 1e3,
+                m.final_error.map(|e| (e * 1e4).round() / 1e4)
+            );
+        }
     }
 }

@@ -7,7 +7,7 @@
 //! instantiation from the scenario once, outside the loop.
 
 use crate::actuators::{rotor_speed, Actuators};
-use crate::controller::{Ftsc, GroupLaw, GroupState, Tsmc};
+use crate::controller::{ControlLaw, Ftsc, Tsmc};
 use crate::decoupling::{decouple, AttitudeCommand};
 use crate::disturbance::Disturbance;
 use crate::error::{Divergence, Error, Result};
@@ -94,20 +94,10 @@ pub struct Run {
     pub steps: u64,
 }
 
-/// Position group at one stage: `D̂_p`, `U_p`, `s_p` and the decoupled command (5).
-struct PositionPart {
-    d_hat: [f64; 3],
-    up: [f64; 3],
-    s: [f64; 3],
-    e: [f64; 3],
-    cmd: AttitudeCommand,
-}
-
-pub struct ClosedLoop<P: Plant, R: Reference, L: GroupLaw> {
+pub struct ClosedLoop<P: Plant, R: Reference, L: ControlLaw> {
     plant: P,
     reference: R,
-    position_law: L,
-    attitude_law: L,
+    law: L,
     actuators: Actuators,
     filter: CommandFilter,
     position_observer: Observer,
@@ -119,15 +109,14 @@ pub struct ClosedLoop<P: Plant, R: Reference, L: GroupLaw> {
     rot: RotationalModel,
 }
 
-impl<P: Plant, R: Reference, L: GroupLaw> ClosedLoop<P, R, L> {
-    pub fn new(sc: &Scenario, plant: P, reference: R, position_law: L, attitude_law: L) -> Self {
+impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
+    pub fn new(sc: &Scenario, plant: P, reference: R, law: L) -> Self {
         let f = sc.controller.filter();
         let plant_vehicle = sc.plant.vehicle(&sc.vehicle);
         Self {
             plant,
             reference,
-            position_law,
-            attitude_law,
+            law,
             actuators: Actuators::new(&sc.actuators, &sc.vehicle, &plant_vehicle),
             filter: CommandFilter::new(f.omega, f.zeta),
             position_observer: Observer::new(sc.observer.position.enabled, sc.observer.position.kd),
@@ -139,16 +128,39 @@ impl<P: Plant, R: Reference, L: GroupLaw> ClosedLoop<P, R, L> {
         }
     }
 
+    /// `e`, `ė` over x, y, z, φ, θ, ψ: position against the reference, attitude
+    /// against the filter states and the yaw reference (SPEC §5, §7).
     #[inline(always)]
-    fn position_part(&self, r: &RefSample, x: &[f64; NX]) -> PositionPart {
+    fn errors(r: &RefSample, x: &[f64; NX]) -> ([f64; 6], [f64; 6]) {
+        let e = [
+            x[0] - r.position[0],
+            x[1] - r.position[1],
+            x[2] - r.position[2],
+            x[3] - x[XI],
+            x[4] - x[XI + 1],
+            x[5] - r.yaw[0],
+        ];
+        let e_dot = [
+            x[6] - r.velocity[0],
+            x[7] - r.velocity[1],
+            x[8] - r.velocity[2],
+            x[9] - x[XI_DOT],
+            x[10] - x[XI_DOT + 1],
+            x[11] - r.yaw[1],
+        ];
+        (e, e_dot)
+    }
+
+    /// `D̂_p` and (25) for the position group (B = I, f = 0), then (5).
+    #[inline(always)]
+    fn position_command(&self, r: &RefSample, x: &[f64; NX], feedback: &[f64; 6]) -> ([f64; 3], [f64; 3], AttitudeCommand) {
         let d_hat = self.position_observer.estimate(&x[Z_P..Z_P + 3], &x[6..9]);
-        let e = [x[0] - r.position[0], x[1] - r.position[1], x[2] - r.position[2]];
-        let e_dot = [x[6] - r.velocity[0], x[7] - r.velocity[1], x[8] - r.velocity[2]];
-        // B = I, f = 0 for the position group (SPEC §5)
-        let (up, s) =
-            self.position_law.evaluate(&GroupState { e, e_dot, acc_ref: r.acceleration, drift: [0.0; 3], d_hat });
-        let cmd = decouple(&up, self.m, self.g, r.sin_yaw, r.cos_yaw);
-        PositionPart { d_hat, up, s, e, cmd }
+        let up = [
+            r.acceleration[0] - d_hat[0] - feedback[0],
+            r.acceleration[1] - d_hat[1] - feedback[1],
+            r.acceleration[2] - d_hat[2] - feedback[2],
+        ];
+        (d_hat, up, decouple(&up, self.m, self.g, r.sin_yaw, r.cos_yaw))
     }
 
     /// The initial augmented state: filter at `cmd(0)` at rest, `D̂(0) = 0` (SPEC §7, §8).
@@ -157,39 +169,45 @@ impl<P: Plant, R: Reference, L: GroupLaw> ClosedLoop<P, R, L> {
         x[..NQ].copy_from_slice(q0);
         x[Z_P..Z_P + 3].copy_from_slice(&self.position_observer.initial_state(&q0[6..9]));
         x[Z_A..Z_A + 3].copy_from_slice(&self.attitude_observer.initial_state(&q0[9..12]));
-        let cmd = self.position_part(&self.reference.sample(0.0), &x).cmd;
+        let r = self.reference.sample(0.0);
+        let (e, e_dot) = Self::errors(&r, &x);
+        let (feedback, _) = self.law.feedback(&e, &e_dot);
+        let (_, _, cmd) = self.position_command(&r, &x, &feedback);
         x[XI] = cmd.phi;
         x[XI + 1] = cmd.theta;
         x
     }
 
     /// One stage (SPEC §9 order): references → D̂_p → U_p → (5) → filter → D̂_a → τ →
-    /// actuators → plant with d(t) → observers.
+    /// actuators → plant with d(t) → observers. The feedback parts of both groups
+    /// depend only on the state, so they are computed together first.
     #[inline(always)]
     pub fn stage(&self, t: f64, x: &[f64; NX]) -> ([f64; NX], Signals) {
         let r = self.reference.sample(t);
-        let pos = self.position_part(&r, x);
+        let (e, e_dot) = Self::errors(&r, x);
+        let (feedback, s) = self.law.feedback(&e, &e_dot);
+
+        let (d_hat_p, up, cmd) = self.position_command(&r, x, &feedback);
 
         let (xi, xi_dot) = ([x[XI], x[XI + 1]], [x[XI_DOT], x[XI_DOT + 1]]);
         let xi_ddot = [
-            self.filter.acceleration(pos.cmd.phi, xi[0], xi_dot[0]),
-            self.filter.acceleration(pos.cmd.theta, xi[1], xi_dot[1]),
+            self.filter.acceleration(cmd.phi, xi[0], xi_dot[0]),
+            self.filter.acceleration(cmd.theta, xi[1], xi_dot[1]),
         ];
-        let eta_d = [xi[0], xi[1], r.yaw[0]];
-        let eta_d_dot = [xi_dot[0], xi_dot[1], r.yaw[1]];
         let eta_d_ddot = [xi_ddot[0], xi_ddot[1], r.yaw[2]];
 
         let rate = &x[9..12];
         let d_hat_a = self.attitude_observer.estimate(&x[Z_A..Z_A + 3], rate);
         let drift = self.rot.drift(rate);
-        let e_a = [x[3] - eta_d[0], x[4] - eta_d[1], x[5] - eta_d[2]];
-        let e_a_dot = [rate[0] - eta_d_dot[0], rate[1] - eta_d_dot[1], rate[2] - eta_d_dot[2]];
-        let (bu, s_a) =
-            self.attitude_law.evaluate(&GroupState { e: e_a, e_dot: e_a_dot, acc_ref: eta_d_ddot, drift, d_hat: d_hat_a });
-        let inertia = &self.rot.inertia; // B⁻¹ = diag(Ix, Iy, Iz)
-        let torque = [inertia[0] * bu[0], inertia[1] * bu[1], inertia[2] * bu[2]];
+        // (25) for the attitude group: τ = B⁻¹ (η̈_d − f − D̂_a − F), B⁻¹ = diag(Ix, Iy, Iz)
+        let inertia = &self.rot.inertia;
+        let torque = [
+            inertia[0] * (eta_d_ddot[0] - drift[0] - d_hat_a[0] - feedback[3]),
+            inertia[1] * (eta_d_ddot[1] - drift[1] - d_hat_a[1] - feedback[4]),
+            inertia[2] * (eta_d_ddot[2] - drift[2] - d_hat_a[2] - feedback[5]),
+        ];
 
-        let (applied, omega_sq) = self.actuators.apply(&Wrench { thrust: pos.cmd.thrust, torque });
+        let (applied, omega_sq) = self.actuators.apply(&Wrench { thrust: cmd.thrust, torque });
 
         let d = self.disturbance.at(t);
         let q: &[f64; NQ] = x[..NQ].try_into().unwrap();
@@ -199,7 +217,7 @@ impl<P: Plant, R: Reference, L: GroupLaw> ClosedLoop<P, R, L> {
         // B U_applied as the controller's model sees it (SPEC §8)
         let zp_dot = self
             .position_observer
-            .derivative(&trig.thrust_acceleration(applied.thrust, self.m, self.g), &pos.d_hat);
+            .derivative(&trig.thrust_acceleration(applied.thrust, self.m, self.g), &d_hat_p);
         let b = &self.rot.b;
         let known_a = [
             drift[0] + b[0] * applied.torque[0],
@@ -217,14 +235,14 @@ impl<P: Plant, R: Reference, L: GroupLaw> ClosedLoop<P, R, L> {
 
         let signals = Signals {
             position_ref: r.position,
-            attitude_ref: eta_d,
-            error: [pos.e[0], pos.e[1], pos.e[2], e_a[0], e_a[1], e_a[2]],
-            virtual_control: pos.up,
+            attitude_ref: [xi[0], xi[1], r.yaw[0]],
+            error: e,
+            virtual_control: up,
             applied,
             omega_sq,
             disturbance: d,
-            disturbance_estimate: [pos.d_hat[0], pos.d_hat[1], pos.d_hat[2], d_hat_a[0], d_hat_a[1], d_hat_a[2]],
-            sliding: [pos.s[0], pos.s[1], pos.s[2], s_a[0], s_a[1], s_a[2]],
+            disturbance_estimate: [d_hat_p[0], d_hat_p[1], d_hat_p[2], d_hat_a[0], d_hat_a[1], d_hat_a[2]],
+            sliding: s,
         };
         (dx, signals)
     }
@@ -299,10 +317,10 @@ pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
     let reference = Constant::from_spec(&sc.reference);
     match &sc.controller {
         ControllerSpec::Ftsc { position, attitude, .. } => {
-            ClosedLoop::new(sc, plant, reference, Ftsc::new(position), Ftsc::new(attitude)).run(&q0, dt, n, every, record)
+            ClosedLoop::new(sc, plant, reference, Ftsc::new(position, attitude)).run(&q0, dt, n, every, record)
         }
         ControllerSpec::Tsmc { position, attitude, .. } => {
-            ClosedLoop::new(sc, plant, reference, Tsmc::new(position), Tsmc::new(attitude)).run(&q0, dt, n, every, record)
+            ClosedLoop::new(sc, plant, reference, Tsmc::new(position, attitude)).run(&q0, dt, n, every, record)
         }
     }
 }

@@ -1,140 +1,166 @@
-//! Channel-group control laws: the finite-time synergetic controller (21)/(25)
-//! (SPEC §5) and the TSMC baseline (SPEC §11).
+//! Control laws over the six channels of system (8) — x, y, z (position group)
+//! and φ, θ, ψ (attitude group), each group with its own gains: the finite-time
+//! synergetic controller (21)/(25) (SPEC §5) and the TSMC baseline (SPEC §11).
 //!
-//! A law works on one group of three channels (position or attitude) and returns
-//! the demanded acceleration `B U` and the manifold `s`; the closed loop multiplies
-//! by `B⁻¹`. Laws are generic parameters of the closed loop, so the stage has no
-//! dynamic dispatch.
+//! Both laws have the form `B U = Ẍ_d − f − D̂ − F(e, ė)`: the closed loop adds the
+//! equivalent part, a law returns the feedback `F` and the manifold `s`. Working on
+//! all six channels at once lets the fractional powers of both groups run side by
+//! side (they vectorise); laws are generic parameters of the closed loop, so the
+//! stage has no dynamic dispatch.
 
-use crate::math::{abs_pow, sig, sign};
+use crate::math::{sig, sig_lanes, sign};
 use crate::scenario::{FtscGains, TsmcGains};
 
-/// What a law sees of one group (all per channel).
-#[derive(Clone, Copy, Debug)]
-pub struct GroupState {
-    /// `e = X − X_d`
-    pub e: [f64; 3],
-    /// `ė`
-    pub e_dot: [f64; 3],
-    /// Reference acceleration `Ẍ_d`.
-    pub acc_ref: [f64; 3],
-    /// Drift `f` of (8).
-    pub drift: [f64; 3],
-    /// Disturbance estimate `D̂` (0 without an observer).
-    pub d_hat: [f64; 3],
+pub trait ControlLaw: Copy + Send + Sync {
+    /// `(F, s)` from `e = X − X_d` and `ė`, channel order x, y, z, φ, θ, ψ.
+    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6]) -> ([f64; 6], [f64; 6]);
 }
 
-pub trait GroupLaw: Copy + Send + Sync {
-    /// Returns `(B U, s)`.
-    fn evaluate(&self, x: &GroupState) -> ([f64; 3], [f64; 3]);
+/// Per-channel gains: the position group's on lanes 0–2, the attitude group's on 3–5.
+fn lanes(position: f64, attitude: f64) -> [f64; 6] {
+    [position, position, position, attitude, attitude, attitude]
 }
 
-/// FTSC, (21) and (25) as printed (see SPEC Errata).
+/// FTSC: manifold (21) and the reaching part of (25), as printed (SPEC Errata).
 #[derive(Clone, Copy, Debug)]
 pub struct Ftsc {
-    alpha: f64,
-    beta: f64,
-    gamma: f64,
-    r_over_p: f64,
-    inv_tau: f64,
-    kn: f64,
+    alpha: [f64; 6],
+    beta: [f64; 6],
+    gamma: [f64; 6],
+    r_over_p: [f64; 6],
+    inv_tau: [f64; 6],
+    kn: [f64; 6],
 }
 
 impl Ftsc {
-    pub fn new(g: &FtscGains) -> Self {
-        Self { alpha: g.alpha, beta: g.beta, gamma: g.gamma, r_over_p: g.r / g.p, inv_tau: 1.0 / g.tau, kn: g.kn }
-    }
-
-    /// Terminal synergetic manifold (21): `s = ė + α e + β sig(e, γ)`.
-    #[inline(always)]
-    pub fn manifold(&self, e: f64, e_dot: f64) -> f64 {
-        e_dot + self.alpha * e + self.beta * sig(e, self.gamma)
+    pub fn new(position: &FtscGains, attitude: &FtscGains) -> Self {
+        let (p, a) = (position, attitude);
+        Self {
+            alpha: lanes(p.alpha, a.alpha),
+            beta: lanes(p.beta, a.beta),
+            gamma: lanes(p.gamma, a.gamma),
+            r_over_p: lanes(p.r / p.p, a.r / a.p),
+            inv_tau: lanes(1.0 / p.tau, 1.0 / a.tau),
+            kn: lanes(p.kn, a.kn),
+        }
     }
 }
 
-impl GroupLaw for Ftsc {
+impl ControlLaw for Ftsc {
     #[inline(always)]
-    fn evaluate(&self, x: &GroupState) -> ([f64; 3], [f64; 3]) {
-        let mut bu = [0.0; 3];
-        let mut s = [0.0; 3];
-        for k in 0..3 {
-            s[k] = self.manifold(x.e[k], x.e_dot[k]);
-            // (25): B U = Ẍ_d − f − D̂ − [sig(s/τ, r/p) + k_n s]
-            bu[k] = x.acc_ref[k] - x.drift[k] - x.d_hat[k] - (sig(s[k] * self.inv_tau, self.r_over_p) + self.kn * s[k]);
+    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+        let pe = sig_lanes(e, &self.gamma);
+        let mut s = [0.0; 6];
+        let mut scaled = [0.0; 6];
+        for k in 0..6 {
+            // (21): s = ė + α e + β sig(e, γ)
+            s[k] = e_dot[k] + self.alpha[k] * e[k] + self.beta[k] * pe[k];
+            scaled[k] = s[k] * self.inv_tau[k];
         }
-        (bu, s)
+        let ps = sig_lanes(&scaled, &self.r_over_p);
+        let mut f = [0.0; 6];
+        for k in 0..6 {
+            // (25): F = sig(s/τ, r/p) + k_n s
+            f[k] = ps[k] + self.kn[k] * s[k];
+        }
+        (f, s)
     }
 }
 
 /// Terminal sliding-mode baseline (SPEC §11).
 #[derive(Clone, Copy, Debug)]
 pub struct Tsmc {
-    alpha: f64,
-    beta: f64,
-    q_over_p: f64,
-    k1: f64,
-    k2: f64,
-    e_min: f64,
+    alpha: [f64; 6],
+    beta: [f64; 6],
+    q_over_p: [f64; 6],
+    slope_power: [f64; 6],
+    k1: [f64; 6],
+    k2: [f64; 6],
+    e_min: [f64; 6],
 }
 
 impl Tsmc {
-    pub fn new(g: &TsmcGains) -> Self {
-        Self { alpha: g.alpha, beta: g.beta, q_over_p: g.q_over_p, k1: g.k1, k2: g.k2, e_min: g.e_min }
+    pub fn new(position: &TsmcGains, attitude: &TsmcGains) -> Self {
+        let (p, a) = (position, attitude);
+        Self {
+            alpha: lanes(p.alpha, a.alpha),
+            beta: lanes(p.beta, a.beta),
+            q_over_p: lanes(p.q_over_p, a.q_over_p),
+            slope_power: lanes(p.q_over_p - 1.0, a.q_over_p - 1.0),
+            k1: lanes(p.k1, a.k1),
+            k2: lanes(p.k2, a.k2),
+            e_min: lanes(p.e_min, a.e_min),
+        }
     }
 }
 
-impl GroupLaw for Tsmc {
+impl ControlLaw for Tsmc {
     #[inline(always)]
-    fn evaluate(&self, x: &GroupState) -> ([f64; 3], [f64; 3]) {
-        let mut bu = [0.0; 3];
-        let mut s = [0.0; 3];
-        let qp = self.q_over_p;
-        for k in 0..3 {
-            let (e, ed) = (x.e[k], x.e_dot[k]);
-            s[k] = ed + self.alpha * e + self.beta * sig(e, qp);
-            // d/dt sig(e, q/p) = (q/p)|e|^(q/p − 1) ė, kept finite near e = 0 by e_min
-            let slope = self.alpha + self.beta * qp * abs_pow(e.abs().max(self.e_min), qp - 1.0);
-            bu[k] = -(x.drift[k] + x.d_hat[k] + ed * slope - x.acc_ref[k] + self.k1 * s[k] + self.k2 * sign(s[k]));
+    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+        let pe = sig_lanes(e, &self.q_over_p);
+        let mut floor = [0.0; 6];
+        for k in 0..6 {
+            floor[k] = e[k].abs().max(self.e_min[k]);
         }
-        (bu, s)
+        // |e|^(q/p − 1), kept finite near e = 0 by e_min (positive input: sig = power)
+        let pw = sig_lanes(&floor, &self.slope_power);
+        let mut s = [0.0; 6];
+        let mut f = [0.0; 6];
+        for k in 0..6 {
+            s[k] = e_dot[k] + self.alpha[k] * e[k] + self.beta[k] * pe[k];
+            // ė d/de(α e + β sig(e, q/p)) + k1 s + k2 sign(s)
+            let slope = self.alpha[k] + self.beta[k] * self.q_over_p[k] * pw[k];
+            f[k] = e_dot[k] * slope + self.k1[k] * s[k] + self.k2[k] * sign(s[k]);
+        }
+        (f, s)
     }
+}
+
+/// The manifold (21) of one channel, for reference and tests.
+pub fn ftsc_manifold(g: &FtscGains, e: f64, e_dot: f64) -> f64 {
+    e_dot + g.alpha * e + g.beta * sig(e, g.gamma)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn state(e: f64, ed: f64) -> GroupState {
-        GroupState { e: [e, -e, 0.0], e_dot: [ed, ed, 0.0], acc_ref: [0.1; 3], drift: [0.2; 3], d_hat: [0.3; 3] }
-    }
-
     #[test]
     fn ftsc_is_equation_25() {
-        let g = FtscGains::PAPER_POSITION;
-        let law = Ftsc::new(&g);
-        let (bu, s) = law.evaluate(&state(-2.0, 0.5));
-        let s0 = 0.5 + 1.5 * -2.0 - 0.1 * 2f64.powf(0.8);
-        assert!((s[0] - s0).abs() < 1e-15);
-        let want = 0.1 - 0.2 - 0.3 - (-(s0.abs() / 0.2).powf(5.0 / 7.0) + s0);
-        assert!((bu[0] - want).abs() < 1e-13, "{} vs {}", bu[0], want);
-        // e = 0, ė = 0: s = 0 and only the equivalent control remains
-        assert_eq!(s[2], 0.0);
-        assert!((bu[2] - (0.1 - 0.2 - 0.3)).abs() < 1e-16);
+        let (gp, ga) = (FtscGains::PAPER_POSITION, FtscGains::PAPER_ATTITUDE);
+        let law = Ftsc::new(&gp, &ga);
+        let e = [-2.0, 0.7, 0.0, 0.3, -0.1, 0.0];
+        let ed = [0.5, -0.2, 0.0, 0.1, 0.4, 0.0];
+        let (f, s) = law.feedback(&e, &ed);
+        for k in 0..6 {
+            let g = if k < 3 { gp } else { ga };
+            let sk = ed[k] + g.alpha * e[k] + g.beta * e[k].signum() * e[k].abs().powf(g.gamma) * (e[k] != 0.0) as i32 as f64;
+            assert!((s[k] - sk).abs() < 1e-15, "s[{k}]");
+            let reach = (sk / g.tau).signum() * (sk / g.tau).abs().powf(g.r / g.p) * (sk != 0.0) as i32 as f64;
+            assert!((f[k] - (reach + g.kn * sk)).abs() < 1e-13, "F[{k}] = {} vs {}", f[k], reach + g.kn * sk);
+        }
+        // e = 0, ė = 0: s = 0, no feedback
+        assert_eq!((s[2], f[2]), (0.0, 0.0));
+        assert!((s[0] - ftsc_manifold(&gp, -2.0, 0.5)).abs() < 1e-15);
     }
 
     #[test]
     fn tsmc_matches_spec_11() {
-        let g = TsmcGains::DEFAULT_ATTITUDE;
-        let law = Tsmc::new(&g);
-        let (bu, s) = law.evaluate(&state(0.4, -0.1));
-        let s0 = -0.1 + 2.0 * 0.4 + 0.1 * 0.4f64.powf(0.8);
-        assert!((s[0] - s0).abs() < 1e-15);
+        let (gp, ga) = (TsmcGains::DEFAULT_POSITION, TsmcGains::DEFAULT_ATTITUDE);
+        let law = Tsmc::new(&gp, &ga);
+        let e = [0.4, 0.0, 0.0, 0.4, 0.0, -1e-9];
+        let ed = [-0.1, 0.0, 0.2, -0.1, 0.0, 0.0];
+        let (f, s) = law.feedback(&e, &ed);
+        let s3 = -0.1 + 2.0 * 0.4 + 0.1 * 0.4f64.powf(0.8);
+        assert!((s[3] - s3).abs() < 1e-15);
         let slope = 2.0 + 0.1 * 0.8 * 0.4f64.powf(-0.2);
-        let want = -(0.2 + 0.3 + -0.1 * slope - 0.1 + s0 + 2.0);
-        assert!((bu[0] - want).abs() < 1e-13);
-        // at e = 0 the slope uses e_min instead of dividing by zero
-        let (bu, s) = law.evaluate(&state(0.0, 0.0));
-        assert_eq!(s[0], 0.0);
-        assert!(bu[0].is_finite());
+        assert!((f[3] - (-0.1 * slope + s3 + 2.0)).abs() < 1e-13);
+        // e = 0 and ė = 0: s = 0, sign(0) = 0, no feedback
+        assert_eq!((s[1], f[1]), (0.0, 0.0));
+        // near e = 0 the slope uses e_min instead of dividing by zero
+        let slope_min = 1.5 + 0.1 * 0.8 * 1e-6f64.powf(-0.2);
+        let s2 = 0.2;
+        assert!((f[2] - (0.2 * slope_min + s2 + 0.5)).abs() < 1e-12, "{}", f[2]);
+        assert!(f.iter().all(|x| x.is_finite()));
     }
 }

@@ -4,6 +4,9 @@
 //! comes from one pure-Rust implementation (`libm`, a port of musl's, correctly
 //! rounded or within 1 ulp), never the platform C library: the same inputs give the
 //! same bits on every machine, and the batch engine reuses exactly these functions.
+//! `exp` and `ln`, which the fractional powers call 96 times per RK4 step, are
+//! fdlibm's algorithms written out here so that they inline; the trigonometric
+//! functions are the `libm` crate's.
 //! `sqrt` is IEEE-754 correctly rounded in hardware and needs no replacement.
 
 #[inline(always)]
@@ -32,14 +35,115 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     libm::atan2(y, x)
 }
 
+const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1; // high bits of ln 2 (exact products k·LN2_HI)
+const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+const INV_LN2: f64 = 1.442_695_040_888_963_387_00;
+/// 1.5·2^52: adding it rounds to an integer held in the low mantissa bits.
+const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
+
+/// `e^x` for `|x| < 708` (fdlibm's algorithm, error < 1 ulp): no branch, no
+/// float→int conversion, so a loop over lanes of it vectorises.
 #[inline(always)]
-pub fn exp(x: f64) -> f64 {
-    libm::exp(x)
+fn exp_core(x: f64) -> f64 {
+    const P1: f64 = 1.666_666_666_666_660_190_37e-1;
+    const P2: f64 = -2.777_777_777_701_559_338_42e-3;
+    const P3: f64 = 6.613_756_321_437_934_361_17e-5;
+    const P4: f64 = -1.653_390_220_546_525_153_90e-6;
+    const P5: f64 = 4.138_136_797_057_238_460_39e-8;
+    // x = k ln2 + r, |r| <= ln2/2 (k from the shift trick)
+    let shifted = x * INV_LN2 + ROUND_SHIFT;
+    let k = shifted - ROUND_SHIFT;
+    let hi = x - k * LN2_HI;
+    let lo = k * LN2_LO;
+    let r = hi - lo;
+    let t = r * r;
+    let c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
+    let y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
+    // 2^k: the low bits of `shifted` hold k (two's complement); |k| <= 1022 here
+    let scale = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
+    y * scale
 }
 
+/// `true` where [`exp_core`] is exact to within an ulp.
+#[inline(always)]
+fn exp_in_range(x: f64) -> bool {
+    x.abs() < 708.0
+}
+
+/// `ln x` for positive normal `x` (musl/fdlibm's algorithm, error < 1 ulp), written
+/// on the 64-bit pattern with no branch and no float→int conversion.
+#[inline(always)]
+fn ln_core(x: f64) -> f64 {
+    const LG1: f64 = 6.666_666_666_666_735_130e-1;
+    const LG2: f64 = 3.999_999_999_940_941_908e-1;
+    const LG3: f64 = 2.857_142_874_366_239_149e-1;
+    const LG4: f64 = 2.222_219_843_214_978_396e-1;
+    const LG5: f64 = 1.818_357_216_161_805_012e-1;
+    const LG6: f64 = 1.531_383_769_920_937_332e-1;
+    const LG7: f64 = 1.479_819_860_511_658_591e-1;
+    // x = 2^k (1 + f), 1 + f in [sqrt(2)/2, sqrt(2)): musl's reduction on the high word
+    let bits = x.to_bits().wrapping_add((0x3ff0_0000 - 0x3fe6_a09e) << 32);
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) + (0x3fe6_a09e << 32));
+    // k = (bits >> 52) − 1023, converted exactly through the exponent field
+    let dk = f64::from_bits(0x4330_0000_0000_0000 | (bits >> 52)) - (4_503_599_627_370_496.0 + 1023.0);
+    let f = m - 1.0;
+    let hfsq = 0.5 * f * f;
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let w = z * z;
+    let t1 = w * (LG2 + w * (LG4 + w * LG6));
+    let t2 = z * (LG1 + w * (LG3 + w * (LG5 + w * LG7)));
+    s * (hfsq + (t2 + t1)) + dk * LN2_LO - hfsq + f + dk * LN2_HI
+}
+
+/// `true` where [`ln_core`] applies: positive, normal, finite.
+#[inline(always)]
+fn ln_in_range(x: f64) -> bool {
+    x.to_bits().wrapping_sub(0x0010_0000_0000_0000) < 0x7fe0_0000_0000_0000
+}
+
+/// `e^x`: [`exp_core`] inline; the rare rest (overflow, subnormal results, NaN) `libm`.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    if exp_in_range(x) {
+        exp_core(x)
+    } else {
+        libm::exp(x)
+    }
+}
+
+/// `ln x`: [`ln_core`] inline; zero, subnormals, infinities, NaN, negatives `libm`.
 #[inline(always)]
 pub fn ln(x: f64) -> f64 {
-    libm::log(x)
+    if ln_in_range(x) {
+        ln_core(x)
+    } else {
+        libm::log(x)
+    }
+}
+
+/// `sig(x_i, a_i)` over lanes. Every lane computes the branch-free cores (so the
+/// loop vectorises); lanes out of their range are redone by [`sig`]. The result
+/// is bit-identical to [`sig`] lane by lane, whatever `N`.
+#[inline(always)]
+pub fn sig_lanes<const N: usize>(x: &[f64; N], a: &[f64; N]) -> [f64; N] {
+    let mut out = [0.0; N];
+    let mut redo = false;
+    for i in 0..N {
+        let ax = x[i].abs();
+        let ok_ln = ln_in_range(ax);
+        let y = a[i] * ln_core(if ok_ln { ax } else { 1.0 });
+        let ok_exp = exp_in_range(y);
+        let p = exp_core(if ok_exp { y } else { 0.0 });
+        redo |= !(ok_ln & ok_exp) & (x[i] != 0.0);
+        out[i] = if x[i] == 0.0 { 0.0 } else { p.copysign(x[i]) };
+    }
+    if redo {
+        for i in 0..N {
+            out[i] = sig(x[i], a[i]);
+        }
+    }
+    out
 }
 
 #[inline(always)]
@@ -101,6 +205,66 @@ mod tests {
         let x: f64 = -0.5;
         let root = sig(x, 5.0 / 7.0);
         assert!((root.powi(7) - x.powi(5)).abs() < 1e-15);
+    }
+
+    /// Distance in units in the last place.
+    fn ulps(a: f64, b: f64) -> f64 {
+        if a == b {
+            return 0.0;
+        }
+        (a - b).abs() / (f64::EPSILON * b.abs().max(f64::MIN_POSITIVE))
+    }
+
+    #[test]
+    fn exp_and_ln_are_within_an_ulp() {
+        // a fixed pseudo-random sweep (xorshift) over the ranges the loop uses
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut worst_exp, mut worst_ln) = (0.0f64, 0.0f64);
+        for _ in 0..200_000 {
+            let x = (next() - 0.5) * 1400.0;
+            worst_exp = worst_exp.max(ulps(exp(x), libm::exp(x)));
+            let y = 10f64.powf((next() - 0.5) * 600.0);
+            worst_ln = worst_ln.max(ulps(ln(y), libm::log(y)));
+        }
+        assert!(worst_exp <= 1.0 && worst_ln <= 1.0, "exp {worst_exp} ulp, ln {worst_ln} ulp");
+    }
+
+    #[test]
+    fn exp_and_ln_special_values() {
+        assert_eq!(exp(0.0), 1.0);
+        assert_eq!(exp(1000.0), f64::INFINITY);
+        assert_eq!(exp(-1000.0), 0.0);
+        assert!(exp(f64::NAN).is_nan());
+        assert_eq!(exp(-720.0), libm::exp(-720.0)); // subnormal result
+        assert_eq!(ln(1.0), 0.0);
+        assert_eq!(ln(0.0), f64::NEG_INFINITY);
+        assert!(ln(-1.0).is_nan() && ln(f64::NAN).is_nan());
+        assert_eq!(ln(f64::INFINITY), f64::INFINITY);
+        assert_eq!(ln(5e-324), libm::log(5e-324));
+        assert_eq!(ln(std::f64::consts::E), 1.0);
+    }
+
+    #[test]
+    fn lanes_are_bit_identical_to_scalar() {
+        let xs = [0.0, -0.0, 1e-310, -3.0, 2.5e-8, 1e300, -7.0, f64::NAN, f64::INFINITY, 0.3];
+        let a = [0.8, 5.0 / 7.0, 0.8, 0.2, 5.0 / 7.0, 1.9, 0.8, 0.8, 0.5, 0.8];
+        let lanes = sig_lanes(&xs, &a);
+        for i in 0..xs.len() {
+            let one = sig(xs[i], a[i]);
+            assert!(one.to_bits() == lanes[i].to_bits() || (one.is_nan() && lanes[i].is_nan()), "{i}: {one} vs {}", lanes[i]);
+        }
+        let typical = [0.3, -1.2, 2.0, -0.01, 0.5, 4.0];
+        let g = [0.8, 0.8, 0.8, 5.0 / 7.0, 5.0 / 7.0, 5.0 / 7.0];
+        let lanes = sig_lanes(&typical, &g);
+        for i in 0..6 {
+            assert_eq!(lanes[i].to_bits(), sig(typical[i], g[i]).to_bits());
+        }
     }
 
     #[test]
