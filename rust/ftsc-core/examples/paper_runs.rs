@@ -4,7 +4,7 @@ use ftsc_core::{simulate_with, Scenario};
 use std::time::Instant;
 
 fn main() {
-    for name in Scenario::PAPER_NAMES {
+    for name in Scenario::BUILTIN_NAMES {
         let sc = Scenario::paper(name).unwrap();
         for record in [true, false] {
             let mut best = f64::INFINITY;

@@ -7,7 +7,7 @@
 //! instantiation from the scenario once, outside the loop.
 
 use crate::actuators::{rotor_speed, Actuators};
-use crate::controller::{ControlLaw, Ftsc, Tsmc};
+use crate::controller::{ControlLaw, Ftsc, Pid, Tsmc};
 use crate::decoupling::{decouple, AttitudeCommand};
 use crate::disturbance::Disturbance;
 use crate::error::{Divergence, Error, Result};
@@ -19,12 +19,14 @@ use crate::plant::{AttitudeTrig, PaperPlant, Plant, RotationalModel, Wrench, NQ}
 use crate::reference::{Constant, RefSample, Reference};
 use crate::scenario::{ControllerSpec, PlantModel, Scenario};
 
-/// Size of the augmented state.
-pub const NX: usize = 22;
+/// Size of the augmented state: SPEC §9's 22, then `∫e` over the six channels
+/// (used by the PID baseline only; it does not feed back into the other laws).
+pub const NX: usize = 28;
 const XI: usize = 12; // ξ_φ, ξ_θ
 const XI_DOT: usize = 14; // ξ̇_φ, ξ̇_θ
 const Z_P: usize = 16; // position DO ẑ
 const Z_A: usize = 19; // attitude DO ẑ
+const E_INT: usize = 22; // ∫e
 
 /// Recorded signals and their widths, in column order (SPEC §12).
 pub const SIGNALS: [(&str, usize); 14] = [
@@ -171,7 +173,7 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
         x[Z_A..Z_A + 3].copy_from_slice(&self.attitude_observer.initial_state(&q0[9..12]));
         let r = self.reference.sample(0.0);
         let (e, e_dot) = Self::errors(&r, &x);
-        let (feedback, _) = self.law.feedback(&e, &e_dot);
+        let (feedback, _) = self.law.feedback(&e, &e_dot, &[0.0; 6]);
         let (_, _, cmd) = self.position_command(&r, &x, &feedback);
         x[XI] = cmd.phi;
         x[XI + 1] = cmd.theta;
@@ -185,7 +187,8 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
     pub fn stage(&self, t: f64, x: &[f64; NX]) -> ([f64; NX], Signals) {
         let r = self.reference.sample(t);
         let (e, e_dot) = Self::errors(&r, x);
-        let (feedback, s) = self.law.feedback(&e, &e_dot);
+        let e_int: &[f64; 6] = x[E_INT..E_INT + 6].try_into().unwrap();
+        let (feedback, s) = self.law.feedback(&e, &e_dot, e_int);
 
         let (d_hat_p, up, cmd) = self.position_command(&r, x, &feedback);
 
@@ -232,6 +235,7 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
         dx[XI_DOT..XI_DOT + 2].copy_from_slice(&xi_ddot);
         dx[Z_P..Z_P + 3].copy_from_slice(&zp_dot);
         dx[Z_A..Z_A + 3].copy_from_slice(&za_dot);
+        dx[E_INT..E_INT + 6].copy_from_slice(&e);
 
         let signals = Signals {
             position_ref: r.position,
@@ -306,11 +310,31 @@ pub fn initial_plant_state(sc: &Scenario) -> [f64; NQ] {
     q
 }
 
+/// Largest recording [`simulate_with`] accepts, in bytes.
+pub const MAX_RECORD_BYTES: u64 = 4 << 30;
+
+/// Bytes the recording of a scenario takes.
+pub fn record_bytes(sc: &Scenario) -> u64 {
+    (sc.n_steps() / sc.simulation.record_every + 1) * (N_COLUMNS as u64) * 8
+}
+
 /// Runs a validated scenario. With `record` off only the metrics are kept.
 pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
     sc.validate()?;
-    let q0 = initial_plant_state(sc);
     let (dt, n, every) = (sc.simulation.dt, sc.n_steps(), sc.simulation.record_every);
+    if record && record_bytes(sc) > MAX_RECORD_BYTES {
+        return Err(Error::config(
+            "simulation.record_every",
+            every,
+            format!(
+                "the recording would take {:.1} GiB ({} steps); record less often (at most {} GiB)",
+                record_bytes(sc) as f64 / (1u64 << 30) as f64,
+                n,
+                MAX_RECORD_BYTES >> 30
+            ),
+        ));
+    }
+    let q0 = initial_plant_state(sc);
     let plant = match sc.plant.model {
         PlantModel::Paper => PaperPlant::new(&sc.plant.vehicle(&sc.vehicle)),
     };
@@ -321,6 +345,9 @@ pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
         }
         ControllerSpec::Tsmc { position, attitude, .. } => {
             ClosedLoop::new(sc, plant, reference, Tsmc::new(position, attitude)).run(&q0, dt, n, every, record)
+        }
+        ControllerSpec::Pid { position, attitude, .. } => {
+            ClosedLoop::new(sc, plant, reference, Pid::new(position, attitude)).run(&q0, dt, n, every, record)
         }
     }
 }

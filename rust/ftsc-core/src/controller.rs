@@ -1,6 +1,7 @@
 //! Control laws over the six channels of system (8) — x, y, z (position group)
 //! and φ, θ, ψ (attitude group), each group with its own gains: the finite-time
-//! synergetic controller (21)/(25) (SPEC §5) and the TSMC baseline (SPEC §11).
+//! synergetic controller (21)/(25) (SPEC §5), the TSMC baseline (SPEC §11) and a
+//! PID baseline (not in the paper).
 //!
 //! Both laws have the form `B U = Ẍ_d − f − D̂ − F(e, ė)`: the closed loop adds the
 //! equivalent part, a law returns the feedback `F` and the manifold `s`. Working on
@@ -9,11 +10,12 @@
 //! stage has no dynamic dispatch.
 
 use crate::math::{sig, sig_lanes, sign};
-use crate::scenario::{FtscGains, TsmcGains};
+use crate::scenario::{FtscGains, PidGains, TsmcGains};
 
 pub trait ControlLaw: Copy + Send + Sync {
-    /// `(F, s)` from `e = X − X_d` and `ė`, channel order x, y, z, φ, θ, ψ.
-    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6]) -> ([f64; 6], [f64; 6]);
+    /// `(F, s)` from `e = X − X_d`, `ė` and `∫e` (integrated by the closed loop
+    /// from t = 0), channel order x, y, z, φ, θ, ψ.
+    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6], e_int: &[f64; 6]) -> ([f64; 6], [f64; 6]);
 }
 
 /// Per-channel gains: the position group's on lanes 0–2, the attitude group's on 3–5.
@@ -48,7 +50,7 @@ impl Ftsc {
 
 impl ControlLaw for Ftsc {
     #[inline(always)]
-    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6], _e_int: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
         let pe = sig_lanes(e, &self.gamma);
         let mut s = [0.0; 6];
         let mut scaled = [0.0; 6];
@@ -96,7 +98,7 @@ impl Tsmc {
 
 impl ControlLaw for Tsmc {
     #[inline(always)]
-    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6], _e_int: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
         let pe = sig_lanes(e, &self.q_over_p);
         let mut floor = [0.0; 6];
         for k in 0..6 {
@@ -111,6 +113,35 @@ impl ControlLaw for Tsmc {
             // ė d/de(α e + β sig(e, q/p)) + k1 s + k2 sign(s)
             let slope = self.alpha[k] + self.beta[k] * self.q_over_p[k] * pw[k];
             f[k] = e_dot[k] * slope + self.k1[k] * s[k] + self.k2[k] * sign(s[k]);
+        }
+        (f, s)
+    }
+}
+
+/// Cascaded PID baseline: `F = kp e + ki ∫e + kd ė`; `s` is reported as
+/// `ė + (kp/kd) e`, the PD's own "sliding" combination.
+#[derive(Clone, Copy, Debug)]
+pub struct Pid {
+    kp: [f64; 6],
+    ki: [f64; 6],
+    kd: [f64; 6],
+}
+
+impl Pid {
+    pub fn new(position: &PidGains, attitude: &PidGains) -> Self {
+        let (p, a) = (position, attitude);
+        Self { kp: lanes(p.kp, a.kp), ki: lanes(p.ki, a.ki), kd: lanes(p.kd, a.kd) }
+    }
+}
+
+impl ControlLaw for Pid {
+    #[inline(always)]
+    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6], e_int: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+        let mut f = [0.0; 6];
+        let mut s = [0.0; 6];
+        for k in 0..6 {
+            f[k] = self.kp[k] * e[k] + self.ki[k] * e_int[k] + self.kd[k] * e_dot[k];
+            s[k] = e_dot[k] + (self.kp[k] / self.kd[k]) * e[k];
         }
         (f, s)
     }
@@ -131,7 +162,7 @@ mod tests {
         let law = Ftsc::new(&gp, &ga);
         let e = [-2.0, 0.7, 0.0, 0.3, -0.1, 0.0];
         let ed = [0.5, -0.2, 0.0, 0.1, 0.4, 0.0];
-        let (f, s) = law.feedback(&e, &ed);
+        let (f, s) = law.feedback(&e, &ed, &[0.0; 6]);
         for k in 0..6 {
             let g = if k < 3 { gp } else { ga };
             let sk = ed[k] + g.alpha * e[k] + g.beta * e[k].signum() * e[k].abs().powf(g.gamma) * (e[k] != 0.0) as i32 as f64;
@@ -150,7 +181,7 @@ mod tests {
         let law = Tsmc::new(&gp, &ga);
         let e = [0.4, 0.0, 0.0, 0.4, 0.0, -1e-9];
         let ed = [-0.1, 0.0, 0.2, -0.1, 0.0, 0.0];
-        let (f, s) = law.feedback(&e, &ed);
+        let (f, s) = law.feedback(&e, &ed, &[0.0; 6]);
         let s3 = -0.1 + 2.0 * 0.4 + 0.1 * 0.4f64.powf(0.8);
         assert!((s[3] - s3).abs() < 1e-15);
         let slope = 2.0 + 0.1 * 0.8 * 0.4f64.powf(-0.2);
@@ -162,5 +193,14 @@ mod tests {
         let s2 = 0.2;
         assert!((f[2] - (0.2 * slope_min + s2 + 0.5)).abs() < 1e-12, "{}", f[2]);
         assert!(f.iter().all(|x| x.is_finite()));
+    }
+
+    #[test]
+    fn pid_is_kp_e_plus_ki_int_plus_kd_edot() {
+        let law = Pid::new(&PidGains { kp: 2.0, ki: 0.5, kd: 3.0 }, &PidGains::DEFAULT_ATTITUDE);
+        let (f, s) = law.feedback(&[1.0; 6], &[-0.5; 6], &[0.2; 6]);
+        assert!((f[0] - (2.0 - 1.5 + 0.1)).abs() < 1e-15);
+        assert!((f[4] - (100.0 - 10.0)).abs() < 1e-12);
+        assert!((s[1] - (-0.5 + 2.0 / 3.0)).abs() < 1e-15);
     }
 }

@@ -165,6 +165,28 @@ impl TsmcGains {
     pub const DEFAULT_ATTITUDE: Self = Self { alpha: 2.0, beta: 0.1, q_over_p: 0.8, k1: 1.0, k2: 2.0, e_min: 1e-6 };
 }
 
+/// Cascaded PID baseline gains of one channel group (not in the paper; for context).
+///
+/// The law is `B U = Ẍ_d − f − D̂ − (kp e + ki ∫e + kd ė)`: PID on the channels of
+/// (8) after the same equivalent control as FTSC, so the three controllers differ
+/// only in their feedback term.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PidGains {
+    pub kp: f64,
+    pub ki: f64,
+    pub kd: f64,
+}
+
+impl PidGains {
+    /// Outer loop: critically damped at ω = 1.5 rad/s (kp = ω², kd = 2ω). No
+    /// integral by default: the equivalent control already cancels gravity, and an
+    /// integral without anti-windup overshoots the paper's 2 m steps.
+    pub const DEFAULT_POSITION: Self = Self { kp: 2.25, ki: 0.0, kd: 3.0 };
+    /// Inner loop: critically damped at ω = 10 rad/s, no integral.
+    pub const DEFAULT_ATTITUDE: Self = Self { kp: 100.0, ki: 0.0, kd: 20.0 };
+}
+
 /// Attitude command filter (SPEC §7).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(default, deny_unknown_fields)]
@@ -200,6 +222,15 @@ pub enum ControllerSpec {
         #[serde(default)]
         filter: FilterSpec,
     },
+    #[serde(rename = "pid")]
+    Pid {
+        #[serde(default = "pid_position")]
+        position: PidGains,
+        #[serde(default = "pid_attitude")]
+        attitude: PidGains,
+        #[serde(default)]
+        filter: FilterSpec,
+    },
 }
 
 fn ftsc_position() -> FtscGains {
@@ -214,11 +245,17 @@ fn tsmc_position() -> TsmcGains {
 fn tsmc_attitude() -> TsmcGains {
     TsmcGains::DEFAULT_ATTITUDE
 }
+fn pid_position() -> PidGains {
+    PidGains::DEFAULT_POSITION
+}
+fn pid_attitude() -> PidGains {
+    PidGains::DEFAULT_ATTITUDE
+}
 
 impl ControllerSpec {
     pub fn filter(&self) -> &FilterSpec {
         match self {
-            ControllerSpec::Ftsc { filter, .. } | ControllerSpec::Tsmc { filter, .. } => filter,
+            ControllerSpec::Ftsc { filter, .. } | ControllerSpec::Tsmc { filter, .. } | ControllerSpec::Pid { filter, .. } => filter,
         }
     }
 }
@@ -355,7 +392,8 @@ impl Default for Scenario {
 }
 
 impl Scenario {
-    /// One of the paper's four runs (SPEC §10): `case1`, `case1-tsmc`, `case2`, `case2-do`.
+    /// One of the paper's four runs (SPEC §10) — `case1`, `case1-tsmc`, `case2`,
+    /// `case2-do` — or `case1-pid`, Case I with the PID baseline.
     pub fn paper(name: &str) -> Option<Scenario> {
         let mut sc = Scenario { name: name.to_string(), ..Scenario::default() };
         match name {
@@ -365,6 +403,14 @@ impl Scenario {
                 sc.controller = ControllerSpec::Tsmc {
                     position: TsmcGains::DEFAULT_POSITION,
                     attitude: TsmcGains::DEFAULT_ATTITUDE,
+                    filter: FilterSpec::default(),
+                };
+            }
+            "case1-pid" => {
+                sc.description = "Case I: cascaded PID baseline, no disturbance".into();
+                sc.controller = ControllerSpec::Pid {
+                    position: PidGains::DEFAULT_POSITION,
+                    attitude: PidGains::DEFAULT_ATTITUDE,
                     filter: FilterSpec::default(),
                 };
             }
@@ -396,6 +442,8 @@ impl Scenario {
     }
 
     pub const PAPER_NAMES: [&'static str; 4] = ["case1", "case1-tsmc", "case2", "case2-do"];
+    /// The paper's runs and the PID baseline of Case I.
+    pub const BUILTIN_NAMES: [&'static str; 5] = ["case1", "case1-tsmc", "case1-pid", "case2", "case2-do"];
 
     /// Reads a scenario from JSON of the documented shape; omitted keys take their
     /// defaults, unknown keys and wrong types are errors naming the field path.
@@ -460,6 +508,11 @@ impl Scenario {
             ControllerSpec::Tsmc { position, attitude, filter } => {
                 validate_tsmc("controller.position", position)?;
                 validate_tsmc("controller.attitude", attitude)?;
+                validate_filter(filter)?;
+            }
+            ControllerSpec::Pid { position, attitude, filter } => {
+                validate_pid("controller.position", position)?;
+                validate_pid("controller.attitude", attitude)?;
                 validate_filter(filter)?;
             }
         }
@@ -561,6 +614,17 @@ fn validate_tsmc(prefix: &str, g: &TsmcGains) -> Result<()> {
     Ok(())
 }
 
+fn validate_pid(prefix: &str, g: &PidGains) -> Result<()> {
+    positive(&format!("{prefix}.kp"), g.kp)?;
+    positive(&format!("{prefix}.kd"), g.kd)?;
+    let path = format!("{prefix}.ki");
+    finite(&path, g.ki)?;
+    if g.ki < 0.0 {
+        return Err(Error::config(path, g.ki, "must be >= 0"));
+    }
+    Ok(())
+}
+
 fn validate_filter(f: &FilterSpec) -> Result<()> {
     positive("controller.filter.omega", f.omega)?;
     positive("controller.filter.zeta", f.zeta)
@@ -582,7 +646,7 @@ mod tests {
 
     #[test]
     fn paper_runs_validate() {
-        for name in Scenario::PAPER_NAMES {
+        for name in Scenario::BUILTIN_NAMES {
             let sc = Scenario::paper(name).unwrap();
             sc.validate().unwrap();
             assert_eq!(Scenario::from_json(&sc.to_json()).unwrap(), sc);
@@ -634,9 +698,10 @@ mod tests {
 pub fn defaults_json() -> String {
     let ftsc = ControllerSpec::default();
     let tsmc = ControllerSpec::Tsmc { position: tsmc_position(), attitude: tsmc_attitude(), filter: FilterSpec::default() };
+    let pid = ControllerSpec::Pid { position: pid_position(), attitude: pid_attitude(), filter: FilterSpec::default() };
     serde_json::json!({
         "scenario": Scenario::default(),
-        "controller": { "ftsc": ftsc, "tsmc": tsmc },
+        "controller": { "ftsc": ftsc, "tsmc": tsmc, "pid": pid },
         "disturbance": DisturbanceTerm::default(),
     })
     .to_string()
