@@ -251,7 +251,10 @@ class Scenario:
         kind = changes.get("controller.kind")
         if kind is not None and kind != data["controller"]["kind"]:
             # another controller has other gains: start from its defaults
-            data["controller"] = {"kind": kind, "filter": data["controller"]["filter"]}
+            kind = _coerce("controller.kind", "", kind)
+            fresh = copy.deepcopy(_DEFAULTS["controller"][kind])
+            fresh["filter"] = data["controller"]["filter"]
+            data["controller"] = fresh
         for path, value in changes.items():
             if path in ("controller.kind",):
                 continue

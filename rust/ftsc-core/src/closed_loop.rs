@@ -48,6 +48,12 @@ pub const SIGNALS: [(&str, usize); 14] = [
 /// Number of recorded columns.
 pub const N_COLUMNS: usize = 48;
 
+/// A run has diverged when any augmented-state component is non-finite or larger
+/// than this in magnitude (SPEC is silent; with the default units 1e12 m, rad/s, …
+/// is far past any physical state, and a loop that got there does not come back:
+/// trigonometric terms are bounded, so a runaway can stay finite for a long time).
+pub const DIVERGENCE_LIMIT: f64 = 1e12;
+
 /// Everything the controller computes at one stage, besides the state derivative.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Signals {
@@ -276,7 +282,7 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
             }
             x = rk4_step_from(&mut f, t, &x, &k1, dt);
             k += 1;
-            if !x.iter().all(|v| v.is_finite()) {
+            if !x.iter().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
                 let rows = data.len() / N_COLUMNS;
                 return Err(Error::Diverged(Box::new(Divergence {
                     t: k as f64 * dt,
@@ -355,4 +361,59 @@ pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
 /// Runs a scenario and records its signals.
 pub fn simulate(sc: &Scenario) -> Result<Run> {
     simulate_with(sc, true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::FtscGains;
+
+    #[test]
+    fn runaway_gain_stops_with_a_divergence_and_keeps_the_partial_run() {
+        let mut sc = Scenario::paper("case1").unwrap();
+        if let ControllerSpec::Ftsc { attitude, .. } = &mut sc.controller {
+            *attitude = FtscGains { kn: 1e6, ..FtscGains::PAPER_ATTITUDE };
+        }
+        match simulate(&sc) {
+            Err(Error::Diverged(d)) => {
+                assert!(d.t > 0.0 && d.t < 1.0, "{}", d.t);
+                assert!(d.state.iter().any(|v| !(v.abs() <= DIVERGENCE_LIMIT)));
+                assert_eq!(d.partial.rows as u64, d.partial.steps);
+                assert!(d.partial.data.iter().all(|v| v.is_finite()));
+            }
+            other => panic!("expected a divergence, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn recording_grid_and_repeatability() {
+        let mut sc = Scenario::paper("case2-do").unwrap();
+        sc.simulation.duration = 1.0;
+        let full = simulate(&sc).unwrap();
+        assert_eq!(full.rows, 1001);
+        sc.simulation.record_every = 7;
+        let sparse = simulate(&sc).unwrap();
+        assert_eq!(sparse.rows, 1000 / 7 + 1);
+        for (k, row) in sparse.data.chunks(N_COLUMNS).enumerate() {
+            assert_eq!(row, &full.data[7 * k * N_COLUMNS..(7 * k + 1) * N_COLUMNS]);
+        }
+        let again = simulate(&sc).unwrap();
+        assert_eq!(again.data, sparse.data);
+        let metrics_only = simulate_with(&sc, false).unwrap();
+        assert!(metrics_only.data.is_empty());
+        // NaN-aware: Debug of f64 round-trips, so equal text is equal bits
+        assert_eq!(format!("{:?}", metrics_only.metrics), format!("{:?}", sparse.metrics));
+    }
+
+    #[test]
+    fn filter_starts_at_the_initial_command() {
+        // SPEC §7: ξ(0) = cmd(0), so η_d(0) is the decoupled command at the initial state
+        let sc = Scenario::paper("case1").unwrap();
+        let run = simulate(&sc).unwrap();
+        let row = &run.data[..N_COLUMNS];
+        let up = &row[19..22]; // t, position, attitude, velocity, rate, refs, then U_p
+        let cmd = decouple(&[up[0], up[1], up[2]], sc.vehicle.m, sc.vehicle.g, 0.5f64.sin(), 0.5f64.cos());
+        assert!((row[16] - cmd.phi).abs() < 1e-15 && (row[17] - cmd.theta).abs() < 1e-15);
+        assert!(cmd.phi.abs() > 0.01 && cmd.theta.abs() > 0.01);
+    }
 }

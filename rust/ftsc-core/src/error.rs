@@ -8,7 +8,8 @@ use crate::closed_loop::Run;
 /// Where a run went non-finite, with the partial result up to that point.
 #[derive(Debug, Clone)]
 pub struct Divergence {
-    /// Time (s) of the first state that is not finite.
+    /// Time (s) of the first state that is not finite or exceeds
+    /// [`crate::closed_loop::DIVERGENCE_LIMIT`].
     pub t: f64,
     /// That state: `P, η, Ṗ, η̇` (SPEC §3).
     pub state: [f64; 12],
@@ -40,7 +41,7 @@ impl fmt::Display for Error {
             Error::Parse { path, message } => write!(f, "{path}: {message}"),
             Error::Diverged(d) => write!(
                 f,
-                "the run diverged at t = {} s: the state is no longer finite \
+                "the run diverged at t = {} s: the state is no longer finite or exceeds 1e12 \
                  (position {:?}, attitude {:?}, velocity {:?}, attitude rate {:?}); \
                  reduce dt or check the gains and the disturbance",
                 d.t,

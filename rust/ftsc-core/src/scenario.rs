@@ -472,7 +472,7 @@ impl Scenario {
         let s = &self.simulation;
         positive("simulation.dt", s.dt)?;
         positive("simulation.duration", s.duration)?;
-        if s.duration / s.dt < 0.5 {
+        if s.dt > s.duration {
             return Err(Error::config("simulation.dt", s.dt, format!("must not exceed simulation.duration = {}", s.duration)));
         }
         if s.duration / s.dt > 1e9 {

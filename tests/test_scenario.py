@@ -1,0 +1,218 @@
+"""Scenario loading, defaults, overrides, TOML round trip, and every validation path."""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+
+import numpy as np
+import pytest
+
+import ftsc
+from ftsc import ConfigError, Scenario
+from ftsc import _core
+
+
+def test_builtin_names_and_descriptions():
+    names = ftsc.scenarios()
+    assert {"case1", "case1-tsmc", "case2", "case2-do", "case1-pid"} <= set(names)
+    assert all(isinstance(d, str) and d for d in names.values())
+
+
+@pytest.mark.parametrize("name", ["case1", "case1-tsmc", "case1-pid", "case2", "case2-do"])
+def test_shipped_toml_equals_the_core_definition(name):
+    assert Scenario.builtin(name).to_dict() == Scenario(json.loads(_core.paper_scenario(name))).to_dict()
+
+
+def test_defaults_are_case1():
+    assert Scenario() == Scenario.builtin("case1").replace({"description": Scenario()["description"]})
+    d = Scenario().to_dict()
+    assert d["controller"]["position"] == {"alpha": 1.5, "beta": 0.1, "gamma": 0.8, "p": 7.0, "r": 5.0, "tau": 0.2, "kn": 1.0}
+    assert d["simulation"] == {"dt": 1e-3, "duration": 10.0, "record_every": 1}
+
+
+@pytest.mark.parametrize("name", ["case1", "case1-tsmc", "case1-pid", "case2-do"])
+def test_toml_round_trip(tmp_path, name):
+    sc = Scenario.builtin(name).replace({"plant.m": 0.7, "initial.attitude": [0.1, -0.1, 0.2]})
+    path = tmp_path / "s.toml"
+    sc.to_toml(path)
+    back = Scenario.from_toml(path)
+    assert back == sc
+    assert Scenario.from_toml_string(sc.to_toml()) == sc
+    assert Scenario.from_dict(sc.to_dict()) == sc
+
+
+def test_simulate_accepts_every_form(tmp_path):
+    by_name = ftsc.simulate("case1", simulation__duration=0.5)
+    path = tmp_path / "c.toml"
+    by_name.scenario.to_toml(path)
+    for form in (path, str(path), by_name.scenario, by_name.scenario.to_dict()):
+        assert ftsc.simulate(form).data.tobytes() == by_name.data.tobytes()
+
+
+def test_overrides_by_path_and_keyword():
+    a = Scenario.builtin("case2").replace({"controller.position.alpha": 2.0, "disturbance.1.amplitude": 1.0})
+    b = Scenario.builtin("case2").replace(controller__position__alpha=2.0, disturbance__1__amplitude=1.0)
+    assert a == b
+    assert a["controller.position.alpha"] == 2.0 and a["disturbance.1.amplitude"] == 1.0
+    # switching the controller kind starts from that kind's default gains
+    t = Scenario.builtin("case1").replace({"controller.kind": "tsmc", "controller.position.k2": 0.7})
+    assert t["controller.position"] == {"alpha": 1.5, "beta": 0.1, "q_over_p": 0.8, "k1": 1.0, "k2": 0.7, "e_min": 1e-6}
+    with pytest.raises(ConfigError, match=r"disturbance.*element 9"):
+        Scenario.builtin("case2").replace({"disturbance.9.amplitude": 1.0})
+
+
+def test_plant_mismatch_changes_only_the_plant():
+    nominal = ftsc.simulate("case1", simulation__duration=3.0)
+    heavy = ftsc.simulate("case1", {"simulation.duration": 3.0, "plant.m": 0.8})
+    # the controller still uses the nominal mass: hover thrust stays m g at rest
+    assert heavy.scenario["vehicle.m"] == 0.625 and heavy.scenario["plant.m"] == 0.8
+    assert heavy.thrust[0] == pytest.approx(nominal.thrust[0])
+    assert not np.allclose(heavy.position, nominal.position)
+    # with a plant identical to the model, the run is bit-identical
+    same = ftsc.simulate("case1", {"simulation.duration": 3.0, "plant.m": 0.625, "plant.kF": 2.103e-6})
+    assert same.data.tobytes() == nominal.data.tobytes()
+
+
+BAD_VALUES = [
+    ("controller.position.p", 6, "controller.position.p = 6: p and r must be odd integers with p > r > 0"),
+    ("controller.position.r", 9, "controller.position.p = 7: p and r must be odd integers with p > r > 0 (r = 9)"),
+    ("controller.attitude.p", 7.5, "controller.attitude.p = 7.5: p and r must be odd integers"),
+    ("controller.attitude.r", -1, "controller.attitude.r = -1: p and r must be odd integers"),
+    ("controller.position.gamma", 1.0, "controller.position.gamma = 1: must satisfy 0 < gamma < 1"),
+    ("controller.position.gamma", 0.0, "controller.position.gamma = 0: must satisfy 0 < gamma < 1"),
+    ("controller.position.alpha", 0.0, "controller.position.alpha = 0: must be > 0"),
+    ("controller.attitude.beta", -0.1, "controller.attitude.beta = -0.1: must be > 0"),
+    ("controller.attitude.tau", 0.0, "controller.attitude.tau = 0: must be > 0"),
+    ("controller.position.kn", -1.0, "controller.position.kn = -1: must be > 0"),
+    ("controller.filter.omega", 0.0, "controller.filter.omega = 0: must be > 0"),
+    ("controller.filter.zeta", -1.0, "controller.filter.zeta = -1: must be > 0"),
+    ("vehicle.m", 0.0, "vehicle.m = 0: must be > 0"),
+    ("vehicle.L", -0.1, "vehicle.L = -0.1: must be > 0"),
+    ("vehicle.kF", 0.0, "vehicle.kF = 0: must be > 0"),
+    ("vehicle.kM", 0.0, "vehicle.kM = 0: must be > 0"),
+    ("vehicle.Ix", 0.0, "vehicle.Ix = 0: must be > 0"),
+    ("vehicle.Iy", -1.0, "vehicle.Iy = -1: must be > 0"),
+    ("vehicle.Iz", 0.0, "vehicle.Iz = 0: must be > 0"),
+    ("vehicle.g", 0.0, "vehicle.g = 0: must be > 0"),
+    ("plant.m", -0.5, "plant.m = -0.5: must be > 0"),
+    ("simulation.dt", 0.0, "simulation.dt = 0: must be > 0"),
+    ("simulation.dt", 20.0, "simulation.dt = 20: must not exceed simulation.duration = 10"),
+    ("simulation.duration", -1.0, "simulation.duration = -1: must be > 0"),
+    ("simulation.record_every", 0, "simulation.record_every = 0: must be an integer >= 1"),
+    ("actuators.omega_min", -1.0, "actuators.omega_min = -1: must be >= 0"),
+    ("actuators.omega_max", 0.0, "actuators.omega_max = 0: must be > actuators.omega_min = 0"),
+]
+
+
+@pytest.mark.parametrize("path,value,message", BAD_VALUES)
+def test_bad_values_name_field_value_and_rule(path, value, message):
+    with pytest.raises(ConfigError) as info:
+        Scenario().replace({path: value})
+    assert str(info.value).startswith(message)
+    assert isinstance(info.value, ValueError)
+
+
+def test_observer_gain_must_be_positive_when_on():
+    Scenario().replace({"observer.position.kd": -1.0})  # off: not used
+    with pytest.raises(ConfigError, match=r"^observer.position.kd = -1: must be > 0 when the observer is enabled"):
+        Scenario().replace({"observer.position.kd": -1.0, "observer.position.enabled": True})
+
+
+@pytest.mark.parametrize("kind,path,value,message", [
+    ("tsmc", "controller.position.q_over_p", 1.2, "controller.position.q_over_p = 1.2: must satisfy 0 < q_over_p < 1"),
+    ("tsmc", "controller.attitude.k2", 0.0, "controller.attitude.k2 = 0: must be > 0"),
+    ("tsmc", "controller.attitude.e_min", 0.0, "controller.attitude.e_min = 0: must be > 0"),
+    ("pid", "controller.position.ki", -1.0, "controller.position.ki = -1: must be >= 0"),
+    ("pid", "controller.attitude.kd", 0.0, "controller.attitude.kd = 0: must be > 0"),
+])
+def test_bad_baseline_gains(kind, path, value, message):
+    with pytest.raises(ConfigError) as info:
+        Scenario().replace({"controller.kind": kind, path: value})
+    assert str(info.value).startswith(message)
+
+
+@pytest.mark.parametrize("data,message", [
+    ({"simulation": {"dtt": 1e-3}}, "simulation.dtt: unknown key; did you mean 'dt'?"),
+    ({"controler": {}}, "controler: unknown key; did you mean 'controller'?"),
+    ({"controller": {"position": {"alpah": 1.0}}}, "controller.position.alpah: unknown key; did you mean 'alpha'?"),
+    ({"controller": {"kind": "tsmc", "position": {"gamma": 0.5}}}, "controller.position.gamma: unknown key"),
+    ({"observer": {"position": {"k_d": 5}}}, "observer.position.k_d: unknown key; did you mean 'kd'?"),
+    ({"disturbance": [{"chanel": "x"}]}, "disturbance.0.chanel: unknown key; did you mean 'channel'?"),
+    ({"plant": {"mass": 1.0}}, "plant.mass: unknown key"),
+])
+def test_unknown_keys_suggest_the_closest(data, message):
+    with pytest.raises(ConfigError) as info:
+        Scenario(data)
+    assert str(info.value).startswith(message)
+
+
+@pytest.mark.parametrize("data,message", [
+    ({"controller": {"kind": "fsmc"}}, "controller.kind = 'fsmc': must be one of 'ftsc', 'pid', 'tsmc' (did you mean 'tsmc'?)"),
+    ({"disturbance": [{"channel": "w"}]}, "disturbance.0.channel = 'w': must be one of"),
+    ({"disturbance": [{"kind": "cosine"}]}, "disturbance.0.kind = 'cosine': must be one of 'constant', 'sine'"),
+    ({"reference": {"kind": "circle"}}, "reference.kind = 'circle': must be one of 'constant'"),
+    ({"plant": {"model": "rigid"}}, "plant.model = 'rigid': must be one of 'paper'"),
+    ({"simulation": {"dt": "0.001"}}, "simulation.dt = '0.001': must be a number"),
+    ({"simulation": {"dt": True}}, "simulation.dt = True: must be a number"),
+    ({"simulation": {"record_every": 2.5}}, "simulation.record_every = 2.5: must be an integer"),
+    ({"observer": {"position": {"enabled": 1}}}, "observer.position.enabled = 1: must be true or false"),
+    ({"initial": {"position": [0, 0]}}, "initial.position = [0, 0]: must be an array of 3 numbers"),
+    ({"initial": {"position": [0, math.nan, 0]}}, "initial.position.1 = nan: must be a finite number"),
+    ({"reference": {"yaw": math.inf}}, "reference.yaw = inf: must be a finite number"),
+    ({"disturbance": [{"amplitude": -math.inf}]}, "disturbance.0.amplitude = -inf: must be a finite number"),
+    ({"simulation": 3}, "simulation = 3: must be a table"),
+    ({"disturbance": 3}, "disturbance = 3: must be an array of tables"),
+])
+def test_wrong_types_and_choices(data, message):
+    with pytest.raises(ConfigError) as info:
+        Scenario(data)
+    assert str(info.value).startswith(message), str(info.value)
+
+
+def test_numpy_values_are_accepted():
+    sc = Scenario({"initial": {"position": np.array([0.1, 0.2, 0.3])}, "simulation": {"dt": np.float64(2e-3)}})
+    assert sc["initial.position"] == [0.1, 0.2, 0.3] and sc["simulation.dt"] == 2e-3
+
+
+def test_bad_toml_file(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[simulation]\ndt = = 1\n")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        Scenario.from_toml(bad)
+    unknown = tmp_path / "unknown.toml"
+    unknown.write_text("[simulation]\nduraton = 5.0\n")
+    with pytest.raises(ConfigError, match=r"unknown.toml: simulation.duraton: unknown key; did you mean 'duration'"):
+        ftsc.simulate(unknown)
+    with pytest.raises(ConfigError, match="does not exist"):
+        ftsc.simulate(tmp_path / "missing.toml")
+    with pytest.raises(ConfigError, match=r"unknown scenario 'case3'; did you mean"):
+        ftsc.simulate("case3")
+
+
+def test_recording_too_large_is_refused_before_running():
+    with pytest.raises(ConfigError, match=r"^simulation.record_every = 1: the recording would take"):
+        ftsc.simulate("case1", simulation__duration=2e3, simulation__dt=1e-5)
+
+
+def test_random_garbage_never_escapes_as_anything_but_config_error():
+    rng = random.Random(7)
+    keys = ["simulation", "dt", "duration", "controller", "kind", "position", "p", "r", "alpha", "disturbance",
+            "channel", "amplitude", "plant", "m", "observer", "kd", "enabled", "initial", "attitude", "zzz"]
+    values = [0, -1, 1, 2.5, 7, 6, 1e308, -1e-308, "x", "ftsc", "tsmc", True, None, [], [1, 2, 3], {}, [{}], math.nan]
+
+    def tree(depth):
+        if depth == 0 or rng.random() < 0.3:
+            return rng.choice(values)
+        return {rng.choice(keys): tree(depth - 1) for _ in range(rng.randint(1, 3))}
+
+    for _ in range(500):
+        data = tree(3)
+        if not isinstance(data, dict):
+            data = {"simulation": data}
+        try:
+            sc = Scenario(data)
+        except ConfigError:
+            continue
+        ftsc.simulate(sc.replace({"simulation.duration": min(sc["simulation.duration"], 0.05), "simulation.dt": 1e-3}))
