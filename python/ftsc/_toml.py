@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import sys
 from collections.abc import Mapping
 from typing import Any
@@ -35,6 +36,13 @@ def _value(v: Any) -> str:
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
 
 
+_BARE = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _key(k: str) -> str:
+    return k if _BARE.match(k) else json.dumps(k, ensure_ascii=False)
+
+
 def _is_table_array(v: Any) -> bool:
     return isinstance(v, (list, tuple)) and len(v) > 0 and all(isinstance(x, Mapping) for x in v)
 
@@ -44,16 +52,16 @@ def _table(out: list[str], path: str, table: Mapping[str, Any]) -> None:
     if path and (scalars or not any(isinstance(v, Mapping) for v in table.values())):
         out.append(f"\n[{path}]")
     for k, v in scalars:
-        out.append(f"{k} = {_value(v)}")
+        out.append(f"{_key(k)} = {_value(v)}")
     for k, v in table.items():
-        sub = f"{path}.{k}" if path else k
+        sub = f"{path}.{_key(k)}" if path else _key(k)
         if isinstance(v, Mapping):
             _table(out, sub, v)
         elif _is_table_array(v):
             for item in v:
                 out.append(f"\n[[{sub}]]")
                 for ik, iv in item.items():
-                    out.append(f"{ik} = {_value(iv)}")
+                    out.append(f"{_key(ik)} = {_value(iv)}")
 
 
 def dumps(data: Mapping[str, Any]) -> str:

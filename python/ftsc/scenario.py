@@ -178,14 +178,17 @@ class Scenario:
     :class:`ftsc.ConfigError` naming the field.
     """
 
-    __slots__ = ("_data", "_json")
+    __slots__ = ("_data", "_json", "_montecarlo")
 
     def __init__(self, data: Mapping[str, Any] | None = None):
-        resolved = resolve(data or {})
+        data = dict(data or {})
+        montecarlo = data.pop("montecarlo", None)
+        resolved = resolve(data)
         text = json.dumps(resolved)
         _core.validate(text)  # value checks (SPEC §5 gains, positivity, ordering)
         self._data = resolved
         self._json = text
+        self._montecarlo = _montecarlo_table(self, montecarlo)
 
     # --- constructors -----------------------------------------------------------
     @classmethod
@@ -218,15 +221,23 @@ class Scenario:
 
     # --- views ------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        """The full resolved scenario (a deep copy)."""
-        return copy.deepcopy(self._data)
+        """The full resolved scenario (a deep copy), with its ``montecarlo`` table if any."""
+        out = copy.deepcopy(self._data)
+        if self._montecarlo:
+            out["montecarlo"] = copy.deepcopy(self._montecarlo)
+        return out
+
+    @property
+    def montecarlo(self) -> dict[str, Any]:
+        """The ``[montecarlo]`` table (``n``, ``seed``, ``vary``), empty if none."""
+        return copy.deepcopy(self._montecarlo)
 
     def to_json(self) -> str:
         return self._json
 
     def to_toml(self, path: str | os.PathLike[str] | None = None) -> str:
         """The full scenario as TOML text; also written to `path` when given."""
-        text = _toml_dumps(self._data)
+        text = _toml_dumps(self.to_dict())
         if path is not None:
             Path(path).write_text(text, encoding="utf-8")
         return text
@@ -262,7 +273,7 @@ class Scenario:
         return Scenario(data)
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Scenario) and self._data == other._data
+        return isinstance(other, Scenario) and self._data == other._data and self._montecarlo == other._montecarlo
 
     def __hash__(self) -> int:
         return hash(self._json)
@@ -271,7 +282,34 @@ class Scenario:
         return f"Scenario(name={self.name!r}, controller={self._data['controller']['kind']!r})"
 
     def __reduce__(self):
-        return (Scenario, (self._data,))
+        return (Scenario, (self.to_dict(),))
+
+
+_MONTECARLO_KEYS = ("n", "seed", "vary")
+
+
+def _montecarlo_table(sc: Scenario, table: Any) -> dict[str, Any]:
+    """Checks a ``[montecarlo]`` table: ``n`` and ``seed`` integers, ``vary`` a table
+    of field path → distribution (see :mod:`ftsc.batch`)."""
+    if table is None:
+        return {}
+    if not isinstance(table, Mapping):
+        raise _fail("montecarlo", table, "must be a table")
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        if key not in _MONTECARLO_KEYS:
+            raise _unknown("montecarlo", key, list(_MONTECARLO_KEYS))
+        if key in ("n", "seed"):
+            v = _number(f"montecarlo.{key}", value, integer=True)
+            if v < 0:
+                raise _fail(f"montecarlo.{key}", value, "must be >= 0")
+            out[key] = v
+        else:
+            from .batch import parse_distribution, vary_spec
+
+            vary_spec(sc, value)  # paths and parameters
+            out[key] = {str(p): str(parse_distribution(f"montecarlo.vary.{p}", d)) for p, d in value.items()}
+    return out
 
 
 def _scenario_dir():

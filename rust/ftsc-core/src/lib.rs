@@ -16,6 +16,7 @@
 //! ```
 
 pub mod actuators;
+pub mod batch;
 pub mod closed_loop;
 pub mod controller;
 pub mod decoupling;
@@ -28,6 +29,7 @@ pub mod metrics;
 pub mod observer;
 pub mod plant;
 pub mod reference;
+pub mod rng;
 pub mod scenario;
 
 pub use closed_loop::{simulate, simulate_with, Run};

@@ -4,9 +4,11 @@
 //! core validates values); results come back as numpy arrays. Every core error maps
 //! to an exception defined in `ftsc.errors`; long runs release the GIL.
 
+use ftsc_core::batch::{self, Sampler, Status, TrajectorySpec, Variation};
 use ftsc_core::closed_loop::{Run, N_COLUMNS, SIGNALS};
 use ftsc_core::metrics::{CHANNELS, CONTROLS};
 use ftsc_core::{Error, Scenario};
+use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -80,12 +82,101 @@ fn paper_scenario(name: &str) -> PyResult<String> {
         .ok_or_else(|| ConfigError::new_err(format!("unknown paper scenario {name:?}; choose one of {:?}", Scenario::PAPER_NAMES)))
 }
 
+fn sampler(scenario_json: &str, vary_json: &str) -> PyResult<Sampler> {
+    let sc = parse(scenario_json)?;
+    let vary: Vec<Variation> = serde_json::from_str(vary_json)
+        .map_err(|e| ConfigError::new_err(format!("montecarlo.vary: {e}")))?;
+    Python::attach(|py| Sampler::new(&sc, vary).map_err(|e| to_py_err(py, e)))
+}
+
+/// Runs `start..stop` of a Monte Carlo batch on `threads` threads (0: all cores),
+/// with the GIL released. Returns `{"values": (m, n_vary), "status": (m,) uint8,
+/// "messages": list[str], "metrics": (m, 8, 6), "trajectories": (m, rows, 48) or
+/// None}`; `trajectory_every` > 0 keeps every that many recorded samples.
+#[pyfunction]
+#[pyo3(signature = (scenario_json, vary_json, seed, start, stop, threads = 0, trajectory_every = 0))]
+#[allow(clippy::too_many_arguments)]
+fn monte_carlo_chunk<'py>(
+    py: Python<'py>,
+    scenario_json: &str,
+    vary_json: &str,
+    seed: u64,
+    start: u64,
+    stop: u64,
+    threads: usize,
+    trajectory_every: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    if stop < start {
+        return Err(ConfigError::new_err(format!("run range {start}..{stop} is empty or reversed")));
+    }
+    let s = sampler(scenario_json, vary_json)?;
+    let traj = (trajectory_every > 0).then_some(TrajectorySpec { every: trajectory_every });
+    let outcomes = py
+        .detach(|| batch::run_range(&s, seed, start, stop, threads, traj))
+        .map_err(|e| to_py_err(py, e))?;
+    let m = outcomes.len();
+    let nv = s.len();
+    let mut values = Vec::with_capacity(m * nv);
+    let mut status = Vec::with_capacity(m);
+    let mut messages = Vec::with_capacity(m);
+    let mut metrics = Vec::with_capacity(m * 48);
+    for o in &outcomes {
+        values.extend_from_slice(&o.values);
+        status.push(o.status as u8);
+        messages.push(o.message.clone());
+        for (_, arr) in o.metrics.arrays() {
+            metrics.extend_from_slice(&arr);
+        }
+    }
+    let out = PyDict::new(py);
+    out.set_item("values", Array2::from_shape_vec((m, nv), values).expect("m × n_vary").into_pyarray(py))?;
+    out.set_item("status", PyArray1::from_vec(py, status))?;
+    out.set_item("messages", messages)?;
+    out.set_item("metrics", Array3::from_shape_vec((m, 8, 6), metrics).expect("m × 8 × 6").into_pyarray(py))?;
+    if traj.is_some() {
+        let rows = outcomes.iter().find_map(|o| o.trajectory.as_ref().map(|t| t.len() / N_COLUMNS));
+        let rows = rows.unwrap_or(0);
+        let mut data = Vec::with_capacity(m * rows * N_COLUMNS);
+        for o in outcomes {
+            match o.trajectory {
+                Some(t) if t.len() == rows * N_COLUMNS => data.extend_from_slice(&t),
+                Some(_) => {
+                    return Err(ConfigError::new_err(
+                        "trajectories need the same number of samples in every run: \
+                         do not vary simulation.dt, simulation.duration or simulation.record_every",
+                    ))
+                }
+                None => data.extend(std::iter::repeat_n(f64::NAN, rows * N_COLUMNS)),
+            }
+        }
+        out.set_item("trajectories", Array3::from_shape_vec((m, rows, N_COLUMNS), data).expect("m × rows × 48").into_pyarray(py))?;
+    } else {
+        out.set_item("trajectories", py.None())?;
+    }
+    Ok(out)
+}
+
+/// Run `run`'s sampled values and its scenario as JSON (or the reason it is invalid).
+#[pyfunction]
+fn monte_carlo_sample(scenario_json: &str, vary_json: &str, seed: u64, run: u64) -> PyResult<(Vec<f64>, Option<String>, String)> {
+    let s = sampler(scenario_json, vary_json)?;
+    let (values, sc) = s.sample(seed, run);
+    Ok(match sc {
+        Ok(sc) => (values, Some(sc.to_json()), String::new()),
+        Err(e) => (values, None, e.to_string()),
+    })
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(paper_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(monte_carlo_chunk, m)?)?;
+    m.add_function(wrap_pyfunction!(monte_carlo_sample, m)?)?;
+    m.add("STATUS", Status::NAMES.to_vec())?;
+    m.add("METRICS", ftsc_core::metrics::Metrics::NAMES.to_vec())?;
     m.add("SIGNALS", SIGNALS.to_vec())?;
     m.add("N_COLUMNS", N_COLUMNS)?;
     m.add("CHANNELS", CHANNELS.to_vec())?;

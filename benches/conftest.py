@@ -1,0 +1,6 @@
+"""Benchmarks: `python -m pytest benches` (after `pip install '.[bench]'`)."""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
