@@ -18,11 +18,18 @@ from .errors import ConfigError, DivergenceError, FtscError
 from .result import LABELS, SIGNALS, SimResult, load
 from .scenario import Scenario, scenarios
 from .simulation import simulate
+from . import metrics, plot, report, theory
+from .metrics import compare
 
 __version__ = _core.__version__
 
 __all__ = [
     "simulate",
+    "metrics",
+    "compare",
+    "plot",
+    "theory",
+    "report",
     "Scenario",
     "scenarios",
     "SimResult",

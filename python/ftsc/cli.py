@@ -1,0 +1,241 @@
+"""The ``ftsc`` command (also ``python -m ftsc``).
+
+    ftsc reproduce [--out DIR] [--format png,pdf,svg] [--dpi N] [--quiet]
+    ftsc run SCENARIO [--out DIR] [--plot] [--set PATH=VALUE ...] [--format ...] [--dpi N]
+    ftsc list
+
+``reproduce`` runs the paper's cases and writes every figure, ``metrics.csv``,
+``theory.csv`` and ``report.md`` (see :mod:`ftsc.report`). ``run`` runs one
+built-in scenario or TOML file, prints its metrics and, with ``--out``, saves the
+result (``.npz``), the resolved scenario (``.toml``) and the metrics (``.csv``);
+``--plot`` adds the figures. Figures are drawn with matplotlib's Agg backend.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import re
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+__all__ = ["main"]
+
+DEFAULT_OUT = "ftsc-out"
+
+
+def _agg() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+
+
+def _formats(text: str) -> list[str]:
+    fmts = [f.strip().lower().lstrip(".") for f in text.split(",") if f.strip()]
+    bad = [f for f in fmts if f not in ("png", "pdf", "svg")]
+    if bad or not fmts:
+        raise argparse.ArgumentTypeError(f"formats are png, pdf, svg (comma-separated), not {text!r}")
+    return fmts
+
+
+def _override(text: str) -> tuple[str, Any]:
+    from ._toml import tomllib
+
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"--set takes PATH=VALUE (e.g. controller.position.alpha=2), not {text!r}")
+    path, raw = (p.strip() for p in text.split("=", 1))
+    if not path:
+        raise argparse.ArgumentTypeError(f"--set {text!r}: empty path")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw  # a bare word: a string (e.g. controller.kind=tsmc)
+    return path, value
+
+
+def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    p = argparse.ArgumentParser(prog="ftsc", description="Finite-time synergetic control of quadrotors: simulate, compare, reproduce the paper.")
+    p.add_argument("--version", action="version", version=f"ftsc {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    rp = sub.add_parser("reproduce", help="run the paper's cases; write figures, metrics.csv, theory.csv, report.md")
+    rp.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"output directory (default: {DEFAULT_OUT})")
+    rp.add_argument("--format", type=_formats, default=["png"], metavar="FMT", help="figure formats, comma-separated: png, pdf, svg (default: png)")
+    rp.add_argument("--dpi", type=int, default=150, help="PNG resolution (default: 150)")
+    rp.add_argument("--quiet", "-q", action="store_true", help="print only the summary")
+
+    run = sub.add_parser("run", help="run one scenario (built-in name or TOML file) and print its metrics")
+    run.add_argument("scenario", metavar="SCENARIO", help="built-in name (see `ftsc list`) or path to a .toml file")
+    run.add_argument("--out", default=None, metavar="DIR", help="write the result (.npz), scenario (.toml) and metrics (.csv) here")
+    run.add_argument("--plot", action="store_true", help=f"also write the figures (to --out, default {DEFAULT_OUT})")
+    run.add_argument("--set", dest="overrides", type=_override, action="append", default=[], metavar="PATH=VALUE", help="change a field, e.g. --set controller.position.alpha=2 (repeatable)")
+    run.add_argument("--format", type=_formats, default=["png"], metavar="FMT", help="figure formats (default: png)")
+    run.add_argument("--dpi", type=int, default=150, help="PNG resolution (default: 150)")
+
+    sub.add_parser("list", help="list the built-in scenarios")
+    return p
+
+
+# --- commands ---------------------------------------------------------------------------------
+def _cmd_list(args: argparse.Namespace) -> int:
+    from .scenario import scenarios
+
+    items = scenarios()
+    width = max(len(n) for n in items)
+    for name, desc in items.items():
+        print(f"{name:<{width}}  {desc}")
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    _agg()
+    from .report import reproduce
+
+    out = Path(args.out)
+    print(f"ftsc reproduce: writing to {out}/")
+    rep = reproduce(out, formats=args.format, dpi=args.dpi, log=None if args.quiet else print)
+    print()
+    for c in rep.claims:
+        print(f"  claim {c.number}: {c.statement} — {c.verdict.upper()}")
+        print(f"           {c.summary}")
+    print()
+    print(f"wrote {len(rep.files)} files to {out}/ in {rep.seconds:.1f} s; read {out / 'report.md'}")
+    return 0
+
+
+def _fmt(v: float) -> str:
+    return "—" if math.isnan(v) else f"{v:.4g}"
+
+
+def _print_metrics(result: Any) -> None:
+    from .metrics import CONTROL_METRICS, METRICS
+
+    chans = list(result.channels)
+    ctrls = list(result.controls)
+    w = 11
+    print(f"{'metric':<14}" + "".join(f"{c:>{w}}" for c in chans))
+    for m in METRICS:
+        if m in CONTROL_METRICS:
+            continue
+        print(f"{m:<14}" + "".join(f"{_fmt(float(v)):>{w}}" for v in result.metrics[m]))
+    print(f"{'':<14}" + "".join(f"{c:>{w}}" for c in ctrls))
+    for m in METRICS:
+        if m in CONTROL_METRICS:
+            print(f"{m:<14}" + "".join(f"{_fmt(float(v)):>{w}}" for v in result.metrics[m]))
+
+
+def _slug(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("_") or "run"
+
+
+def _write_run(result: Any, out: Path) -> list[Path]:
+    from .metrics import CONTROL_METRICS, METRICS
+
+    out.mkdir(parents=True, exist_ok=True)
+    stem = _slug(result.name)
+    files = [result.save(out / f"{stem}.npz")]
+    toml = out / f"{stem}.toml"
+    result.scenario.to_toml(toml)
+    files.append(toml)
+    mpath = out / f"{stem}-metrics.csv"
+    with mpath.open("w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(["run", "metric", "channel", "value"])
+        for m in METRICS:
+            chans = result.controls if m in CONTROL_METRICS else result.channels
+            for ch, v in zip(chans, result.metrics[m]):
+                w.writerow([result.name, m, ch, repr(float(v))])
+    files.append(mpath)
+    return files
+
+
+def _plot_run(result: Any, out: Path, formats: Sequence[str], dpi: int) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    from . import plot
+
+    out.mkdir(parents=True, exist_ok=True)
+    stem = _slug(result.name)
+    sc = result.scenario
+    figures = [
+        ("overview", lambda: plot.overview(result)),
+        ("position", lambda: plot.position(result, title=f"Position tracking — {result.name}")),
+        ("attitude", lambda: plot.attitude(result, title=f"Attitude — {result.name}")),
+        ("position_control", lambda: plot.position_control(result, title=f"Position controller outputs — {result.name}")),
+        ("attitude_control", lambda: plot.attitude_control(result, title=f"Attitude controller outputs — {result.name}")),
+        ("trajectory", lambda: plot.trajectory(result, title=f"3-D trajectory — {result.name}")),
+    ]
+    if sc["disturbance"] or sc["observer.position.enabled"] or sc["observer.attitude.enabled"]:
+        figures.append(("disturbance", lambda: plot.disturbance(result, title=f"Disturbance and its estimate — {result.name}")))
+    if sc["controller.kind"] == "ftsc" and result.success:
+        figures.append(("convergence", lambda: plot.convergence(result)))
+    files: list[Path] = []
+    for kind, make in figures:
+        fig = make()
+        try:
+            files += plot.save(fig, out / f"{stem}-{kind}", formats=formats, dpi=dpi)
+        finally:
+            plt.close(fig)
+    return files
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .errors import DivergenceError
+    from .scenario import as_scenario
+    from .simulation import simulate
+
+    sc = as_scenario(args.scenario)
+    if args.overrides:
+        sc = sc.replace(dict(args.overrides))
+    t0 = time.perf_counter()
+    status = 0
+    try:
+        result = simulate(sc)
+    except DivergenceError as e:
+        print(f"ftsc run: {sc.name}: {e.message} (t = {e.t:g} s)", file=sys.stderr)
+        if e.result is None:
+            return 1
+        result, status = e.result, 1
+    elapsed = time.perf_counter() - t0
+    desc = sc["description"]
+    print(f"{result.name}: {desc}" if desc else result.name)
+    print(f"{len(result)} samples, t = 0…{result.t[-1]:g} s, {result.steps} steps in {elapsed * 1e3:.0f} ms, {result.message}")
+    print()
+    _print_metrics(result)
+    files: list[Path] = []
+    if args.out is not None:
+        files += _write_run(result, Path(args.out))
+    if args.plot:
+        _agg()
+        files += _plot_run(result, Path(args.out or DEFAULT_OUT), args.format, args.dpi)
+    if files:
+        print()
+        for f in files:
+            print(f"  wrote {f}")
+    return status
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``ftsc`` console script; returns the exit status."""
+    from .errors import ConfigError
+
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return {"reproduce": _cmd_reproduce, "run": _cmd_run, "list": _cmd_list}[args.command](args)
+    except ConfigError as e:
+        print(f"ftsc {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # pragma: no cover - e.g. `ftsc list | head`
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

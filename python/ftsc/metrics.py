@@ -1,0 +1,317 @@
+"""Run metrics (SPEC §12): signal-level functions, per-run metrics, and a
+side-by-side comparison of several runs.
+
+``ftsc.metrics(result)`` is :func:`metrics` (the module is callable);
+``ftsc.compare(results)`` is :func:`compare`.
+
+The core computes the full-run metrics online (``SimResult.metrics``);
+:func:`metrics` returns those, or recomputes them in NumPy from the recorded
+signals — over the whole run or over a window ``t >= t_from`` (for example the
+IAE after a disturbance switches on at t = 3 s).
+
+Conventions (the same as the core's, SPEC §12):
+
+- Integrals (IAE = ∫|e|, ISE = ∫e², ITAE = ∫t|e|, effort = ∫U²) use the trapezoid
+  rule on the recorded samples. In a window, the integral runs over the recorded
+  samples with ``t >= t_from``, and ITAE keeps the absolute time ``t`` as weight.
+- ``final_error`` is the signed error at the last sample.
+- ``overshoot`` is ``max(0, max sign(step)·e)``: how far past the reference the
+  channel went, in the channel's units (m or rad), not a percentage. ``NaN`` for
+  channels without a step reference (φ and θ, whose references come from the
+  attitude command filter, and any channel whose step is zero).
+- ``settling_time`` is the time of the last sample with ``|e| > 0.02 |step|``; the
+  window's start (0 for the full run) if there is none; ``NaN`` if the last sample
+  is outside the band or the channel has no step.
+- ``chattering`` is the total variation ``Σ |U_{k+1} − U_k|`` of each control. The
+  core sums it over every integration step; recomputed here it is over the
+  recorded samples, which is the same thing when ``record_every = 1`` (the
+  default) and a lower bound otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import types
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "METRICS",
+    "CONTROL_METRICS",
+    "trapezoid",
+    "iae",
+    "ise",
+    "itae",
+    "effort",
+    "final_error",
+    "overshoot",
+    "settling_time",
+    "total_variation",
+    "step_sizes",
+    "metrics",
+    "compare",
+    "run_labels",
+]
+
+#: Metric names, in the core's order.
+METRICS: tuple[str, ...] = ("IAE", "ISE", "ITAE", "final_error", "overshoot", "settling_time", "effort", "chattering")
+#: Metrics over the control channels (Ux, Uy, Uz, τx, τy, τz); the others are over
+#: the tracking channels (x, y, z, φ, θ, ψ).
+CONTROL_METRICS: frozenset[str] = frozenset({"effort", "chattering"})
+
+#: Width of the settling band, as a fraction of the step (SPEC §12).
+SETTLING_BAND = 0.02
+
+
+# --- signal-level functions ---------------------------------------------------------
+def _signal(t: np.ndarray | None, y: Any) -> tuple[np.ndarray | None, np.ndarray]:
+    y = np.asarray(y, dtype=np.float64)
+    if y.ndim == 0 or y.ndim > 2:
+        raise ValueError(f"a signal must be (n,) or (n, channels), not {y.shape}")
+    if t is not None:
+        t = np.asarray(t, dtype=np.float64)
+        if t.ndim != 1 or t.shape[0] != y.shape[0]:
+            raise ValueError(f"t {t.shape} does not match the signal {y.shape}")
+    return t, y
+
+
+def trapezoid(t: Any, y: Any) -> np.ndarray | float:
+    """∫ y dt by the trapezoid rule along the first axis (0 for fewer than two
+    samples). `y` is ``(n,)`` (returns a float) or ``(n, k)`` (returns ``(k,)``)."""
+    t, y = _signal(t, y)
+    if y.shape[0] < 2:
+        out = np.zeros(y.shape[1:])
+    else:
+        h = np.diff(t).reshape((-1,) + (1,) * (y.ndim - 1))
+        out = np.sum(0.5 * h * (y[1:] + y[:-1]), axis=0)
+    return float(out) if y.ndim == 1 else out
+
+
+def iae(t: Any, e: Any) -> np.ndarray | float:
+    """Integral of the absolute error ∫|e| dt."""
+    return trapezoid(t, np.abs(np.asarray(e, dtype=np.float64)))
+
+
+def ise(t: Any, e: Any) -> np.ndarray | float:
+    """Integral of the squared error ∫e² dt."""
+    e = np.asarray(e, dtype=np.float64)
+    return trapezoid(t, e * e)
+
+
+def itae(t: Any, e: Any) -> np.ndarray | float:
+    """Integral of the time-weighted absolute error ∫t|e| dt (absolute time)."""
+    t, e = _signal(t, e)
+    w = t if e.ndim == 1 else t[:, None]
+    return trapezoid(t, w * np.abs(e))
+
+
+def effort(t: Any, u: Any) -> np.ndarray | float:
+    """Control effort ∫U² dt."""
+    u = np.asarray(u, dtype=np.float64)
+    return trapezoid(t, u * u)
+
+
+def final_error(e: Any) -> np.ndarray | float:
+    """The signed error at the last sample."""
+    _, e = _signal(None, e)
+    return float(e[-1]) if e.ndim == 1 else e[-1].copy()
+
+
+def _steps(step: Any, width: int | None) -> np.ndarray:
+    s = np.asarray(step, dtype=np.float64)
+    if width is None:
+        if s.ndim != 0:
+            raise ValueError("a (n,) signal takes a scalar step")
+        return s.reshape(1)
+    return np.broadcast_to(s, (width,)).astype(np.float64)
+
+
+def overshoot(e: Any, step: Any) -> np.ndarray | float:
+    """Peak excursion past the reference, ``max(0, max sign(step)·e)``, in the
+    signal's units. ``e = y − y_ref`` starts near ``−step``; a positive ``step``
+    overshoots where ``e > 0``. ``NaN`` where the step is 0 or NaN. `step` is a
+    scalar or one value per channel."""
+    _, e = _signal(None, e)
+    e2 = e[:, None] if e.ndim == 1 else e
+    steps = _steps(step, None if e.ndim == 1 else e.shape[1])
+    out = np.full(e2.shape[1], np.nan)
+    for k, s in enumerate(steps):
+        if np.isfinite(s) and s != 0.0 and e2.shape[0]:
+            out[k] = max(0.0, float(np.max(math.copysign(1.0, s) * e2[:, k])))
+    return float(out[0]) if e.ndim == 1 else out
+
+
+def settling_time(t: Any, e: Any, step: Any, band: float = SETTLING_BAND) -> np.ndarray | float:
+    """Time of the last sample with ``|e| > band·|step|``; ``t[0]`` if there is
+    none; ``NaN`` if the last sample is outside the band, or the step is 0/NaN."""
+    t, e = _signal(t, e)
+    e2 = e[:, None] if e.ndim == 1 else e
+    steps = _steps(step, None if e.ndim == 1 else e.shape[1])
+    out = np.full(e2.shape[1], np.nan)
+    for k, s in enumerate(steps):
+        if not (np.isfinite(s) and s != 0.0) or not e2.shape[0]:
+            continue
+        outside = np.abs(e2[:, k]) > band * abs(s)
+        if outside[-1]:
+            continue
+        idx = np.flatnonzero(outside)
+        out[k] = float(t[idx[-1]]) if idx.size else float(t[0])
+    return float(out[0]) if e.ndim == 1 else out
+
+
+def total_variation(u: Any) -> np.ndarray | float:
+    """Total variation ``Σ_k |u_{k+1} − u_k|`` along the first axis: the
+    chattering index of SPEC §12 when `u` is sampled at every integration step."""
+    _, u = _signal(None, u)
+    out = np.sum(np.abs(np.diff(u, axis=0)), axis=0)
+    return float(out) if u.ndim == 1 else out
+
+
+# --- per run -------------------------------------------------------------------------
+def step_sizes(scenario: Any) -> np.ndarray:
+    """The step ``reference − initial`` asked of x, y, z, ψ by a set-point
+    reference, as 6 values over x, y, z, φ, θ, ψ (NaN for φ, θ, for zero steps and
+    for references that are not set-points). Takes a :class:`ftsc.Scenario` or a
+    :class:`ftsc.SimResult`."""
+    sc = getattr(scenario, "scenario", scenario)
+    out = np.full(6, np.nan)
+    if sc["reference.kind"] != "constant":
+        return out
+    pd_, p0 = sc["reference.position"], sc["initial.position"]
+    for k in range(3):
+        out[k] = float(pd_[k]) - float(p0[k])
+    out[5] = float(sc["reference.yaw"]) - float(sc["initial.attitude"][2])
+    out[out == 0.0] = np.nan
+    return out
+
+
+def _window(t: np.ndarray, t_from: float | None, t_to: float | None) -> np.ndarray:
+    if len(t) < 2:
+        tol = 0.0
+    else:
+        tol = 1e-6 * float(np.min(np.diff(t)))
+    mask = np.ones(t.shape, dtype=bool)
+    if t_from is not None:
+        mask &= t >= t_from - tol
+    if t_to is not None:
+        mask &= t <= t_to + tol
+    return mask
+
+
+def metrics(result: Any, t_from: float | None = None, t_to: float | None = None, *, recompute: bool = False) -> dict[str, np.ndarray]:
+    """The SPEC §12 metrics of a run, as ``{name: array(6)}`` (see :data:`METRICS`).
+
+    Without a window (and with ``recompute=False``) these are the core's full-run
+    metrics (``result.metrics``). With ``t_from`` and/or ``t_to`` — or with
+    ``recompute=True`` — they are computed in NumPy from the recorded samples in
+    ``t_from <= t <= t_to`` (module docstring: the conventions; the chattering
+    index then sums over the recorded samples, identical to the core's when
+    ``record_every = 1``).
+    """
+    if t_from is None and t_to is None and not recompute:
+        return {k: np.array(v, dtype=np.float64) for k, v in result.metrics.items()}
+    mask = _window(result.t, t_from, t_to)
+    if not mask.any():
+        raise ValueError(f"no recorded sample in the window [{t_from}, {t_to}] (run covers {result.t[0]}…{result.t[-1]} s)")
+    t = result.t[mask]
+    e = result.error[mask]
+    u = np.hstack([result.virtual_control, result.torque])[mask]
+    step = step_sizes(result.scenario)
+    return {
+        "IAE": iae(t, e),
+        "ISE": ise(t, e),
+        "ITAE": itae(t, e),
+        "final_error": final_error(e),
+        "overshoot": overshoot(e, step),
+        "settling_time": settling_time(t, e, step),
+        "effort": effort(t, u),
+        "chattering": total_variation(u),
+    }
+
+
+# --- several runs --------------------------------------------------------------------
+def _short_label(result: Any) -> str:
+    sc = result.scenario
+    kind = str(sc["controller.kind"]).upper()
+    dos = [g for g in ("position", "attitude") if sc[f"observer.{g}.enabled"]]
+    return f"{kind} + DO" if dos else kind
+
+
+def run_labels(results: Sequence[Any]) -> list[str]:
+    """Short, distinct legend labels for runs: the controller (``FTSC``, ``TSMC``,
+    ``PID``; ``+ DO`` with an observer on) when that tells the runs apart, else the
+    run names (made unique with ``#2``, ``#3``, … if need be)."""
+    short = [_short_label(r) for r in results]
+    labels = short if len(set(short)) == len(short) else [r.name for r in results]
+    seen: dict[str, int] = {}
+    out = []
+    for lab in labels:
+        seen[lab] = seen.get(lab, 0) + 1
+        out.append(lab if seen[lab] == 1 else f"{lab} #{seen[lab]}")
+    return out
+
+
+def _as_runs(results: Any) -> list[tuple[str, Any]]:
+    if isinstance(results, Mapping):
+        return [(str(k), v) for k, v in results.items()]
+    if hasattr(results, "metrics") and hasattr(results, "scenario"):
+        results = [results]
+    results = list(results)
+    names = [r.name for r in results]
+    seen: dict[str, int] = {}
+    out = []
+    for n, r in zip(names, results):
+        seen[n] = seen.get(n, 0) + 1
+        out.append((n if seen[n] == 1 else f"{n}#{seen[n]}", r))
+    return out
+
+
+def compare(results: Any, metrics: Iterable[str] | None = None, t_from: float | None = None, t_to: float | None = None):
+    """Tabulates the metrics of several runs side by side.
+
+    `results` is a list of :class:`ftsc.SimResult` (columns named after the runs,
+    made unique if need be) or a dict ``{column name: result}``. Rows are
+    ``(metric, channel)`` — channels ``x, y, z, phi, theta, psi`` for the tracking
+    metrics, ``Ux, Uy, Uz, tau_x, tau_y, tau_z`` for ``effort`` and
+    ``chattering``. `t_from`/`t_to` select a window as in :func:`metrics`.
+
+    Returns a pandas DataFrame with a ``(metric, channel)`` MultiIndex, or, when
+    pandas is not installed, a dict ``{(metric, channel): {run: value}}``.
+    """
+    names = list(metrics) if metrics is not None else list(METRICS)
+    unknown = [m for m in names if m not in METRICS]
+    if unknown:
+        raise ValueError(f"unknown metric(s) {unknown}; known: {', '.join(METRICS)}")
+    runs = _as_runs(results)
+    if not runs:
+        raise ValueError("compare() needs at least one result")
+    per_run = {col: _metrics_module_fn(r, t_from, t_to) for col, r in runs}
+    first = runs[0][1]
+    rows: dict[tuple[str, str], dict[str, float]] = {}
+    for m in names:
+        chans = first.controls if m in CONTROL_METRICS else first.channels
+        for k, ch in enumerate(chans):
+            rows[(m, ch)] = {col: float(per_run[col][m][k]) for col, _ in runs}
+    try:
+        import pandas as pd
+    except ImportError:  # pragma: no cover - pandas is a test dependency
+        return rows
+    index = pd.MultiIndex.from_tuples(list(rows), names=["metric", "channel"])
+    return pd.DataFrame([list(v.values()) for v in rows.values()], index=index, columns=[c for c, _ in runs])
+
+
+_metrics_module_fn = metrics
+
+
+class _CallableModule(types.ModuleType):
+    """Lets ``ftsc.metrics(result)`` call :func:`metrics` while ``ftsc.metrics``
+    stays this module (``ftsc.metrics.compare``, ``ftsc.metrics.iae``, …)."""
+
+    def __call__(self, result: Any, t_from: float | None = None, t_to: float | None = None, *, recompute: bool = False) -> dict[str, np.ndarray]:
+        return _metrics_module_fn(result, t_from, t_to, recompute=recompute)
+
+
+sys.modules[__name__].__class__ = _CallableModule

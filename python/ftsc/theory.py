@@ -1,0 +1,214 @@
+"""Finite-time bounds of the FTSC design (SPEC §13; paper Lemma 3.1, (27), (31),
+(36)) next to the times the simulated loop actually takes.
+
+Lemma 3.1: if ``V̇ + a V + b V^g <= 0`` with ``a, b > 0``, ``0 < g < 1``, then V
+reaches 0 no later than
+
+    T(a, b, g, V0) = 1/(a (1 − g)) · ln((a V0^(1−g) + b) / b).
+
+- Reaching phase (31), per channel: ``a = 2 k_n``, ``b = (τ^(−r/p) − ε) 2^((r+p)/(2p))``,
+  ``g = (r+p)/(2p)``, ``V0 = s(0)²/2`` → ``T_r1``. ε is the bound on the observer's
+  estimation error (0 without a DO); the bound needs ``τ^(−r/p) > ε`` and is
+  infinite otherwise.
+- Sliding phase (36): ``a = 2α``, ``b = β 2^((γ+1)/2)``, ``g = (γ+1)/2``,
+  ``V0 = e(0)²/2`` → ``T_r2``; ``T_r = T_r1 + T_r2``.
+
+These bound the *ideal* design, in which ``ṡ`` is exactly what (23) asks. The
+simulated loop runs (25) as printed, which drops ``α ė + βγ|e|^(γ−1) ė`` from
+``ṡ`` (SPEC Errata), so a simulated time can exceed its bound; the tables here
+report both and say which way each channel goes. Nothing is clipped or hidden.
+
+Simulated times: the first recorded time after which ``|s|`` (resp. ``|e|``)
+stays inside the band ``max(rel_band·|x(0)|, abs_band)`` until the end of the
+run (defaults ``rel_band = 1e-3``, ``abs_band = 1e-6``); ``NaN`` if it is outside
+at the last sample. Note this differs from the 2 % ``settling_time`` metric
+(SPEC §12), a wider band on ``e`` only.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "lemma_time",
+    "reaching_time_bound",
+    "manifold_time_bound",
+    "entry_time",
+    "ftsc_gains",
+    "settling_time_bound",
+    "bound_rows",
+    "as_rows",
+    "CHANNELS",
+]
+
+CHANNELS: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi")
+_GROUP = ("position",) * 3 + ("attitude",) * 3
+
+
+def lemma_time(a: float, b: float, g: float, v0: float) -> float:
+    """Lemma 3.1, (27): the settling-time bound of ``V̇ + a V + b V^g <= 0``.
+
+    ``a, b > 0`` and ``0 < g < 1``; ``v0 >= 0``. Returns ``inf`` when ``b <= 0``
+    (the finite-time term is gone) and 0 when ``v0 = 0``."""
+    if not (a > 0.0 and 0.0 < g < 1.0):
+        raise ValueError(f"Lemma 3.1 needs a > 0 and 0 < g < 1 (a = {a}, g = {g})")
+    if v0 < 0.0 or not math.isfinite(v0):
+        raise ValueError(f"V0 must be finite and >= 0, not {v0}")
+    if b <= 0.0:
+        return math.inf
+    return 1.0 / (a * (1.0 - g)) * math.log((a * v0 ** (1.0 - g) + b) / b)
+
+
+def reaching_time_bound(s0: float, tau: float, r: int, p: int, kn: float, epsilon: float = 0.0) -> float:
+    """``T_r1`` of (31) for one channel, from ``s(0)`` (SPEC §13)."""
+    a1 = 2.0 * kn
+    a3 = (r + p) / (2.0 * p)
+    a2 = (tau ** (-r / p) - epsilon) * 2.0 ** a3
+    return lemma_time(a1, a2, a3, 0.5 * s0 * s0)
+
+
+def manifold_time_bound(e0: float, alpha: float, beta: float, gamma: float) -> float:
+    """``T_r2`` of (36) for one channel, from ``e(0)`` (``V0 = e(0)²/2``)."""
+    b3 = (gamma + 1.0) / 2.0
+    return lemma_time(2.0 * alpha, beta * 2.0**b3, b3, 0.5 * e0 * e0)
+
+
+def entry_time(t: Any, y: Any, band: float) -> float:
+    """The first sample time after which ``|y| <= band`` holds to the end; ``t[0]``
+    if it always holds, ``NaN`` if the last sample is outside the band."""
+    t = np.asarray(t, dtype=np.float64)
+    y = np.abs(np.asarray(y, dtype=np.float64))
+    if t.shape != y.shape or t.ndim != 1 or not t.size:
+        raise ValueError("t and y must be 1-D arrays of the same, non-zero length")
+    outside = ~(y <= band)  # NaN counts as outside
+    if outside[-1]:
+        return math.nan
+    idx = np.flatnonzero(outside)
+    return float(t[idx[-1] + 1]) if idx.size else float(t[0])
+
+
+def ftsc_gains(scenario: Any) -> dict[str, dict[str, float]]:
+    """The FTSC gains of a scenario, ``{"position": {...}, "attitude": {...}}``.
+    Raises ``ValueError`` for another controller (the bounds are FTSC's)."""
+    sc = getattr(scenario, "scenario", scenario)
+    kind = sc["controller.kind"]
+    if kind != "ftsc":
+        raise ValueError(f"the theory bounds are for the FTSC design; this scenario's controller is {kind!r}")
+    return {g: {k: sc[f"controller.{g}.{k}"] for k in ("alpha", "beta", "gamma", "p", "r", "tau", "kn")} for g in ("position", "attitude")}
+
+
+def _epsilon(epsilon: Any) -> list[float]:
+    if isinstance(epsilon, Mapping):
+        unknown = set(epsilon) - {"position", "attitude"}
+        if unknown:
+            raise ValueError(f"epsilon keys are 'position' and 'attitude', not {sorted(unknown)}")
+        return [float(epsilon.get(g, 0.0)) for g in _GROUP]
+    eps = np.broadcast_to(np.asarray(epsilon, dtype=np.float64), (6,))
+    if np.any(eps < 0) or not np.all(np.isfinite(eps)):
+        raise ValueError(f"epsilon must be finite and >= 0, not {epsilon}")
+    return [float(v) for v in eps]
+
+
+def bound_rows(
+    scenario: Any,
+    epsilon: Any = 0.0,
+    *,
+    rel_band: float = 1e-3,
+    abs_band: float = 1e-6,
+    until: float | None = None,
+) -> list[dict[str, Any]]:
+    """:func:`settling_time_bound` as a plain list of six row dicts (x … ψ), each
+    with a ``channel`` key; needs no pandas."""
+    from .result import SimResult
+    from .simulation import simulate
+
+    result = scenario if isinstance(scenario, SimResult) else simulate(scenario)
+    gains = ftsc_gains(result)
+    eps = _epsilon(epsilon)
+    t = result.t
+    s, e = result.sliding, result.error
+    if until is not None:
+        keep = t <= until + 1e-9
+        t, s, e = t[keep], s[keep], e[keep]
+    rows = []
+    for k, ch in enumerate(CHANNELS):
+        g = gains[_GROUP[k]]
+        s0, e0 = float(s[0, k]), float(e[0, k])
+        tr1 = reaching_time_bound(s0, g["tau"], g["r"], g["p"], g["kn"], eps[k])
+        tr2 = manifold_time_bound(e0, g["alpha"], g["beta"], g["gamma"])
+        s_band = max(rel_band * abs(s0), abs_band)
+        e_band = max(rel_band * abs(e0), abs_band)
+        ts = entry_time(t, s[:, k], s_band)
+        te = entry_time(t, e[:, k], e_band)
+        rows.append(
+            {
+                "channel": ch,
+                "s0": s0,
+                "e0": e0,
+                "T_r1": tr1,
+                "T_r2": tr2,
+                "T_r": tr1 + tr2,
+                "t_s": ts,
+                "t_e": te,
+                "s_band": s_band,
+                "e_band": e_band,
+                "s_status": _status(ts, tr1),
+                "e_status": _status(te, tr1 + tr2),
+            }
+        )
+    return rows
+
+
+def settling_time_bound(
+    scenario: Any,
+    epsilon: Any = 0.0,
+    *,
+    rel_band: float = 1e-3,
+    abs_band: float = 1e-6,
+    until: float | None = None,
+):
+    """Theory bounds and simulated convergence times per channel.
+
+    `scenario` is anything :func:`ftsc.simulate` takes (it is run once) or a
+    :class:`ftsc.SimResult` (used as is; its first sample gives ``s(0)``, ``e(0)``).
+    `epsilon` is the observer error bound ε of (29): a number, 6 numbers
+    (x … ψ) or ``{"position": ε_p, "attitude": ε_a}``; default 0, which is exact
+    without a DO and optimistic with one. `until` limits the simulated-time search
+    to ``t <= until`` (e.g. the disturbance onset in Case II). `rel_band` and
+    `abs_band` set the bands (module docstring).
+
+    Returns a pandas DataFrame indexed by channel (``x, y, z, phi, theta, psi``)
+    with columns ``s0, e0`` (initial values), ``T_r1, T_r2, T_r`` (bounds, s),
+    ``t_s`` (simulated time |s| enters its band and stays), ``t_e`` (same for
+    |e|), ``s_band, e_band`` and ``s_status, e_status``: ``"within bound"``,
+    ``"exceeds bound"`` or ``"not settled"`` (``t_s`` vs ``T_r1``, ``t_e`` vs
+    ``T_r``). Without pandas, a dict ``{channel: row dict}``.
+    """
+    rows = bound_rows(scenario, epsilon, rel_band=rel_band, abs_band=abs_band, until=until)
+    try:
+        import pandas as pd
+    except ImportError:  # pragma: no cover - pandas is a test dependency
+        return {r["channel"]: {k: v for k, v in r.items() if k != "channel"} for r in rows}
+    df = pd.DataFrame([{k: v for k, v in r.items() if k != "channel"} for r in rows], index=pd.Index(CHANNELS, name="channel"))
+    df.attrs.update({"epsilon": _epsilon(epsilon), "rel_band": rel_band, "abs_band": abs_band})
+    return df
+
+
+def as_rows(bounds: Any) -> list[dict[str, Any]]:
+    """The six rows (x … ψ) of a bounds table, whichever form it has (DataFrame,
+    dict by channel, or list of rows)."""
+    if hasattr(bounds, "iterrows"):
+        return [{"channel": str(ch), **row.to_dict()} for ch, row in bounds.iterrows()]
+    if isinstance(bounds, Mapping):
+        return [{"channel": ch, **bounds[ch]} for ch in CHANNELS]
+    return [dict(r) for r in bounds]
+
+
+def _status(sim: float, bound: float) -> str:
+    if not math.isfinite(sim):
+        return "not settled"
+    return "within bound" if sim <= bound else "exceeds bound"
