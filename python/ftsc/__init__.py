@@ -18,6 +18,7 @@ from .errors import ConfigError, DivergenceError, FtscError
 from .result import LABELS, SIGNALS, SimResult, load
 from .scenario import Scenario, scenarios
 from .simulation import simulate
+from .batch import MonteCarloResult, choice, load_montecarlo, monte_carlo, normal, relative, uniform
 from . import metrics, plot, report, theory
 from .metrics import compare
 
@@ -25,6 +26,13 @@ __version__ = _core.__version__
 
 __all__ = [
     "simulate",
+    "monte_carlo",
+    "MonteCarloResult",
+    "load_montecarlo",
+    "uniform",
+    "normal",
+    "relative",
+    "choice",
     "metrics",
     "compare",
     "plot",

@@ -1,7 +1,8 @@
 //! Rotor-speed inverter (7) and rotor forces (6) (SPEC §4).
 
-use nalgebra::{Matrix4, Vector4};
+use nalgebra::Matrix4;
 
+use crate::lanes::{gather, F};
 use crate::plant::Wrench;
 use crate::scenario::{ActuatorSpec, Vehicle};
 
@@ -28,44 +29,65 @@ pub fn inverter(v: &Vehicle) -> Matrix4<f64> {
     ) / (4.0 * kf * km * l)
 }
 
+fn lanes_of<const N: usize>(mats: [Matrix4<f64>; N]) -> [[F<N>; 4]; 4] {
+    std::array::from_fn(|i| std::array::from_fn(|j| gather(&mats, |m| m[(i, j)])))
+}
+
+#[inline(always)]
+fn apply4<const N: usize>(m: &[[F<N>; 4]; 4], u: &[F<N>; 4]) -> [F<N>; 4] {
+    let mut out = [F([0.0; N]); 4];
+    for i in 0..4 {
+        out[i] = m[i][0] * u[0] + m[i][1] * u[1] + m[i][2] * u[2] + m[i][3] * u[3];
+    }
+    out
+}
+
 /// The actuator chain: commanded `(U_F, τ)` → `ω_i²` by (7) with the controller's
 /// model → optional clamp → applied `(U_F, τ)` by (6) with the plant's parameters.
 #[derive(Clone, Copy, Debug)]
-pub struct Actuators {
-    inverter: Matrix4<f64>,
-    mixer: Matrix4<f64>,
-    clamp: Option<(f64, f64)>,
+pub struct Actuators<const N: usize> {
+    inverter: [[F<N>; 4]; 4],
+    mixer: [[F<N>; 4]; 4],
+    clamp: Option<(F<N>, F<N>)>,
     /// Saturation off and (6) of the plant equal to (6) of the model: the applied
     /// wrench is the commanded one exactly (SPEC §4), not its round trip.
     passthrough: bool,
 }
 
-impl Actuators {
-    pub fn new(spec: &ActuatorSpec, model: &Vehicle, plant: &Vehicle) -> Self {
-        let same = model.kf == plant.kf && model.km == plant.km && model.l == plant.l;
+impl<const N: usize> Actuators<N> {
+    /// `passthrough` must hold on all lanes or none (the batch engine groups runs so).
+    pub fn new(spec: &[ActuatorSpec; N], model: &[Vehicle; N], plant: &[Vehicle; N]) -> Self {
+        let saturation = spec[0].saturation;
         Self {
-            inverter: inverter(model),
-            mixer: mixer(plant),
-            clamp: spec.saturation.then(|| (spec.omega_min * spec.omega_min, spec.omega_max * spec.omega_max)),
-            passthrough: same && !spec.saturation,
+            inverter: lanes_of(std::array::from_fn(|k| inverter(&model[k]))),
+            mixer: lanes_of(std::array::from_fn(|k| mixer(&plant[k]))),
+            clamp: saturation.then(|| (gather(spec, |s| s.omega_min * s.omega_min), gather(spec, |s| s.omega_max * s.omega_max))),
+            passthrough: Self::passes_through(&spec[0], &model[0], &plant[0]),
         }
+    }
+
+    /// Whether the applied wrench is the commanded one for this lane.
+    pub fn passes_through(spec: &ActuatorSpec, model: &Vehicle, plant: &Vehicle) -> bool {
+        !spec.saturation && model.kf == plant.kf && model.km == plant.km && model.l == plant.l
     }
 
     /// Returns the applied wrench and the applied `ω_i²`.
     #[inline(always)]
-    pub fn apply(&self, command: &Wrench) -> (Wrench, [f64; 4]) {
-        let u = Vector4::new(command.thrust, command.torque[0], command.torque[1], command.torque[2]);
-        let mut w2 = self.inverter * u;
+    pub fn apply(&self, command: &Wrench<N>) -> (Wrench<N>, [F<N>; 4]) {
+        let u = [command.thrust, command.torque[0], command.torque[1], command.torque[2]];
+        let mut w2 = apply4(&self.inverter, &u);
         if let Some((lo, hi)) = self.clamp {
-            w2 = w2.map(|x| x.clamp(lo, hi));
+            for w in &mut w2 {
+                *w = w.clamp(lo, hi);
+            }
         }
         let applied = if self.passthrough {
             *command
         } else {
-            let f = self.mixer * w2;
+            let f = apply4(&self.mixer, &w2);
             Wrench { thrust: f[0], torque: [f[1], f[2], f[3]] }
         };
-        (applied, [w2[0], w2[1], w2[2], w2[3]])
+        (applied, w2)
     }
 }
 
@@ -77,6 +99,10 @@ pub fn rotor_speed(w2: &[f64; 4]) -> [f64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn cmd(thrust: f64, torque: [f64; 3]) -> Wrench<1> {
+        Wrench { thrust: F([thrust]), torque: torque.map(|x| F([x])) }
+    }
 
     #[test]
     fn inverter_inverts_the_mixer() {
@@ -92,29 +118,29 @@ mod tests {
         let v = Vehicle::PAPER;
         let spec = ActuatorSpec::default();
         // force the (6)∘(7) path instead of the pass-through
-        let a = Actuators { passthrough: false, ..Actuators::new(&spec, &v, &v) };
-        let cmd = Wrench { thrust: 6.5, torque: [0.01, -0.02, 0.003] };
-        let (applied, w2) = a.apply(&cmd);
-        assert!((applied.thrust - cmd.thrust).abs() < 1e-12);
+        let a = Actuators { passthrough: false, ..Actuators::new(&[spec], &[v], &[v]) };
+        let c = cmd(6.5, [0.01, -0.02, 0.003]);
+        let (applied, w2) = a.apply(&c);
+        assert!((applied.thrust.0[0] - 6.5).abs() < 1e-12);
         for k in 0..3 {
-            assert!((applied.torque[k] - cmd.torque[k]).abs() < 1e-15);
+            assert!((applied.torque[k].0[0] - c.torque[k].0[0]).abs() < 1e-15);
         }
+        assert!(w2.iter().all(|x| x.0[0] > 0.0));
         // hover: all four rotors equal, U_F = 4 kF ω²
-        let (_, w2h) = a.apply(&Wrench { thrust: v.m * v.g, torque: [0.0; 3] });
+        let (_, w2h) = a.apply(&cmd(v.m * v.g, [0.0; 3]));
         let want = v.m * v.g / (4.0 * v.kf);
-        assert!(w2h.iter().all(|x| (x - want).abs() < 1e-9 * want));
-        assert!(w2.iter().all(|x| *x > 0.0));
+        assert!(w2h.iter().all(|x| (x.0[0] - want).abs() < 1e-9 * want));
     }
 
     #[test]
     fn saturation_clamps_speeds_and_feeds_back_through_6() {
         let v = Vehicle::PAPER;
         let spec = ActuatorSpec { saturation: true, omega_min: 100.0, omega_max: 1000.0 };
-        let a = Actuators::new(&spec, &v, &v);
-        let (applied, w2) = a.apply(&Wrench { thrust: 100.0, torque: [0.0; 3] });
-        assert!(w2.iter().all(|x| *x == 1e6));
-        assert!((applied.thrust - 4.0 * v.kf * 1e6).abs() < 1e-12);
-        assert_eq!(rotor_speed(&w2), [1000.0; 4]);
+        let a = Actuators::new(&[spec], &[v], &[v]);
+        let (applied, w2) = a.apply(&cmd(100.0, [0.0; 3]));
+        assert!(w2.iter().all(|x| x.0[0] == 1e6));
+        assert!((applied.thrust.0[0] - 4.0 * v.kf * 1e6).abs() < 1e-12);
+        assert_eq!(rotor_speed(&w2.map(|x| x.0[0])), [1000.0; 4]);
         assert_eq!(rotor_speed(&[-4.0, 4.0, 0.0, 9.0]), [0.0, 2.0, 0.0, 3.0]);
     }
 }

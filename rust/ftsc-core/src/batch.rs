@@ -12,7 +12,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::closed_loop::{simulate_with, N_COLUMNS};
+use crate::closed_loop::{compatible, simulate_block, simulate_with, Run, BLOCK, N_COLUMNS};
 use crate::error::{Error, Result};
 use crate::math;
 use crate::metrics::Metrics;
@@ -275,23 +275,23 @@ fn nan_metrics() -> Metrics {
     Metrics { iae: n, ise: n, itae: n, final_error: n, overshoot: n, settling_time: n, effort: n, chattering: n }
 }
 
-/// Run `run` of a batch: sample, simulate, and catch everything.
-pub fn run_one(sampler: &Sampler, seed: u64, run: u64, traj: Option<TrajectorySpec>) -> RunOutcome {
-    let (values, sc) = sampler.sample(seed, run);
-    let failed = |status, message: String| RunOutcome {
-        values: values.clone(),
-        status,
-        message,
-        metrics: nan_metrics(),
-        trajectory: None,
-    };
-    let sc = match sc {
-        Ok(sc) => sc,
-        Err(e) => return failed(Status::Invalid, e.to_string()),
-    };
-    let result = catch_unwind(AssertUnwindSafe(|| simulate_with(&sc, traj.is_some())));
+fn failed(values: Vec<f64>, status: Status, message: String) -> RunOutcome {
+    RunOutcome { values, status, message, metrics: nan_metrics(), trajectory: None }
+}
+
+fn panic_message(panic: Box<dyn std::any::Any + Send>) -> String {
+    let what = panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into());
+    format!("internal error (please report): {what}")
+}
+
+/// The outcome of one simulation result.
+fn outcome(values: Vec<f64>, result: Result<Run>, traj: Option<TrajectorySpec>) -> RunOutcome {
     match result {
-        Ok(Ok(r)) => {
+        Ok(r) => {
             let trajectory = traj.map(|t| {
                 r.data
                     .chunks_exact(N_COLUMNS)
@@ -302,21 +302,44 @@ pub fn run_one(sampler: &Sampler, seed: u64, run: u64, traj: Option<TrajectorySp
             });
             RunOutcome { values, status: Status::Ok, message: String::new(), metrics: r.metrics, trajectory }
         }
-        Ok(Err(e @ Error::Diverged(_))) => failed(Status::Diverged, e.to_string()),
-        Ok(Err(e)) => failed(Status::Invalid, e.to_string()),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            failed(Status::Failed, format!("internal error (please report): {what}"))
-        }
+        Err(e @ Error::Diverged(_)) => failed(values, Status::Diverged, e.to_string()),
+        Err(e) => failed(values, Status::Invalid, e.to_string()),
     }
 }
 
-/// Runs `start..stop` on `threads` threads (0: all cores). The outcomes come back
-/// in run order.
+/// Run `run` of a batch on its own: sample, simulate, and catch everything.
+pub fn run_one(sampler: &Sampler, seed: u64, run: u64, traj: Option<TrajectorySpec>) -> RunOutcome {
+    let (values, sc) = sampler.sample(seed, run);
+    let sc = match sc {
+        Ok(sc) => sc,
+        Err(e) => return failed(values, Status::Invalid, e.to_string()),
+    };
+    match catch_unwind(AssertUnwindSafe(|| simulate_with(&sc, traj.is_some()))) {
+        Ok(result) => outcome(values, result, traj),
+        Err(panic) => failed(values, Status::Failed, panic_message(panic)),
+    }
+}
+
+/// Runs `start..start + BLOCK` side by side when all samples are valid and
+/// compatible (the usual case: only values vary), else one by one. Either way the
+/// outcomes are the same bits.
+fn run_block(sampler: &Sampler, seed: u64, start: u64) -> Vec<RunOutcome> {
+    let samples: Vec<(Vec<f64>, Result<Scenario>)> = (start..start + BLOCK as u64).map(|i| sampler.sample(seed, i)).collect();
+    let scs: Option<Vec<&Scenario>> = samples.iter().map(|(_, sc)| sc.as_ref().ok()).collect();
+    let scs = match scs {
+        Some(scs) if scs.iter().all(|s| compatible(scs[0], s)) => scs,
+        _ => return (start..start + BLOCK as u64).map(|i| run_one(sampler, seed, i, None)).collect(),
+    };
+    let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| scs[k]);
+    match catch_unwind(AssertUnwindSafe(|| simulate_block(&refs))) {
+        Ok(results) => samples.into_iter().zip(results).map(|((values, _), r)| outcome(values, r, None)).collect(),
+        Err(_) => (start..start + BLOCK as u64).map(|i| run_one(sampler, seed, i, None)).collect(),
+    }
+}
+
+/// Runs `start..stop` on `threads` threads (0: all cores). Metrics-only runs go in
+/// blocks of [`BLOCK`] (the remainder one by one). The outcomes come back in run
+/// order, the same bits whatever the threads or the range boundaries.
 pub fn run_range(
     sampler: &Sampler,
     seed: u64,
@@ -330,7 +353,17 @@ pub fn run_range(
         .num_threads(threads)
         .build()
         .map_err(|e| Error::config("threads", threads, format!("could not start the thread pool: {e}")))?;
-    Ok(pool.install(|| (start..stop).into_par_iter().map(|i| run_one(sampler, seed, i, traj)).collect()))
+    if traj.is_some() {
+        return Ok(pool.install(|| (start..stop).into_par_iter().map(|i| run_one(sampler, seed, i, traj)).collect()));
+    }
+    let blocks = (stop - start) / BLOCK as u64;
+    let tail = start + blocks * BLOCK as u64;
+    Ok(pool.install(|| {
+        let mut out: Vec<RunOutcome> =
+            (0..blocks).into_par_iter().flat_map_iter(|b| run_block(sampler, seed, start + b * BLOCK as u64)).collect();
+        out.extend((tail..stop).into_par_iter().map(|i| run_one(sampler, seed, i, None)).collect::<Vec<_>>());
+        out
+    }))
 }
 
 #[cfg(test)]

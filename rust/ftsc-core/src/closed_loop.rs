@@ -1,10 +1,13 @@
 //! The closed loop of SPEC §9: one augmented state (plant 12, command filter 4,
-//! position DO 3, attitude DO 3), the whole controller evaluated at every RK4 stage,
-//! recording and metrics.
+//! position DO 3, attitude DO 3, and ∫e 6 for the PID baseline), the whole
+//! controller evaluated at every RK4 stage, recording and metrics.
 //!
-//! [`ClosedLoop`] is generic over the plant, the reference and the group law, so a
-//! stage is straight-line code with no dynamic dispatch; [`simulate`] picks the
-//! instantiation from the scenario once, outside the loop.
+//! [`ClosedLoop`] is generic over the number of lanes `N` (runs side by side, see
+//! [`crate::lanes`]), the plant, the reference and the control law, so a stage is
+//! straight-line code with no dynamic dispatch; [`simulate`] picks the
+//! instantiation from the scenario once, outside the loop, and [`simulate_block`]
+//! runs eight compatible scenarios at once. Both dispatch at run time to code
+//! compiled for the CPU's vector extensions; every path gives the same bits.
 
 use crate::actuators::{rotor_speed, Actuators};
 use crate::controller::{ControlLaw, Ftsc, Pid, Tsmc};
@@ -12,7 +15,8 @@ use crate::decoupling::{decouple, AttitudeCommand};
 use crate::disturbance::Disturbance;
 use crate::error::{Divergence, Error, Result};
 use crate::filter::CommandFilter;
-use crate::integrate::rk4_step_from;
+use crate::integrate::{rk4_step_from, System};
+use crate::lanes::{gather, F};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::observer::Observer;
 use crate::plant::{AttitudeTrig, PaperPlant, Plant, RotationalModel, Wrench, NQ};
@@ -54,40 +58,48 @@ pub const N_COLUMNS: usize = 48;
 /// trigonometric terms are bounded, so a runaway can stay finite for a long time).
 pub const DIVERGENCE_LIMIT: f64 = 1e12;
 
+/// Runs per block of [`simulate_block`].
+pub const BLOCK: usize = 8;
+
 /// Everything the controller computes at one stage, besides the state derivative.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Signals {
-    pub position_ref: [f64; 3],
-    pub attitude_ref: [f64; 3],
+pub struct Signals<const N: usize> {
+    pub position_ref: [F<N>; 3],
+    pub attitude_ref: [F<N>; 3],
     /// `e = X − X_d` over x, y, z, φ, θ, ψ
-    pub error: [f64; 6],
-    pub virtual_control: [f64; 3],
-    pub applied: Wrench,
-    pub omega_sq: [f64; 4],
-    pub disturbance: [f64; 6],
-    pub disturbance_estimate: [f64; 6],
-    pub sliding: [f64; 6],
+    pub error: [F<N>; 6],
+    pub virtual_control: [F<N>; 3],
+    pub applied: Wrench<N>,
+    pub omega_sq: [F<N>; 4],
+    pub disturbance: [F<N>; 6],
+    pub disturbance_estimate: [F<N>; 6],
+    pub sliding: [F<N>; 6],
 }
 
-impl Signals {
-    /// `(Ux, Uy, Uz, τx, τy, τz)`, the channels of the effort and chattering metrics.
-    pub fn controls(&self) -> [f64; 6] {
+fn lane<const N: usize, const M: usize>(x: &[F<N>; M], k: usize) -> [f64; M] {
+    x.map(|v| v.0[k])
+}
+
+impl<const N: usize> Signals<N> {
+    /// `(Ux, Uy, Uz, τx, τy, τz)` of lane `k`, the channels of the effort and
+    /// chattering metrics.
+    pub fn controls(&self, k: usize) -> [f64; 6] {
         let (u, tq) = (&self.virtual_control, &self.applied.torque);
-        [u[0], u[1], u[2], tq[0], tq[1], tq[2]]
+        [u[0].0[k], u[1].0[k], u[2].0[k], tq[0].0[k], tq[1].0[k], tq[2].0[k]]
     }
 
-    fn write_row(&self, t: f64, x: &[f64; NX], out: &mut Vec<f64>) {
+    fn write_row(&self, t: f64, x: &[F<N>; NX], k: usize, out: &mut Vec<f64>) {
         out.push(t);
-        out.extend_from_slice(&x[0..NQ]);
-        out.extend_from_slice(&self.position_ref);
-        out.extend_from_slice(&self.attitude_ref);
-        out.extend_from_slice(&self.virtual_control);
-        out.push(self.applied.thrust);
-        out.extend_from_slice(&self.applied.torque);
-        out.extend_from_slice(&rotor_speed(&self.omega_sq));
-        out.extend_from_slice(&self.disturbance);
-        out.extend_from_slice(&self.disturbance_estimate);
-        out.extend_from_slice(&self.sliding);
+        out.extend(x[0..NQ].iter().map(|v| v.0[k]));
+        out.extend_from_slice(&lane(&self.position_ref, k));
+        out.extend_from_slice(&lane(&self.attitude_ref, k));
+        out.extend_from_slice(&lane(&self.virtual_control, k));
+        out.push(self.applied.thrust.0[k]);
+        out.extend_from_slice(&lane(&self.applied.torque, k));
+        out.extend_from_slice(&rotor_speed(&lane(&self.omega_sq, k)));
+        out.extend_from_slice(&lane(&self.disturbance, k));
+        out.extend_from_slice(&lane(&self.disturbance_estimate, k));
+        out.extend_from_slice(&lane(&self.sliding, k));
     }
 }
 
@@ -102,44 +114,45 @@ pub struct Run {
     pub steps: u64,
 }
 
-pub struct ClosedLoop<P: Plant, R: Reference, L: ControlLaw> {
+pub struct ClosedLoop<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> {
     plant: P,
     reference: R,
     law: L,
-    actuators: Actuators,
-    filter: CommandFilter,
-    position_observer: Observer,
-    attitude_observer: Observer,
-    disturbance: Disturbance,
+    actuators: Actuators<N>,
+    filter: CommandFilter<N>,
+    position_observer: Observer<N>,
+    attitude_observer: Observer<N>,
+    disturbance: Disturbance<N>,
     /// The controller's model (not the plant's when they differ).
-    m: f64,
-    g: f64,
-    rot: RotationalModel,
+    m: F<N>,
+    g: F<N>,
+    rot: RotationalModel<N>,
 }
 
-impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
-    pub fn new(sc: &Scenario, plant: P, reference: R, law: L) -> Self {
-        let f = sc.controller.filter();
-        let plant_vehicle = sc.plant.vehicle(&sc.vehicle);
+impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<N, P, R, L> {
+    /// `scs` must be [`compatible`] (one structure, per-lane values).
+    pub fn new(scs: &[&Scenario; N], plant: P, reference: R, law: L) -> Self {
+        let vehicles = scs.map(|s| s.vehicle);
+        let plants = scs.map(|s| s.plant.vehicle(&s.vehicle));
         Self {
             plant,
             reference,
             law,
-            actuators: Actuators::new(&sc.actuators, &sc.vehicle, &plant_vehicle),
-            filter: CommandFilter::new(f.omega, f.zeta),
-            position_observer: Observer::new(sc.observer.position.enabled, sc.observer.position.kd),
-            attitude_observer: Observer::new(sc.observer.attitude.enabled, sc.observer.attitude.kd),
-            disturbance: Disturbance::new(&sc.disturbance),
-            m: sc.vehicle.m,
-            g: sc.vehicle.g,
-            rot: RotationalModel::new(&sc.vehicle),
+            actuators: Actuators::new(&scs.map(|s| s.actuators), &vehicles, &plants),
+            filter: CommandFilter::new(&scs.map(|s| *s.controller.filter())),
+            position_observer: Observer::new(&scs.map(|s| s.observer.position)),
+            attitude_observer: Observer::new(&scs.map(|s| s.observer.attitude)),
+            disturbance: Disturbance::new(&scs.map(|s| &s.disturbance[..])),
+            m: gather(&vehicles, |v| v.m),
+            g: gather(&vehicles, |v| v.g),
+            rot: RotationalModel::new(&vehicles),
         }
     }
 
     /// `e`, `ė` over x, y, z, φ, θ, ψ: position against the reference, attitude
     /// against the filter states and the yaw reference (SPEC §5, §7).
     #[inline(always)]
-    fn errors(r: &RefSample, x: &[f64; NX]) -> ([f64; 6], [f64; 6]) {
+    fn errors(r: &RefSample<N>, x: &[F<N>; NX]) -> ([F<N>; 6], [F<N>; 6]) {
         let e = [
             x[0] - r.position[0],
             x[1] - r.position[1],
@@ -161,7 +174,12 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
 
     /// `D̂_p` and (25) for the position group (B = I, f = 0), then (5).
     #[inline(always)]
-    fn position_command(&self, r: &RefSample, x: &[f64; NX], feedback: &[f64; 6]) -> ([f64; 3], [f64; 3], AttitudeCommand) {
+    fn position_command(
+        &self,
+        r: &RefSample<N>,
+        x: &[F<N>; NX],
+        feedback: &[F<N>; 6],
+    ) -> ([F<N>; 3], [F<N>; 3], AttitudeCommand<N>) {
         let d_hat = self.position_observer.estimate(&x[Z_P..Z_P + 3], &x[6..9]);
         let up = [
             r.acceleration[0] - d_hat[0] - feedback[0],
@@ -172,14 +190,14 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
     }
 
     /// The initial augmented state: filter at `cmd(0)` at rest, `D̂(0) = 0` (SPEC §7, §8).
-    pub fn initial_state(&self, q0: &[f64; NQ]) -> [f64; NX] {
-        let mut x = [0.0; NX];
+    pub fn initial_state(&self, q0: &[F<N>; NQ]) -> [F<N>; NX] {
+        let mut x = [F::splat(0.0); NX];
         x[..NQ].copy_from_slice(q0);
         x[Z_P..Z_P + 3].copy_from_slice(&self.position_observer.initial_state(&q0[6..9]));
         x[Z_A..Z_A + 3].copy_from_slice(&self.attitude_observer.initial_state(&q0[9..12]));
-        let r = self.reference.sample(0.0);
+        let r = self.reference.sample(F::splat(0.0));
         let (e, e_dot) = Self::errors(&r, &x);
-        let (feedback, _) = self.law.feedback(&e, &e_dot, &[0.0; 6]);
+        let (feedback, _) = self.law.feedback(&e, &e_dot, &[F::splat(0.0); 6]);
         let (_, _, cmd) = self.position_command(&r, &x, &feedback);
         x[XI] = cmd.phi;
         x[XI + 1] = cmd.theta;
@@ -190,10 +208,11 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
     /// actuators → plant with d(t) → observers. The feedback parts of both groups
     /// depend only on the state, so they are computed together first.
     #[inline(always)]
-    pub fn stage(&self, t: f64, x: &[f64; NX]) -> ([f64; NX], Signals) {
+    pub fn stage(&self, t: f64, x: &[F<N>; NX]) -> ([F<N>; NX], Signals<N>) {
+        let t = F::splat(t);
         let r = self.reference.sample(t);
         let (e, e_dot) = Self::errors(&r, x);
-        let e_int: &[f64; 6] = x[E_INT..E_INT + 6].try_into().unwrap();
+        let e_int: &[F<N>; 6] = x[E_INT..E_INT + 6].try_into().unwrap();
         let (feedback, s) = self.law.feedback(&e, &e_dot, e_int);
 
         let (d_hat_p, up, cmd) = self.position_command(&r, x, &feedback);
@@ -219,7 +238,7 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
         let (applied, omega_sq) = self.actuators.apply(&Wrench { thrust: cmd.thrust, torque });
 
         let d = self.disturbance.at(t);
-        let q: &[f64; NQ] = x[..NQ].try_into().unwrap();
+        let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
         let trig = AttitudeTrig::new(&x[3..6]);
         let dq = self.plant.derivative(q, &trig, &applied, &d);
 
@@ -235,7 +254,7 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
         ];
         let za_dot = self.attitude_observer.derivative(&known_a, &d_hat_a);
 
-        let mut dx = [0.0; NX];
+        let mut dx = [F::splat(0.0); NX];
         dx[..NQ].copy_from_slice(&dq);
         dx[XI..XI + 2].copy_from_slice(&xi_dot);
         dx[XI_DOT..XI_DOT + 2].copy_from_slice(&xi_ddot);
@@ -257,51 +276,98 @@ impl<P: Plant, R: Reference, L: ControlLaw> ClosedLoop<P, R, L> {
         (dx, signals)
     }
 
-    /// Integrates `n_steps` RK4 steps of `dt` from `q0`, recording every
-    /// `record_every` steps when `record` is set; metrics are always computed.
-    pub fn run(&self, q0: &[f64; NQ], dt: f64, n_steps: u64, record_every: u64, record: bool) -> Result<Run> {
+    /// Integrates `n_steps` RK4 steps of `dt` from `q0` on every lane, recording
+    /// every `record_every` steps when `record` is set; metrics are always
+    /// computed. A lane that diverges is reported as such and restarted from its
+    /// initial state so that it cannot slow the other lanes down; its restart is
+    /// never recorded.
+    #[inline(always)]
+    pub fn run(&self, q0: &[F<N>; NQ], dt: f64, n_steps: u64, record_every: u64, record: bool) -> [Result<Run>; N] {
         let rows_total = (n_steps / record_every + 1) as usize;
-        let mut data = Vec::with_capacity(if record { rows_total * N_COLUMNS } else { 0 });
-        let mut metrics = MetricsAccumulator::new(self.step_sizes(q0));
-        let mut x = self.initial_state(q0);
-        let mut f = |t: f64, x: &[f64; NX]| self.stage(t, x).0;
+        let mut data: [Vec<f64>; N] =
+            std::array::from_fn(|_| Vec::with_capacity(if record { rows_total * N_COLUMNS } else { 0 }));
+        let steps = self.reference.step_target();
+        let mut metrics: [MetricsAccumulator; N] = std::array::from_fn(|k| MetricsAccumulator::new(step_sizes(&steps, q0, k)));
+        let mut failed: [Option<Box<Divergence>>; N] = std::array::from_fn(|_| None);
+        let x0 = self.initial_state(q0);
+        let mut x = x0;
         let mut k: u64 = 0;
         loop {
             let t = k as f64 * dt; // multiplied, not accumulated (SPEC §9)
             let (k1, sig) = self.stage(t, &x);
-            let u = sig.controls();
-            metrics.step_control(&u);
-            if k % record_every == 0 {
-                metrics.sample(t, &sig.error, &u);
-                if record {
-                    sig.write_row(t, &x, &mut data);
+            let sample = k % record_every == 0;
+            for lane in 0..N {
+                if failed[lane].is_some() {
+                    continue;
+                }
+                let u = sig.controls(lane);
+                let acc = &mut metrics[lane];
+                acc.step_control(&u);
+                if sample {
+                    acc.sample(t, &lane_of(&sig.error, lane), &u);
+                    if record {
+                        sig.write_row(t, &x, lane, &mut data[lane]);
+                    }
                 }
             }
             if k == n_steps {
                 break;
             }
-            x = rk4_step_from(&mut f, t, &x, &k1, dt);
+            x = rk4_step_from(self, t, &x, &k1, dt);
             k += 1;
-            if !x.iter().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
-                let rows = data.len() / N_COLUMNS;
-                return Err(Error::Diverged(Box::new(Divergence {
+            for lane in 0..N {
+                if failed[lane].is_some() || x.iter().all(|v| v.0[lane].abs() <= DIVERGENCE_LIMIT) {
+                    continue;
+                }
+                let lane_data = std::mem::take(&mut data[lane]);
+                let rows = lane_data.len() / N_COLUMNS;
+                failed[lane] = Some(Box::new(Divergence {
                     t: k as f64 * dt,
-                    state: x[..NQ].try_into().unwrap(),
-                    partial: Run { data, rows, metrics: metrics.finish(), steps: k },
-                })));
+                    state: std::array::from_fn(|i| x[i].0[lane]),
+                    partial: Run { data: lane_data, rows, metrics: metrics[lane].finish(), steps: k },
+                }));
+                for i in 0..NX {
+                    x[i].0[lane] = x0[i].0[lane];
+                }
+            }
+            if failed.iter().all(Option::is_some) {
+                break;
             }
         }
-        let rows = data.len() / N_COLUMNS;
-        Ok(Run { data, rows, metrics: metrics.finish(), steps: n_steps })
+        let mut data = data.into_iter();
+        std::array::from_fn(|lane| {
+            let d = data.next().expect("one recording per lane");
+            match failed[lane].take() {
+                Some(div) => Err(Error::Diverged(div)),
+                None => {
+                    let rows = d.len() / N_COLUMNS;
+                    Ok(Run { data: d, rows, metrics: metrics[lane].finish(), steps: n_steps })
+                }
+            }
+        })
     }
+}
 
-    /// Steps asked of x, y, z, ψ by a set-point reference (NaN for φ, θ, whose
-    /// references come from the filter).
-    fn step_sizes(&self, q0: &[f64; NQ]) -> [f64; 6] {
-        match self.reference.step_target() {
-            Some(p) => [p[0] - q0[0], p[1] - q0[1], p[2] - q0[2], f64::NAN, f64::NAN, p[3] - q0[5]],
-            None => [f64::NAN; 6],
+impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> System<F<N>, NX> for ClosedLoop<N, P, R, L> {
+    #[inline(always)]
+    fn rhs(&self, t: f64, x: &[F<N>; NX]) -> [F<N>; NX] {
+        self.stage(t, x).0
+    }
+}
+
+fn lane_of<const N: usize>(x: &[F<N>; 6], k: usize) -> [f64; 6] {
+    lane(x, k)
+}
+
+/// Steps asked of x, y, z, ψ by a set-point reference (NaN for φ, θ, whose
+/// references come from the filter).
+fn step_sizes<const N: usize>(target: &Option<[F<N>; 4]>, q0: &[F<N>; NQ], k: usize) -> [f64; 6] {
+    match target {
+        Some(p) => {
+            let (p, q) = (lane(p, k), lane(q0, k));
+            [p[0] - q[0], p[1] - q[1], p[2] - q[2], f64::NAN, f64::NAN, p[3] - q[5]]
         }
+        None => [f64::NAN; 6],
     }
 }
 
@@ -324,43 +390,118 @@ pub fn record_bytes(sc: &Scenario) -> u64 {
     (sc.n_steps() / sc.simulation.record_every + 1) * (N_COLUMNS as u64) * 8
 }
 
-/// Runs a validated scenario. With `record` off only the metrics are kept.
+/// Whether scenarios can share a block: the same controller kind, plant model,
+/// integration grid, observer and saturation switches, actuator pass-through and
+/// disturbance structure. Values (gains, parameters, amplitudes, initial state,
+/// references) may differ.
+pub fn compatible(a: &Scenario, b: &Scenario) -> bool {
+    std::mem::discriminant(&a.controller) == std::mem::discriminant(&b.controller)
+        && a.plant.model == b.plant.model
+        && std::mem::discriminant(&a.reference) == std::mem::discriminant(&b.reference)
+        && a.simulation.dt == b.simulation.dt
+        && a.n_steps() == b.n_steps()
+        && a.simulation.record_every == b.simulation.record_every
+        && a.observer.position.enabled == b.observer.position.enabled
+        && a.observer.attitude.enabled == b.observer.attitude.enabled
+        && a.actuators.saturation == b.actuators.saturation
+        && Actuators::<1>::passes_through(&a.actuators, &a.vehicle, &a.plant.vehicle(&a.vehicle))
+            == Actuators::<1>::passes_through(&b.actuators, &b.vehicle, &b.plant.vehicle(&b.vehicle))
+        && Disturbance::<1>::same_structure(&a.disturbance, &b.disturbance)
+}
+
+/// Builds the closed loop of `scs` (compatible, validated) and runs it.
+#[inline(always)]
+fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
+    let first = scs[0];
+    let q0: [F<N>; NQ] = std::array::from_fn(|i| F::from_fn(|k| initial_plant_state(scs[k])[i]));
+    let (dt, n, every) = (first.simulation.dt, first.n_steps(), first.simulation.record_every);
+    let plant = match first.plant.model {
+        PlantModel::Paper => PaperPlant::new(&scs.map(|s| s.plant.vehicle(&s.vehicle))),
+    };
+    let reference = Constant::from_spec(&scs.map(|s| s.reference));
+    macro_rules! gains {
+        ($variant:ident) => {{
+            let pick = |s: &Scenario| match &s.controller {
+                ControllerSpec::$variant { position, attitude, .. } => (*position, *attitude),
+                _ => unreachable!("compatible scenarios share the controller kind"),
+            };
+            (scs.map(|s| pick(s).0), scs.map(|s| pick(s).1))
+        }};
+    }
+    match &first.controller {
+        ControllerSpec::Ftsc { .. } => {
+            let (p, a) = gains!(Ftsc);
+            ClosedLoop::new(scs, plant, reference, Ftsc::new(&p, &a)).run(&q0, dt, n, every, record)
+        }
+        ControllerSpec::Tsmc { .. } => {
+            let (p, a) = gains!(Tsmc);
+            ClosedLoop::new(scs, plant, reference, Tsmc::new(&p, &a)).run(&q0, dt, n, every, record)
+        }
+        ControllerSpec::Pid { .. } => {
+            let (p, a) = gains!(Pid);
+            ClosedLoop::new(scs, plant, reference, Pid::new(&p, &a)).run(&q0, dt, n, every, record)
+        }
+    }
+}
+
+/// `run_lanes` compiled for the CPU at hand: the same source instantiated with the
+/// vector extensions enabled (AVX-512, AVX2) or for the baseline. No FMA is ever
+/// enabled, and IEEE operations give the same bits at every vector width.
+fn dispatch<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
+        fn avx512<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
+            run_lanes(scs, record)
+        }
+        #[target_feature(enable = "avx2")]
+        fn avx2<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
+            run_lanes(scs, record)
+        }
+        if std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx512dq")
+            && std::is_x86_feature_detected!("avx512vl")
+        {
+            // SAFETY: the features were just detected on this CPU
+            return unsafe { avx512(scs, record) };
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: as above
+            return unsafe { avx2(scs, record) };
+        }
+    }
+    run_lanes(scs, record)
+}
+
+/// Runs a scenario. With `record` off only the metrics are kept.
 pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
     sc.validate()?;
-    let (dt, n, every) = (sc.simulation.dt, sc.n_steps(), sc.simulation.record_every);
     if record && record_bytes(sc) > MAX_RECORD_BYTES {
         return Err(Error::config(
             "simulation.record_every",
-            every,
+            sc.simulation.record_every,
             format!(
                 "the recording would take {:.1} GiB ({} steps); record less often (at most {} GiB)",
                 record_bytes(sc) as f64 / (1u64 << 30) as f64,
-                n,
+                sc.n_steps(),
                 MAX_RECORD_BYTES >> 30
             ),
         ));
     }
-    let q0 = initial_plant_state(sc);
-    let plant = match sc.plant.model {
-        PlantModel::Paper => PaperPlant::new(&sc.plant.vehicle(&sc.vehicle)),
-    };
-    let reference = Constant::from_spec(&sc.reference);
-    match &sc.controller {
-        ControllerSpec::Ftsc { position, attitude, .. } => {
-            ClosedLoop::new(sc, plant, reference, Ftsc::new(position, attitude)).run(&q0, dt, n, every, record)
-        }
-        ControllerSpec::Tsmc { position, attitude, .. } => {
-            ClosedLoop::new(sc, plant, reference, Tsmc::new(position, attitude)).run(&q0, dt, n, every, record)
-        }
-        ControllerSpec::Pid { position, attitude, .. } => {
-            ClosedLoop::new(sc, plant, reference, Pid::new(position, attitude)).run(&q0, dt, n, every, record)
-        }
-    }
+    let [out] = dispatch(&[sc], record);
+    out
 }
 
 /// Runs a scenario and records its signals.
 pub fn simulate(sc: &Scenario) -> Result<Run> {
     simulate_with(sc, true)
+}
+
+/// Runs [`BLOCK`] validated, mutually [`compatible`] scenarios side by side,
+/// metrics only; lane `k` is bit-identical to `simulate_with(scs[k], false)`.
+pub fn simulate_block(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
+    debug_assert!(scs.iter().all(|s| compatible(scs[0], s)));
+    dispatch(scs, false)
 }
 
 #[cfg(test)]
@@ -412,8 +553,46 @@ mod tests {
         let run = simulate(&sc).unwrap();
         let row = &run.data[..N_COLUMNS];
         let up = &row[19..22]; // t, position, attitude, velocity, rate, refs, then U_p
-        let cmd = decouple(&[up[0], up[1], up[2]], sc.vehicle.m, sc.vehicle.g, 0.5f64.sin(), 0.5f64.cos());
-        assert!((row[16] - cmd.phi).abs() < 1e-15 && (row[17] - cmd.theta).abs() < 1e-15);
-        assert!(cmd.phi.abs() > 0.01 && cmd.theta.abs() > 0.01);
+        let l = |x: f64| F([x]);
+        let cmd = decouple(&[l(up[0]), l(up[1]), l(up[2])], l(sc.vehicle.m), l(sc.vehicle.g), l(0.5f64.sin()), l(0.5f64.cos()));
+        let (phi, theta) = (cmd.phi.0[0], cmd.theta.0[0]);
+        assert!((row[16] - phi).abs() < 1e-15 && (row[17] - theta).abs() < 1e-15);
+        assert!(phi.abs() > 0.01 && theta.abs() > 0.01);
+    }
+
+    #[test]
+    fn a_block_is_bit_identical_to_single_runs() {
+        use crate::batch::{Distribution, Sampler, Variation};
+        let mut base = Scenario::paper("case2-do").unwrap();
+        base.simulation.duration = 0.5;
+        let vary = vec![
+            Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } },
+            Variation { path: "controller.position.alpha".into(), dist: Distribution::Uniform { low: 1.0, high: 2.0 } },
+            Variation { path: "initial.attitude.0".into(), dist: Distribution::Uniform { low: -0.2, high: 0.2 } },
+            Variation { path: "disturbance.1.frequency".into(), dist: Distribution::Uniform { low: 2.0, high: 6.0 } },
+            Variation { path: "disturbance.0.t_on".into(), dist: Distribution::Uniform { low: 0.0, high: 0.4 } },
+        ];
+        let s = Sampler::new(&base, vary).unwrap();
+        let scs: Vec<Scenario> = (0..BLOCK as u64).map(|i| s.sample(1, i).1.unwrap()).collect();
+        let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| &scs[k]);
+        assert!(scs.iter().all(|sc| compatible(&scs[0], sc)));
+        let block = simulate_block(&refs);
+        for (k, out) in block.iter().enumerate() {
+            let one = simulate_with(&scs[k], false).unwrap();
+            let lane = out.as_ref().unwrap();
+            assert_eq!(format!("{:?}", lane.metrics), format!("{:?}", one.metrics), "lane {k}");
+        }
+        // a diverging lane is reported, the others are untouched
+        let mut wild = scs.clone();
+        if let ControllerSpec::Ftsc { attitude, .. } = &mut wild[3].controller {
+            attitude.kn = 1e6;
+        }
+        let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| &wild[k]);
+        let block = simulate_block(&refs);
+        assert!(matches!(block[3], Err(Error::Diverged(_))));
+        for k in [0, 1, 2, 4, 5, 6, 7] {
+            let one = simulate_with(&scs[k], false).unwrap();
+            assert_eq!(format!("{:?}", block[k].as_ref().unwrap().metrics), format!("{:?}", one.metrics));
+        }
     }
 }

@@ -3,117 +3,126 @@
 //! synergetic controller (21)/(25) (SPEC §5), the TSMC baseline (SPEC §11) and a
 //! PID baseline (not in the paper).
 //!
-//! Both laws have the form `B U = Ẍ_d − f − D̂ − F(e, ė)`: the closed loop adds the
-//! equivalent part, a law returns the feedback `F` and the manifold `s`. Working on
-//! all six channels at once lets the fractional powers of both groups run side by
+//! Every law has the form `B U = Ẍ_d − f − D̂ − F(e, ė, ∫e)`: the closed loop adds
+//! the equivalent part, a law returns the feedback `F` and the manifold `s`. Working
+//! on all six channels at once lets the fractional powers of both groups run side by
 //! side (they vectorise); laws are generic parameters of the closed loop, so the
 //! stage has no dynamic dispatch.
 
-use crate::math::{sig, sig_lanes, sign};
+use crate::lanes::{gather, F};
+
+/// `[f(0), …, f(5)]` as a plain loop (inlines and vectorises where `array::from_fn`
+/// may not).
+#[inline(always)]
+fn each<const N: usize>(f: impl Fn(usize) -> F<N>) -> [F<N>; 6] {
+    let mut out = [F([0.0; N]); 6];
+    for c in 0..6 {
+        out[c] = f(c);
+    }
+    out
+}
+use crate::math::{sig, sig_channels};
 use crate::scenario::{FtscGains, PidGains, TsmcGains};
 
-pub trait ControlLaw: Copy + Send + Sync {
+pub trait ControlLaw<const N: usize>: Copy + Send + Sync {
     /// `(F, s)` from `e = X − X_d`, `ė` and `∫e` (integrated by the closed loop
     /// from t = 0), channel order x, y, z, φ, θ, ψ.
-    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6], e_int: &[f64; 6]) -> ([f64; 6], [f64; 6]);
+    fn feedback(&self, e: &[F<N>; 6], e_dot: &[F<N>; 6], e_int: &[F<N>; 6]) -> ([F<N>; 6], [F<N>; 6]);
 }
 
-/// Per-channel gains: the position group's on lanes 0–2, the attitude group's on 3–5.
-fn lanes(position: f64, attitude: f64) -> [f64; 6] {
-    [position, position, position, attitude, attitude, attitude]
+/// Per-channel gains: the position group's on channels 0–2, the attitude group's on 3–5.
+fn channels<G, const N: usize>(position: &[G; N], attitude: &[G; N], f: impl Fn(&G) -> f64) -> [F<N>; 6] {
+    let (p, a) = (gather(position, &f), gather(attitude, &f));
+    [p, p, p, a, a, a]
 }
 
 /// FTSC: manifold (21) and the reaching part of (25), as printed (SPEC Errata).
 #[derive(Clone, Copy, Debug)]
-pub struct Ftsc {
-    alpha: [f64; 6],
-    beta: [f64; 6],
-    gamma: [f64; 6],
-    r_over_p: [f64; 6],
-    inv_tau: [f64; 6],
-    kn: [f64; 6],
+pub struct Ftsc<const N: usize> {
+    alpha: [F<N>; 6],
+    beta: [F<N>; 6],
+    gamma: [F<N>; 6],
+    r_over_p: [F<N>; 6],
+    inv_tau: [F<N>; 6],
+    kn: [F<N>; 6],
 }
 
-impl Ftsc {
-    pub fn new(position: &FtscGains, attitude: &FtscGains) -> Self {
+impl<const N: usize> Ftsc<N> {
+    pub fn new(position: &[FtscGains; N], attitude: &[FtscGains; N]) -> Self {
         let (p, a) = (position, attitude);
         Self {
-            alpha: lanes(p.alpha, a.alpha),
-            beta: lanes(p.beta, a.beta),
-            gamma: lanes(p.gamma, a.gamma),
-            r_over_p: lanes(p.r / p.p, a.r / a.p),
-            inv_tau: lanes(1.0 / p.tau, 1.0 / a.tau),
-            kn: lanes(p.kn, a.kn),
+            alpha: channels(p, a, |g| g.alpha),
+            beta: channels(p, a, |g| g.beta),
+            gamma: channels(p, a, |g| g.gamma),
+            r_over_p: channels(p, a, |g| g.r / g.p),
+            inv_tau: channels(p, a, |g| 1.0 / g.tau),
+            kn: channels(p, a, |g| g.kn),
         }
     }
 }
 
-impl ControlLaw for Ftsc {
+impl<const N: usize> ControlLaw<N> for Ftsc<N> {
     #[inline(always)]
-    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6], _e_int: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
-        let pe = sig_lanes(e, &self.gamma);
-        let mut s = [0.0; 6];
-        let mut scaled = [0.0; 6];
-        for k in 0..6 {
-            // (21): s = ė + α e + β sig(e, γ)
-            s[k] = e_dot[k] + self.alpha[k] * e[k] + self.beta[k] * pe[k];
-            scaled[k] = s[k] * self.inv_tau[k];
-        }
-        let ps = sig_lanes(&scaled, &self.r_over_p);
-        let mut f = [0.0; 6];
-        for k in 0..6 {
-            // (25): F = sig(s/τ, r/p) + k_n s
-            f[k] = ps[k] + self.kn[k] * s[k];
-        }
-        (f, s)
+    fn feedback(&self, e: &[F<N>; 6], e_dot: &[F<N>; 6], _e_int: &[F<N>; 6]) -> ([F<N>; 6], [F<N>; 6]) {
+        let pe = sig_channels(e, &self.gamma);
+        // (21): s = ė + α e + β sig(e, γ)
+        let s: [F<N>; 6] = each(|c| e_dot[c] + self.alpha[c] * e[c] + self.beta[c] * pe[c]);
+        let scaled: [F<N>; 6] = each(|c| s[c] * self.inv_tau[c]);
+        let ps = sig_channels(&scaled, &self.r_over_p);
+        // (25): F = sig(s/τ, r/p) + k_n s
+        (each(|c| ps[c] + self.kn[c] * s[c]), s)
     }
 }
 
 /// Terminal sliding-mode baseline (SPEC §11).
 #[derive(Clone, Copy, Debug)]
-pub struct Tsmc {
-    alpha: [f64; 6],
-    beta: [f64; 6],
-    q_over_p: [f64; 6],
-    slope_power: [f64; 6],
-    k1: [f64; 6],
-    k2: [f64; 6],
-    e_min: [f64; 6],
+pub struct Tsmc<const N: usize> {
+    alpha: [F<N>; 6],
+    beta: [F<N>; 6],
+    q_over_p: [F<N>; 6],
+    slope_power: [F<N>; 6],
+    k1: [F<N>; 6],
+    k2: [F<N>; 6],
+    e_min: [F<N>; 6],
 }
 
-impl Tsmc {
-    pub fn new(position: &TsmcGains, attitude: &TsmcGains) -> Self {
+impl<const N: usize> Tsmc<N> {
+    pub fn new(position: &[TsmcGains; N], attitude: &[TsmcGains; N]) -> Self {
         let (p, a) = (position, attitude);
         Self {
-            alpha: lanes(p.alpha, a.alpha),
-            beta: lanes(p.beta, a.beta),
-            q_over_p: lanes(p.q_over_p, a.q_over_p),
-            slope_power: lanes(p.q_over_p - 1.0, a.q_over_p - 1.0),
-            k1: lanes(p.k1, a.k1),
-            k2: lanes(p.k2, a.k2),
-            e_min: lanes(p.e_min, a.e_min),
+            alpha: channels(p, a, |g| g.alpha),
+            beta: channels(p, a, |g| g.beta),
+            q_over_p: channels(p, a, |g| g.q_over_p),
+            slope_power: channels(p, a, |g| g.q_over_p - 1.0),
+            k1: channels(p, a, |g| g.k1),
+            k2: channels(p, a, |g| g.k2),
+            e_min: channels(p, a, |g| g.e_min),
         }
     }
 }
 
-impl ControlLaw for Tsmc {
+/// `sign(x)` per lane, `sign(0) = 0`.
+#[inline(always)]
+fn sign<const N: usize>(x: F<N>) -> F<N> {
+    let zero = F::splat(0.0);
+    let pos = x.cmp(zero, |a, b| a > b);
+    let neg = x.cmp(zero, |a, b| a < b);
+    pos.select(F::splat(1.0), neg.select(F::splat(-1.0), zero))
+}
+
+impl<const N: usize> ControlLaw<N> for Tsmc<N> {
     #[inline(always)]
-    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6], _e_int: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
-        let pe = sig_lanes(e, &self.q_over_p);
-        let mut floor = [0.0; 6];
-        for k in 0..6 {
-            floor[k] = e[k].abs().max(self.e_min[k]);
-        }
+    fn feedback(&self, e: &[F<N>; 6], e_dot: &[F<N>; 6], _e_int: &[F<N>; 6]) -> ([F<N>; 6], [F<N>; 6]) {
+        let pe = sig_channels(e, &self.q_over_p);
         // |e|^(q/p − 1), kept finite near e = 0 by e_min (positive input: sig = power)
-        let pw = sig_lanes(&floor, &self.slope_power);
-        let mut s = [0.0; 6];
-        let mut f = [0.0; 6];
-        for k in 0..6 {
-            s[k] = e_dot[k] + self.alpha[k] * e[k] + self.beta[k] * pe[k];
-            // ė d/de(α e + β sig(e, q/p)) + k1 s + k2 sign(s)
-            let slope = self.alpha[k] + self.beta[k] * self.q_over_p[k] * pw[k];
-            f[k] = e_dot[k] * slope + self.k1[k] * s[k] + self.k2[k] * sign(s[k]);
-        }
+        let floor: [F<N>; 6] = each(|c| e[c].abs().max(self.e_min[c]));
+        let pw = sig_channels(&floor, &self.slope_power);
+        let s: [F<N>; 6] = each(|c| e_dot[c] + self.alpha[c] * e[c] + self.beta[c] * pe[c]);
+        // ė d/de(α e + β sig(e, q/p)) + k1 s + k2 sign(s)
+        let f = each(|c| {
+            let slope = self.alpha[c] + self.beta[c] * self.q_over_p[c] * pw[c];
+            e_dot[c] * slope + self.k1[c] * s[c] + self.k2[c] * sign(s[c])
+        });
         (f, s)
     }
 }
@@ -121,28 +130,24 @@ impl ControlLaw for Tsmc {
 /// Cascaded PID baseline: `F = kp e + ki ∫e + kd ė`; `s` is reported as
 /// `ė + (kp/kd) e`, the PD's own "sliding" combination.
 #[derive(Clone, Copy, Debug)]
-pub struct Pid {
-    kp: [f64; 6],
-    ki: [f64; 6],
-    kd: [f64; 6],
+pub struct Pid<const N: usize> {
+    kp: [F<N>; 6],
+    ki: [F<N>; 6],
+    kd: [F<N>; 6],
 }
 
-impl Pid {
-    pub fn new(position: &PidGains, attitude: &PidGains) -> Self {
+impl<const N: usize> Pid<N> {
+    pub fn new(position: &[PidGains; N], attitude: &[PidGains; N]) -> Self {
         let (p, a) = (position, attitude);
-        Self { kp: lanes(p.kp, a.kp), ki: lanes(p.ki, a.ki), kd: lanes(p.kd, a.kd) }
+        Self { kp: channels(p, a, |g| g.kp), ki: channels(p, a, |g| g.ki), kd: channels(p, a, |g| g.kd) }
     }
 }
 
-impl ControlLaw for Pid {
+impl<const N: usize> ControlLaw<N> for Pid<N> {
     #[inline(always)]
-    fn feedback(&self, e: &[f64; 6], e_dot: &[f64; 6], e_int: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
-        let mut f = [0.0; 6];
-        let mut s = [0.0; 6];
-        for k in 0..6 {
-            f[k] = self.kp[k] * e[k] + self.ki[k] * e_int[k] + self.kd[k] * e_dot[k];
-            s[k] = e_dot[k] + (self.kp[k] / self.kd[k]) * e[k];
-        }
+    fn feedback(&self, e: &[F<N>; 6], e_dot: &[F<N>; 6], e_int: &[F<N>; 6]) -> ([F<N>; 6], [F<N>; 6]) {
+        let f = each(|c| self.kp[c] * e[c] + self.ki[c] * e_int[c] + self.kd[c] * e_dot[c]);
+        let s = each(|c| e_dot[c] + (self.kp[c] / self.kd[c]) * e[c]);
         (f, s)
     }
 }
@@ -156,19 +161,29 @@ pub fn ftsc_manifold(g: &FtscGains, e: f64, e_dot: f64) -> f64 {
 mod tests {
     use super::*;
 
+    fn l(x: [f64; 6]) -> [F<1>; 6] {
+        x.map(|v| F([v]))
+    }
+
+    fn u(x: [F<1>; 6]) -> [f64; 6] {
+        x.map(|v| v.0[0])
+    }
+
     #[test]
     fn ftsc_is_equation_25() {
         let (gp, ga) = (FtscGains::PAPER_POSITION, FtscGains::PAPER_ATTITUDE);
-        let law = Ftsc::new(&gp, &ga);
+        let law = Ftsc::new(&[gp], &[ga]);
         let e = [-2.0, 0.7, 0.0, 0.3, -0.1, 0.0];
         let ed = [0.5, -0.2, 0.0, 0.1, 0.4, 0.0];
-        let (f, s) = law.feedback(&e, &ed, &[0.0; 6]);
+        let (f, s) = law.feedback(&l(e), &l(ed), &l([0.0; 6]));
+        let (f, s) = (u(f), u(s));
+        let sg = |x: f64, a: f64| if x == 0.0 { 0.0 } else { x.signum() * x.abs().powf(a) };
         for k in 0..6 {
             let g = if k < 3 { gp } else { ga };
-            let sk = ed[k] + g.alpha * e[k] + g.beta * e[k].signum() * e[k].abs().powf(g.gamma) * (e[k] != 0.0) as i32 as f64;
+            let sk = ed[k] + g.alpha * e[k] + g.beta * sg(e[k], g.gamma);
             assert!((s[k] - sk).abs() < 1e-15, "s[{k}]");
-            let reach = (sk / g.tau).signum() * (sk / g.tau).abs().powf(g.r / g.p) * (sk != 0.0) as i32 as f64;
-            assert!((f[k] - (reach + g.kn * sk)).abs() < 1e-13, "F[{k}] = {} vs {}", f[k], reach + g.kn * sk);
+            let want = sg(sk / g.tau, g.r / g.p) + g.kn * sk;
+            assert!((f[k] - want).abs() < 1e-13, "F[{k}] = {} vs {}", f[k], want);
         }
         // e = 0, ė = 0: s = 0, no feedback
         assert_eq!((s[2], f[2]), (0.0, 0.0));
@@ -178,10 +193,11 @@ mod tests {
     #[test]
     fn tsmc_matches_spec_11() {
         let (gp, ga) = (TsmcGains::DEFAULT_POSITION, TsmcGains::DEFAULT_ATTITUDE);
-        let law = Tsmc::new(&gp, &ga);
+        let law = Tsmc::new(&[gp], &[ga]);
         let e = [0.4, 0.0, 0.0, 0.4, 0.0, -1e-9];
         let ed = [-0.1, 0.0, 0.2, -0.1, 0.0, 0.0];
-        let (f, s) = law.feedback(&e, &ed, &[0.0; 6]);
+        let (f, s) = law.feedback(&l(e), &l(ed), &l([0.0; 6]));
+        let (f, s) = (u(f), u(s));
         let s3 = -0.1 + 2.0 * 0.4 + 0.1 * 0.4f64.powf(0.8);
         assert!((s[3] - s3).abs() < 1e-15);
         let slope = 2.0 + 0.1 * 0.8 * 0.4f64.powf(-0.2);
@@ -190,17 +206,36 @@ mod tests {
         assert_eq!((s[1], f[1]), (0.0, 0.0));
         // near e = 0 the slope uses e_min instead of dividing by zero
         let slope_min = 1.5 + 0.1 * 0.8 * 1e-6f64.powf(-0.2);
-        let s2 = 0.2;
-        assert!((f[2] - (0.2 * slope_min + s2 + 0.5)).abs() < 1e-12, "{}", f[2]);
+        assert!((f[2] - (0.2 * slope_min + 0.2 + 0.5)).abs() < 1e-12, "{}", f[2]);
         assert!(f.iter().all(|x| x.is_finite()));
+        assert_eq!(u(l([-3.0, 0.0, 2.0, -0.0, 1e-300, -1e-300]).map(sign)), [-1.0, 0.0, 1.0, 0.0, 1.0, -1.0]);
     }
 
     #[test]
     fn pid_is_kp_e_plus_ki_int_plus_kd_edot() {
-        let law = Pid::new(&PidGains { kp: 2.0, ki: 0.5, kd: 3.0 }, &PidGains::DEFAULT_ATTITUDE);
-        let (f, s) = law.feedback(&[1.0; 6], &[-0.5; 6], &[0.2; 6]);
+        let law = Pid::new(&[PidGains { kp: 2.0, ki: 0.5, kd: 3.0 }], &[PidGains::DEFAULT_ATTITUDE]);
+        let (f, s) = law.feedback(&l([1.0; 6]), &l([-0.5; 6]), &l([0.2; 6]));
+        let (f, s) = (u(f), u(s));
         assert!((f[0] - (2.0 - 1.5 + 0.1)).abs() < 1e-15);
         assert!((f[4] - (100.0 - 10.0)).abs() < 1e-12);
         assert!((s[1] - (-0.5 + 2.0 / 3.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn lanes_of_a_block_equal_single_lanes() {
+        let gp = [FtscGains::PAPER_POSITION, FtscGains { alpha: 2.5, gamma: 0.6, p: 9.0, r: 7.0, ..FtscGains::PAPER_POSITION }];
+        let ga = [FtscGains::PAPER_ATTITUDE, FtscGains { tau: 0.3, ..FtscGains::PAPER_ATTITUDE }];
+        let block = Ftsc::new(&gp, &ga);
+        let e = [F([0.3, -1.0]), F([0.0, 2.0]), F([1e-310, -4.0]), F([0.1, 0.2]), F([-0.3, 0.0]), F([1e300, 0.05])];
+        let ed = [F([0.1, 0.2]); 6];
+        let (fb, sb) = block.feedback(&e, &ed, &[F([0.0; 2]); 6]);
+        for k in 0..2 {
+            let single = Ftsc::new(&[gp[k]], &[ga[k]]);
+            let (f1, s1) = single.feedback(&e.map(|x| F([x.0[k]])), &ed.map(|x| F([x.0[k]])), &[F([0.0]); 6]);
+            for c in 0..6 {
+                assert_eq!(fb[c].0[k].to_bits(), f1[c].0[0].to_bits());
+                assert_eq!(sb[c].0[k].to_bits(), s1[c].0[0].to_bits());
+            }
+        }
     }
 }

@@ -24,6 +24,7 @@ pub mod disturbance;
 pub mod error;
 pub mod filter;
 pub mod integrate;
+pub mod lanes;
 pub mod math;
 pub mod metrics;
 pub mod observer;

@@ -9,6 +9,8 @@
 //! functions are the `libm` crate's.
 //! `sqrt` is IEEE-754 correctly rounded in hardware and needs no replacement.
 
+use crate::lanes::F;
+
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
     libm::sin(x)
@@ -167,6 +169,61 @@ pub fn sig(x: f64, a: f64) -> f64 {
     } else {
         abs_pow(x, a).copysign(x)
     }
+}
+
+/// [`sig`] over `C` channels of `N` lanes: the cores run on every lane (the loops
+/// vectorise), lanes out of range are redone by [`sig`], so every lane is
+/// bit-identical to [`sig`] of it.
+#[inline(always)]
+pub fn sig_channels<const N: usize, const C: usize>(x: &[F<N>; C], a: &[F<N>; C]) -> [F<N>; C] {
+    let mut out = [F([0.0; N]); C];
+    let mut redo = false;
+    for c in 0..C {
+        for k in 0..N {
+            let xi = x[c].0[k];
+            let ax = xi.abs();
+            let ok_ln = ln_in_range(ax);
+            let y = a[c].0[k] * ln_core(if ok_ln { ax } else { 1.0 });
+            let ok_exp = exp_in_range(y);
+            let p = exp_core(if ok_exp { y } else { 0.0 });
+            redo |= !(ok_ln & ok_exp) & (xi != 0.0);
+            out[c].0[k] = if xi == 0.0 { 0.0 } else { p.copysign(xi) };
+        }
+    }
+    if redo {
+        for c in 0..C {
+            for k in 0..N {
+                out[c].0[k] = sig(x[c].0[k], a[c].0[k]);
+            }
+        }
+    }
+    out
+}
+
+/// `(sin x, cos x)` per lane.
+#[inline(always)]
+pub fn sin_cos_f<const N: usize>(x: F<N>) -> (F<N>, F<N>) {
+    let mut s = x;
+    let mut c = x;
+    for k in 0..N {
+        (s.0[k], c.0[k]) = sin_cos(x.0[k]);
+    }
+    (s, c)
+}
+
+#[inline(always)]
+pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
+    x.map(sin)
+}
+
+#[inline(always)]
+pub fn asin_f<const N: usize>(x: F<N>) -> F<N> {
+    x.map(asin)
+}
+
+#[inline(always)]
+pub fn atan2_f<const N: usize>(y: F<N>, x: F<N>) -> F<N> {
+    y.zip(x, atan2)
 }
 
 /// `sign(x)` with `sign(0) = 0` (the TSMC switching term, SPEC §11).

@@ -1,8 +1,9 @@
 //! Plant dynamics: the paper's model (4) (SPEC §3).
 //!
-//! The plant state is `P, η, Ṗ, η̇` (12 numbers). A plant maps it, the applied
-//! thrust and torques and the disturbance to its time derivative.
+//! The plant state is `P, η, Ṗ, η̇` (12 numbers per lane). A plant maps it, the
+//! applied thrust and torques and the disturbance to its time derivative.
 
+use crate::lanes::{gather, F};
 use crate::math;
 use crate::scenario::Vehicle;
 
@@ -10,36 +11,36 @@ pub const NQ: usize = 12;
 
 /// Thrust and body torques actually applied to the vehicle.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Wrench {
-    pub thrust: f64,
-    pub torque: [f64; 3],
+pub struct Wrench<const N: usize> {
+    pub thrust: F<N>,
+    pub torque: [F<N>; 3],
 }
 
 /// `sin`/`cos` of the three Euler angles, computed once per stage and shared by
 /// the plant and the position observer.
 #[derive(Clone, Copy, Debug)]
-pub struct AttitudeTrig {
-    pub sphi: f64,
-    pub cphi: f64,
-    pub stheta: f64,
-    pub ctheta: f64,
-    pub spsi: f64,
-    pub cpsi: f64,
+pub struct AttitudeTrig<const N: usize> {
+    pub sphi: F<N>,
+    pub cphi: F<N>,
+    pub stheta: F<N>,
+    pub ctheta: F<N>,
+    pub spsi: F<N>,
+    pub cpsi: F<N>,
 }
 
-impl AttitudeTrig {
+impl<const N: usize> AttitudeTrig<N> {
     #[inline(always)]
-    pub fn new(eta: &[f64]) -> Self {
-        let (sphi, cphi) = math::sin_cos(eta[0]);
-        let (stheta, ctheta) = math::sin_cos(eta[1]);
-        let (spsi, cpsi) = math::sin_cos(eta[2]);
+    pub fn new(eta: &[F<N>]) -> Self {
+        let (sphi, cphi) = math::sin_cos_f(eta[0]);
+        let (stheta, ctheta) = math::sin_cos_f(eta[1]);
+        let (spsi, cpsi) = math::sin_cos_f(eta[2]);
         Self { sphi, cphi, stheta, ctheta, spsi, cpsi }
     }
 
     /// The translational acceleration `U_p_act` that a thrust `thrust` produces at
     /// this attitude for mass `m` (first three lines of (4) without `d`).
     #[inline(always)]
-    pub fn thrust_acceleration(&self, thrust: f64, m: f64, g: f64) -> [f64; 3] {
+    pub fn thrust_acceleration(&self, thrust: F<N>, m: F<N>, g: F<N>) -> [F<N>; 3] {
         let a = thrust / m;
         [
             a * (self.cphi * self.stheta * self.cpsi + self.sphi * self.spsi),
@@ -51,52 +52,56 @@ impl AttitudeTrig {
 
 /// Inertial constants of model (4): `a_i` (gyroscopic coupling) and `b_i = 1/I_i`.
 #[derive(Clone, Copy, Debug)]
-pub struct RotationalModel {
-    pub a: [f64; 3],
-    pub b: [f64; 3],
-    pub inertia: [f64; 3],
+pub struct RotationalModel<const N: usize> {
+    pub a: [F<N>; 3],
+    pub b: [F<N>; 3],
+    pub inertia: [F<N>; 3],
 }
 
-impl RotationalModel {
-    pub fn new(v: &Vehicle) -> Self {
+impl<const N: usize> RotationalModel<N> {
+    pub fn new(v: &[Vehicle; N]) -> Self {
         Self {
-            a: [(v.iy - v.iz) / v.ix, (v.iz - v.ix) / v.iy, (v.ix - v.iy) / v.iz],
-            b: [1.0 / v.ix, 1.0 / v.iy, 1.0 / v.iz],
-            inertia: [v.ix, v.iy, v.iz],
+            a: [
+                gather(v, |v| (v.iy - v.iz) / v.ix),
+                gather(v, |v| (v.iz - v.ix) / v.iy),
+                gather(v, |v| (v.ix - v.iy) / v.iz),
+            ],
+            b: [gather(v, |v| 1.0 / v.ix), gather(v, |v| 1.0 / v.iy), gather(v, |v| 1.0 / v.iz)],
+            inertia: [gather(v, |v| v.ix), gather(v, |v| v.iy), gather(v, |v| v.iz)],
         }
     }
 
     /// The drift `f = [a1 θ̇ψ̇, a2 φ̇ψ̇, a3 φ̇θ̇]` of (8).
     #[inline(always)]
-    pub fn drift(&self, rate: &[f64]) -> [f64; 3] {
+    pub fn drift(&self, rate: &[F<N>]) -> [F<N>; 3] {
         [self.a[0] * rate[1] * rate[2], self.a[1] * rate[0] * rate[2], self.a[2] * rate[0] * rate[1]]
     }
 }
 
 /// A vehicle model the closed loop can integrate.
-pub trait Plant {
+pub trait Plant<const N: usize> {
     /// Time derivative of the plant state `q` under the applied `wrench` and the
     /// disturbance `d` (accelerations, m/s² and rad/s²).
-    fn derivative(&self, q: &[f64; NQ], trig: &AttitudeTrig, wrench: &Wrench, d: &[f64; 6]) -> [f64; NQ];
+    fn derivative(&self, q: &[F<N>; NQ], trig: &AttitudeTrig<N>, wrench: &Wrench<N>, d: &[F<N>; 6]) -> [F<N>; NQ];
 }
 
 /// Model (4) of the paper.
 #[derive(Clone, Copy, Debug)]
-pub struct PaperPlant {
-    m: f64,
-    g: f64,
-    rot: RotationalModel,
+pub struct PaperPlant<const N: usize> {
+    m: F<N>,
+    g: F<N>,
+    rot: RotationalModel<N>,
 }
 
-impl PaperPlant {
-    pub fn new(v: &Vehicle) -> Self {
-        Self { m: v.m, g: v.g, rot: RotationalModel::new(v) }
+impl<const N: usize> PaperPlant<N> {
+    pub fn new(v: &[Vehicle; N]) -> Self {
+        Self { m: gather(v, |v| v.m), g: gather(v, |v| v.g), rot: RotationalModel::new(v) }
     }
 }
 
-impl Plant for PaperPlant {
+impl<const N: usize> Plant<N> for PaperPlant<N> {
     #[inline(always)]
-    fn derivative(&self, q: &[f64; NQ], trig: &AttitudeTrig, w: &Wrench, d: &[f64; 6]) -> [f64; NQ] {
+    fn derivative(&self, q: &[F<N>; NQ], trig: &AttitudeTrig<N>, w: &Wrench<N>, d: &[F<N>; 6]) -> [F<N>; NQ] {
         let acc = trig.thrust_acceleration(w.thrust, self.m, self.g);
         let rate = &q[9..12];
         let f = self.rot.drift(rate);
@@ -122,27 +127,32 @@ impl Plant for PaperPlant {
 mod tests {
     use super::*;
 
+    fn lanes1(x: [f64; NQ]) -> [F<1>; NQ] {
+        x.map(|v| F([v]))
+    }
+
     #[test]
     fn hover_thrust_balances_gravity() {
         let v = Vehicle::PAPER;
-        let plant = PaperPlant::new(&v);
-        let q = [0.0; NQ];
-        let w = Wrench { thrust: v.m * v.g, torque: [0.0; 3] };
-        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &w, &[0.0; 6]);
-        assert!(dq.iter().all(|x| x.abs() < 1e-15), "{dq:?}");
+        let plant = PaperPlant::new(&[v]);
+        let q = lanes1([0.0; NQ]);
+        let w = Wrench { thrust: F([v.m * v.g]), torque: [F([0.0]); 3] };
+        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &w, &[F([0.0]); 6]);
+        assert!(dq.iter().all(|x| x.0[0].abs() < 1e-15), "{dq:?}");
     }
 
     #[test]
     fn matches_model_4_at_a_tilted_attitude() {
         let v = Vehicle::PAPER;
-        let plant = PaperPlant::new(&v);
+        let plant = PaperPlant::new(&[v]);
         let (phi, theta, psi) = (0.1f64, -0.2f64, 0.7f64);
-        let mut q = [0.0; NQ];
-        q[3..6].copy_from_slice(&[phi, theta, psi]);
-        q[9..12].copy_from_slice(&[0.3, -0.4, 0.5]);
-        let w = Wrench { thrust: 7.0, torque: [1e-3, -2e-3, 3e-3] };
-        let d = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6];
-        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &w, &d);
+        let mut raw = [0.0; NQ];
+        raw[3..6].copy_from_slice(&[phi, theta, psi]);
+        raw[9..12].copy_from_slice(&[0.3, -0.4, 0.5]);
+        let q = lanes1(raw);
+        let w = Wrench { thrust: F([7.0]), torque: [F([1e-3]), F([-2e-3]), F([3e-3])] };
+        let d = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6].map(|x| F([x]));
+        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &w, &d).map(|x| x.0[0]);
         let a = 7.0 / v.m;
         let want_x = a * (phi.cos() * theta.sin() * psi.cos() + phi.sin() * psi.sin()) + 0.1;
         let want_y = a * (phi.cos() * theta.sin() * psi.sin() - phi.sin() * psi.cos()) + 0.2;
@@ -153,5 +163,17 @@ mod tests {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
         assert_eq!(&dq[0..6], &[0.0, 0.0, 0.0, 0.3, -0.4, 0.5]);
+    }
+
+    #[test]
+    fn lanes_are_independent() {
+        let (mut v2, v1) = (Vehicle::PAPER, Vehicle::PAPER);
+        v2.m = 1.0;
+        let plant = PaperPlant::new(&[v1, v2]);
+        let q = [F([0.0, 0.0]); NQ];
+        let w = Wrench { thrust: F([v1.m * v1.g, v1.m * v1.g]), torque: [F([0.0; 2]); 3] };
+        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &w, &[F([0.0; 2]); 6]);
+        assert!(dq[8].0[0].abs() < 1e-15);
+        assert!((dq[8].0[1] - (0.625 * 9.81 - 9.81)).abs() < 1e-12);
     }
 }

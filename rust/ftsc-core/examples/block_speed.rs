@@ -1,0 +1,24 @@
+//! Runs per second of metrics-only `case2-do` runs (mass ±20 %), one at a time
+//! against blocks of eight: `cargo run --release -p ftsc-core --example block_speed`.
+use ftsc_core::batch::{Distribution, Sampler, Variation};
+use ftsc_core::closed_loop::{simulate_block, simulate_with, BLOCK};
+use ftsc_core::Scenario;
+use std::time::Instant;
+
+fn main() {
+    let base = Scenario::paper("case2-do").unwrap();
+    let s = Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }]).unwrap();
+    let scs: Vec<Scenario> = (0..64).map(|i| s.sample(0, i).1.unwrap()).collect();
+    let t0 = Instant::now();
+    for sc in &scs {
+        simulate_with(sc, false).unwrap();
+    }
+    let single = scs.len() as f64 / t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    for chunk in scs.chunks(BLOCK) {
+        let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| &chunk[k]);
+        let _ = simulate_block(&refs);
+    }
+    let block = scs.len() as f64 / t0.elapsed().as_secs_f64();
+    println!("one thread: single runs {single:.0} runs/s, blocks of {BLOCK} {block:.0} runs/s");
+}
