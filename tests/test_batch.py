@@ -210,3 +210,33 @@ def test_empty_batch_and_bad_arguments():
         ftsc.monte_carlo(SHORT, -1, progress=False)
     with pytest.raises(ConfigError, match="chunk_size = 0"):
         ftsc.monte_carlo(SHORT, 3, chunk_size=0, progress=False)
+
+
+def test_cli_montecarlo_writes_table_and_figure(tmp_path, capsys):
+    from ftsc.cli import main
+
+    out, png = tmp_path / "runs.csv", tmp_path / "mc.png"
+    code = main(["montecarlo", "case1", "--n", "16", "--seed", "2", "--vary", "plant.m=relative(0.1)",
+                 "--vary", "simulation.duration=choice([0.2])", "--out", str(out), "--plot", str(png), "--no-progress"])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "16/16 runs" in text and "status: ok 16" in text and "runs/s" in text and str(out) in text
+    back = ftsc.load_montecarlo(out)
+    assert len(back) == 16 and back.paths == ["plant.m", "simulation.duration"]
+    assert png.stat().st_size > 10_000
+    assert main(["montecarlo", "case1", "--n", "2", "--vary", "plant.mass=relative(0.1)", "--no-progress"]) == 2
+    assert "plant.mass: unknown key" in capsys.readouterr().err
+
+
+def test_robustness_figure(local):
+    import matplotlib.pyplot as plt
+
+    fig = ftsc.plot.montecarlo(local, metrics=("IAE.x", "IAE.z"), against="plant.m")
+    try:
+        assert len(fig.axes) == 4
+        assert fig.axes[0].get_xlabel() == "IAE.x" and fig.axes[0].get_ylabel() == "runs"
+        scatter = fig.axes[2]
+        assert scatter.get_xlabel() == "plant.m" and scatter.get_ylabel() == "IAE.x"
+        assert len(scatter.collections[0].get_offsets()) == len(local)
+    finally:
+        plt.close(fig)

@@ -440,7 +440,8 @@ def monte_carlo(
             )
 
     if chunk_size is None:
-        chunk_size = max(1, min(2000, math.ceil(n / 20))) if n else 1
+        # about 20 chunks (progress, Ctrl-C), whole blocks of 8 runs (the vector path)
+        chunk_size = 8 * max(1, min(256, math.ceil(n / 160)))
     if chunk_size < 1:
         raise ConfigError(f"chunk_size = {chunk_size}: must be >= 1")
     chunks = [(s, min(s + chunk_size, n)) for s in range(0, n, chunk_size)]

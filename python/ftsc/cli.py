@@ -2,6 +2,8 @@
 
     ftsc reproduce [--out DIR] [--format png,pdf,svg] [--dpi N] [--quiet]
     ftsc run SCENARIO [--out DIR] [--plot] [--set PATH=VALUE ...] [--format ...] [--dpi N]
+    ftsc montecarlo SCENARIO [--n N] [--seed S] [--vary PATH=DIST ...] [--out FILE]
+                    [--threads T] [--chunk-size C] [--dask local|ADDRESS] [--plot PNG]
     ftsc list
 
 ``reproduce`` runs the paper's cases and writes every figure, ``metrics.csv``,
@@ -57,6 +59,13 @@ def _override(text: str) -> tuple[str, Any]:
     return path, value
 
 
+def _vary(text: str) -> tuple[str, str]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"--vary takes PATH=DIST (e.g. plant.m='relative(0.2)'), not {text!r}")
+    path, dist = (p.strip() for p in text.split("=", 1))
+    return path, dist
+
+
 def _parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -78,6 +87,20 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--set", dest="overrides", type=_override, action="append", default=[], metavar="PATH=VALUE", help="change a field, e.g. --set controller.position.alpha=2 (repeatable)")
     run.add_argument("--format", type=_formats, default=["png"], metavar="FMT", help="figure formats (default: png)")
     run.add_argument("--dpi", type=int, default=150, help="PNG resolution (default: 150)")
+
+    mc = sub.add_parser("montecarlo", help="run a Monte Carlo batch of a scenario; print a summary, save the table")
+    mc.add_argument("scenario", metavar="SCENARIO", help="built-in name or .toml file (its [montecarlo] table gives the defaults)")
+    mc.add_argument("--n", type=int, default=None, help="number of runs (default: montecarlo.n of the file)")
+    mc.add_argument("--seed", type=int, default=None, help="seed (default: montecarlo.seed of the file, else 0)")
+    mc.add_argument("--vary", type=_vary, action="append", default=[], metavar="PATH=DIST",
+                    help="e.g. --vary plant.m='relative(0.2)' --vary controller.position.alpha='uniform(1,2)' (repeatable; replaces the file's table)")
+    mc.add_argument("--out", default=None, metavar="FILE", help="write the table: .parquet, .csv or .npz")
+    mc.add_argument("--threads", type=int, default=None, help="threads per chunk (default: all cores; 1 per task with --dask)")
+    mc.add_argument("--chunk-size", type=int, default=None, help="runs per chunk (progress and Ctrl-C act between chunks)")
+    mc.add_argument("--dask", default=None, metavar="local|ADDRESS", help="hand chunks to Dask: 'local' starts a LocalCluster, else a scheduler address")
+    mc.add_argument("--metric", default="IAE.x", help="metric column for the summary and the figure (default: IAE.x)")
+    mc.add_argument("--plot", default=None, metavar="PNG", help="write a robustness figure (histograms, scatter against the first varied field)")
+    mc.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     sub.add_parser("list", help="list the built-in scenarios")
     return p
@@ -222,6 +245,50 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return status
 
 
+def _cmd_montecarlo(args: argparse.Namespace) -> int:
+    import contextlib
+
+    from .batch import monte_carlo
+
+    vary = dict(args.vary) if args.vary else None
+    with contextlib.ExitStack() as stack:
+        executor = None
+        if args.dask is not None:
+            try:
+                import distributed
+            except ImportError:
+                print("ftsc montecarlo: --dask needs dask.distributed: pip install 'ftsc[dask]'", file=sys.stderr)
+                return 2
+            if args.dask == "local":
+                cluster = stack.enter_context(distributed.LocalCluster(host="127.0.0.1", dashboard_address=None, processes=True))
+                client = stack.enter_context(distributed.Client(cluster))
+            else:
+                client = stack.enter_context(distributed.Client(args.dask))
+            executor = client.get_executor()
+            print(f"ftsc montecarlo: dask scheduler {client.scheduler.address}, {len(client.scheduler_info()['workers'])} workers")
+        t0 = time.perf_counter()
+        res = monte_carlo(args.scenario, n=args.n, seed=args.seed, vary=vary, threads=args.threads, executor=executor,
+                          chunk_size=args.chunk_size, progress=not args.no_progress)
+        elapsed = time.perf_counter() - t0
+    print(res.report(by=args.metric))
+    print(f"{len(res)} runs in {elapsed:.2f} s ({len(res) / elapsed if elapsed else float('nan'):.0f} runs/s)")
+    if args.out:
+        print(f"  wrote {res.save(args.out)}")
+    if args.plot:
+        _agg()
+        import matplotlib.pyplot as plt
+
+        from . import plot
+
+        fig = plot.montecarlo(res, metrics=(args.metric,), against=res.paths[0] if res.paths else None)
+        try:
+            for f in plot.save(fig, args.plot):
+                print(f"  wrote {f}")
+        finally:
+            plt.close(fig)
+    return 130 if res.partial else 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ftsc`` console script; returns the exit status."""
     from .errors import ConfigError
@@ -229,7 +296,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     try:
-        return {"reproduce": _cmd_reproduce, "run": _cmd_run, "list": _cmd_list}[args.command](args)
+        commands = {"reproduce": _cmd_reproduce, "run": _cmd_run, "montecarlo": _cmd_montecarlo, "list": _cmd_list}
+        return commands[args.command](args)
     except ConfigError as e:
         print(f"ftsc {args.command}: error: {e}", file=sys.stderr)
         return 2

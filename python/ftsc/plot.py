@@ -403,6 +403,39 @@ def overview(result: Any, *, title: str | None = None, t_range=None, figsize=Non
     return fig
 
 
+def montecarlo(result: Any, metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z"), against: str | None = None, *,
+               bins: int = 40, title: str | None = None, figsize=None):
+    """Robustness of a Monte Carlo batch (:class:`ftsc.MonteCarloResult`): a
+    histogram of each metric column over the successful runs and, with `against`
+    (a varied field path), each metric against that field, failed runs marked."""
+    metrics = list(metrics)
+    ok = result.ok
+    rows = 2 if against else 1
+    with style():
+        fig, axes = _figure(rows, len(metrics), figsize=figsize or (3.6 * len(metrics), 3.0 * rows), sharex=False)
+        for j, m in enumerate(metrics):
+            x = result[m][ok]
+            x = x[np.isfinite(x)]
+            ax = axes[0, j]
+            ax.hist(x, bins=bins, color=CHANNEL_COLORS[j % len(CHANNEL_COLORS)], alpha=0.85)
+            ax.set_xlabel(m)
+            ax.set_ylabel("runs")
+            if against:
+                ax = axes[1, j]
+                ax.scatter(result[against][ok], result[m][ok], s=6, color=CHANNEL_COLORS[j % len(CHANNEL_COLORS)], label="ok")
+                bad = ~ok
+                if np.any(bad):
+                    lo = np.nanmin(result[m][ok]) if np.any(ok) else 0.0
+                    ax.scatter(result[against][bad], np.full(int(bad.sum()), lo), marker="x", s=14, color="0.2",
+                               label=f"failed ({int(bad.sum())})")
+                ax.set_xlabel(against)
+                ax.set_ylabel(m)
+                ax.legend(loc="best")
+        fig.suptitle(title or f"{result.scenario.name}: {len(result)} runs, seed {result.seed}, "
+                     f"{result.failure_rate:.1%} failed")
+    return fig
+
+
 def save(fig: Any, path: str | os.PathLike[str], formats: Sequence[str] | str | None = None, dpi: int = 150) -> list[Path]:
     """Writes `fig` to `path`; with `formats` (e.g. ``("png", "pdf", "svg")``) once
     per format, replacing the suffix of `path`. PNG at `dpi` (150 by default);
