@@ -1,0 +1,48 @@
+"""Metrics-only Monte Carlo of 1,000 `case2-do` runs (10 s at dt = 1e-3 each)
+with the mass varied ±20 %: ftsc on 1 and 2 threads against a numba `prange`
+version of the same loop, timed side by side in one run.
+
+    pip install '.[bench]' && python -m pytest benches/test_bench_batch.py
+
+The numba loop sets the plant's and the controller's mass together, so ftsc here
+varies ``vehicle.m`` (both) to do the same work; varying ``plant.m`` (model
+mismatch) costs the same.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ftsc
+
+N = 1000
+VARY = {"vehicle.m": ftsc.relative(0.2)}
+GROUP = "case2-do Monte Carlo, 1000 runs, metrics only"
+
+
+@pytest.fixture(scope="module")
+def numba_loop():
+    numba_ftsc = pytest.importorskip("numba_ftsc", reason="numba is an optional bench dependency")
+    numba_ftsc.warmup()
+    return numba_ftsc
+
+
+def _ftsc(threads: int):
+    return ftsc.monte_carlo("case2-do", N, seed=0, vary=VARY, threads=threads, progress=False)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_ftsc_batch(benchmark, threads):
+    benchmark.group = GROUP
+    res = benchmark.pedantic(_ftsc, args=(threads,), rounds=3, iterations=1, warmup_rounds=1)
+    assert len(res) == N and res.failure_rate == 0.0
+    benchmark.extra_info["runs_per_s"] = N / benchmark.stats.stats.median
+
+
+def test_numba_prange_batch(benchmark, numba_loop):
+    benchmark.group = GROUP
+    masses = 0.625 * np.random.default_rng(0).uniform(0.8, 1.2, N)
+    out = benchmark.pedantic(numba_loop.run_batch_mass, args=(masses,), rounds=3, iterations=1)
+    assert out.shape == (N, 6)
+    benchmark.extra_info["runs_per_s"] = N / benchmark.stats.stats.median
