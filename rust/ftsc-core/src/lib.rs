@@ -26,6 +26,7 @@ pub mod filter;
 pub mod integrate;
 pub mod lanes;
 pub mod math;
+pub mod math_lanes;
 pub mod metrics;
 pub mod observer;
 pub mod plant;
