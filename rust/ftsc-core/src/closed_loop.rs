@@ -445,8 +445,9 @@ fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>
 }
 
 /// `run_lanes` compiled for the CPU at hand: the same source instantiated with the
-/// vector extensions enabled (AVX-512, AVX2) or for the baseline. No FMA is ever
-/// enabled, and IEEE operations give the same bits at every vector width.
+/// vector extensions enabled (AVX-512 for blocks, AVX2 for both; a single run is
+/// fastest with AVX2) or for the baseline. No FMA is ever enabled, and IEEE
+/// operations give the same bits at every vector width.
 fn dispatch<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
     #[cfg(target_arch = "x86_64")]
     {
@@ -458,7 +459,8 @@ fn dispatch<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>;
         fn avx2<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
             run_lanes(scs, record)
         }
-        if std::is_x86_feature_detected!("avx512f")
+        if N > 1
+            && std::is_x86_feature_detected!("avx512f")
             && std::is_x86_feature_detected!("avx512dq")
             && std::is_x86_feature_detected!("avx512vl")
         {

@@ -52,6 +52,9 @@ impl<const N: usize> Disturbance<N> {
         let mut d = [F::splat(0.0); 6];
         for term in &self.terms {
             let on = t.cmp(term.t_on, |t, on| t >= on);
+            if !on.any() {
+                continue; // (not yet on anywhere: skip the sine)
+            }
             let value = match term.kind {
                 DisturbanceKind::Constant => term.amplitude,
                 DisturbanceKind::Sine => term.amplitude * math::sin_f(term.frequency * t + term.phase),

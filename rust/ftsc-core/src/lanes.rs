@@ -116,6 +116,11 @@ impl<const N: usize> M<N> {
     pub fn all(self) -> bool {
         self.0.iter().all(|&b| b)
     }
+
+    #[inline(always)]
+    pub fn any(self) -> bool {
+        self.0.iter().any(|&b| b)
+    }
 }
 
 macro_rules! binop {

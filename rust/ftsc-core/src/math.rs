@@ -5,23 +5,25 @@
 //! rounded or within 1 ulp), never the platform C library: the same inputs give the
 //! same bits on every machine, and the batch engine reuses exactly these functions.
 //! `exp` and `ln`, which the fractional powers call 96 times per RK4 step, are
-//! fdlibm's algorithms written out here so that they inline; the trigonometric
-//! functions are the `libm` crate's.
+//! fdlibm's algorithms written out here so that they inline and vectorise; the
+//! trigonometric functions are the `libm` crate's for one lane and their
+//! branch-free ports in [`crate::math_lanes`] (the same bits) for several.
 //! `sqrt` is IEEE-754 correctly rounded in hardware and needs no replacement.
 
 use crate::lanes::F;
+use crate::math_lanes;
 
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
-    libm::sin(x)
+    libm::sincos(x).0
 }
 
 #[inline(always)]
 pub fn cos(x: f64) -> f64 {
-    libm::cos(x)
+    libm::sincos(x).1
 }
 
-/// `(sin x, cos x)` in one call (musl's `sincos` shares the argument reduction).
+/// `(sin x, cos x)` with one argument reduction.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
@@ -124,29 +126,6 @@ pub fn ln(x: f64) -> f64 {
     }
 }
 
-/// `sig(x_i, a_i)` over lanes. Every lane computes the branch-free cores (so the
-/// loop vectorises); lanes out of their range are redone by [`sig`]. The result
-/// is bit-identical to [`sig`] lane by lane, whatever `N`.
-#[inline(always)]
-pub fn sig_lanes<const N: usize>(x: &[f64; N], a: &[f64; N]) -> [f64; N] {
-    let mut out = [0.0; N];
-    let mut redo = false;
-    for i in 0..N {
-        let ax = x[i].abs();
-        let ok_ln = ln_in_range(ax);
-        let y = a[i] * ln_core(if ok_ln { ax } else { 1.0 });
-        let ok_exp = exp_in_range(y);
-        let p = exp_core(if ok_exp { y } else { 0.0 });
-        redo |= !(ok_ln & ok_exp) & (x[i] != 0.0);
-        out[i] = if x[i] == 0.0 { 0.0 } else { p.copysign(x[i]) };
-    }
-    if redo {
-        for i in 0..N {
-            out[i] = sig(x[i], a[i]);
-        }
-    }
-    out
-}
 
 #[inline(always)]
 pub fn sqrt(x: f64) -> f64 {
@@ -171,59 +150,85 @@ pub fn sig(x: f64, a: f64) -> f64 {
     }
 }
 
-/// [`sig`] over `C` channels of `N` lanes: the cores run on every lane (the loops
-/// vectorise), lanes out of range are redone by [`sig`], so every lane is
+/// [`sig`] over `C` channels of `N` lanes: the cores run on every element as one
+/// flat loop (it vectorises, across channels when `N = 1` and across lanes
+/// otherwise); elements out of range are redone by [`sig`], so every element is
 /// bit-identical to [`sig`] of it.
 #[inline(always)]
 pub fn sig_channels<const N: usize, const C: usize>(x: &[F<N>; C], a: &[F<N>; C]) -> [F<N>; C] {
     let mut out = [F([0.0; N]); C];
-    let mut redo = false;
-    for c in 0..C {
-        for k in 0..N {
-            let xi = x[c].0[k];
+    {
+        let xs = flat(x);
+        let as_ = flat(a);
+        let os = flat_mut(&mut out);
+        let mut redo = false;
+        for i in 0..xs.len() {
+            let xi = xs[i];
             let ax = xi.abs();
             let ok_ln = ln_in_range(ax);
-            let y = a[c].0[k] * ln_core(if ok_ln { ax } else { 1.0 });
+            let y = as_[i] * ln_core(if ok_ln { ax } else { 1.0 });
             let ok_exp = exp_in_range(y);
             let p = exp_core(if ok_exp { y } else { 0.0 });
             redo |= !(ok_ln & ok_exp) & (xi != 0.0);
-            out[c].0[k] = if xi == 0.0 { 0.0 } else { p.copysign(xi) };
+            os[i] = if xi == 0.0 { 0.0 } else { p.copysign(xi) };
         }
-    }
-    if redo {
-        for c in 0..C {
-            for k in 0..N {
-                out[c].0[k] = sig(x[c].0[k], a[c].0[k]);
+        if redo {
+            for i in 0..xs.len() {
+                os[i] = sig(xs[i], as_[i]);
             }
         }
     }
     out
 }
 
-/// `(sin x, cos x)` per lane.
+/// The `C × N` values of `C` channels as one slice.
+#[inline(always)]
+fn flat<const N: usize, const C: usize>(x: &[F<N>; C]) -> &[f64] {
+    // SAFETY: F<N> is repr(transparent) over [f64; N], so [F<N>; C] is C·N
+    // contiguous f64 with the alignment of f64
+    unsafe { std::slice::from_raw_parts(x.as_ptr().cast::<f64>(), C * N) }
+}
+
+#[inline(always)]
+fn flat_mut<const N: usize, const C: usize>(x: &mut [F<N>; C]) -> &mut [f64] {
+    // SAFETY: as in `flat`
+    unsafe { std::slice::from_raw_parts_mut(x.as_mut_ptr().cast::<f64>(), C * N) }
+}
+
+// A single lane calls `libm` directly: the branchy scalar code is faster there
+// than the branch-free cores, and on the cores' ranges both give the same bits
+// (the `math_lanes` tests sweep this), so single runs and blocks still agree.
+
+/// `(sin x, cos x)` per lane, bit-identical to [`sin_cos`] of each lane.
 #[inline(always)]
 pub fn sin_cos_f<const N: usize>(x: F<N>) -> (F<N>, F<N>) {
-    let mut s = x;
-    let mut c = x;
-    for k in 0..N {
-        (s.0[k], c.0[k]) = sin_cos(x.0[k]);
+    if N == 1 {
+        let (s, c) = libm::sincos(x.0[0]);
+        return (F::splat(s), F::splat(c));
     }
-    (s, c)
+    let (s, c) = math_lanes::sin_cos_lanes(&x.0);
+    (F(s), F(c))
 }
 
 #[inline(always)]
 pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
-    x.map(sin)
+    sin_cos_f(x).0
 }
 
 #[inline(always)]
 pub fn asin_f<const N: usize>(x: F<N>) -> F<N> {
-    x.map(asin)
+    if N == 1 {
+        return F::splat(libm::asin(x.0[0]));
+    }
+    F(math_lanes::asin_lanes(&x.0))
 }
 
 #[inline(always)]
 pub fn atan2_f<const N: usize>(y: F<N>, x: F<N>) -> F<N> {
-    y.zip(x, atan2)
+    if N == 1 {
+        return F::splat(libm::atan2(y.0[0], x.0[0]));
+    }
+    F(math_lanes::atan2_lanes(&y.0, &x.0))
 }
 
 /// `sign(x)` with `sign(0) = 0` (the TSMC switching term, SPEC §11).
@@ -311,16 +316,24 @@ mod tests {
     fn lanes_are_bit_identical_to_scalar() {
         let xs = [0.0, -0.0, 1e-310, -3.0, 2.5e-8, 1e300, -7.0, f64::NAN, f64::INFINITY, 0.3];
         let a = [0.8, 5.0 / 7.0, 0.8, 0.2, 5.0 / 7.0, 1.9, 0.8, 0.8, 0.5, 0.8];
-        let lanes = sig_lanes(&xs, &a);
+        // ten channels of one lane, then two channels of five lanes
+        let lanes = sig_channels(&xs.map(|x| F([x])), &a.map(|x| F([x])));
         for i in 0..xs.len() {
-            let one = sig(xs[i], a[i]);
-            assert!(one.to_bits() == lanes[i].to_bits() || (one.is_nan() && lanes[i].is_nan()), "{i}: {one} vs {}", lanes[i]);
+            let (one, got) = (sig(xs[i], a[i]), lanes[i].0[0]);
+            assert!(one.to_bits() == got.to_bits() || (one.is_nan() && got.is_nan()), "{i}: {one} vs {got}");
+        }
+        let x2 = [F([xs[0], xs[1], xs[2], xs[3], xs[4]]), F([xs[5], xs[6], xs[7], xs[8], xs[9]])];
+        let a2 = [F([a[0], a[1], a[2], a[3], a[4]]), F([a[5], a[6], a[7], a[8], a[9]])];
+        let wide = sig_channels(&x2, &a2);
+        for i in 0..10 {
+            let (one, got) = (sig(xs[i], a[i]), wide[i / 5].0[i % 5]);
+            assert!(one.to_bits() == got.to_bits() || (one.is_nan() && got.is_nan()), "{i}: {one} vs {got}");
         }
         let typical = [0.3, -1.2, 2.0, -0.01, 0.5, 4.0];
         let g = [0.8, 0.8, 0.8, 5.0 / 7.0, 5.0 / 7.0, 5.0 / 7.0];
-        let lanes = sig_lanes(&typical, &g);
+        let lanes = sig_channels(&typical.map(|x| F([x])), &g.map(|x| F([x])));
         for i in 0..6 {
-            assert_eq!(lanes[i].to_bits(), sig(typical[i], g[i]).to_bits());
+            assert_eq!(lanes[i].0[0].to_bits(), sig(typical[i], g[i]).to_bits());
         }
     }
 

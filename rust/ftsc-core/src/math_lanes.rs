@@ -15,7 +15,7 @@
 //! dense sweeps and every range edge); outside it (huge or
 //! non-finite arguments, atan2's zero/infinite/extreme-ratio cases) the scalar
 //! function calls `libm` and the lane version redoes those lanes with it, like
-//! [`crate::math::sig_lanes`].
+//! [`crate::math::sig_channels`].
 
 /// 1.5·2^52: adding it rounds to an integer held in the low mantissa bits.
 const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
