@@ -440,8 +440,11 @@ def monte_carlo(
             )
 
     if chunk_size is None:
-        # about 20 chunks (progress, Ctrl-C), whole blocks of 8 runs (the vector path)
-        chunk_size = 8 * max(1, min(256, math.ceil(n / 160)))
+        # about 10 chunks (progress, Ctrl-C; each chunk ends in a barrier) of whole
+        # blocks of 8 runs (the vector path), a multiple of the threads per chunk
+        workers = threads or os.cpu_count() or 1
+        blocks = max(1, min(256, math.ceil(n / 80)))
+        chunk_size = 8 * workers * math.ceil(blocks / workers)
     if chunk_size < 1:
         raise ConfigError(f"chunk_size = {chunk_size}: must be >= 1")
     chunks = [(s, min(s + chunk_size, n)) for s in range(0, n, chunk_size)]

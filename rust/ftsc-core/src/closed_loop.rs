@@ -315,8 +315,18 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
             }
             x = rk4_step_from(self, t, &x, &k1, dt);
             k += 1;
+            // lanes whose state is still finite and bounded (NaN compares false)
+            let mut bounded = [true; N];
+            for v in &x {
+                for lane in 0..N {
+                    bounded[lane] &= v.0[lane].abs() <= DIVERGENCE_LIMIT;
+                }
+            }
+            if bounded.iter().all(|&b| b) {
+                continue;
+            }
             for lane in 0..N {
-                if failed[lane].is_some() || x.iter().all(|v| v.0[lane].abs() <= DIVERGENCE_LIMIT) {
+                if failed[lane].is_some() || bounded[lane] {
                     continue;
                 }
                 let lane_data = std::mem::take(&mut data[lane]);
