@@ -21,4 +21,15 @@ fn main() {
     }
     let block = scs.len() as f64 / t0.elapsed().as_secs_f64();
     println!("one thread: single runs {single:.0} runs/s, blocks of {BLOCK} {block:.0} runs/s");
+    for threads in [1, 2] {
+        let t0 = Instant::now();
+        let out = ftsc_core::batch::run_range(&s, 0, 0, 400, threads, None).unwrap();
+        let rate = out.len() as f64 / t0.elapsed().as_secs_f64();
+        println!("run_range on {threads} thread(s): {rate:.0} runs/s");
+    }
+    let t0 = Instant::now();
+    for i in 0..400 {
+        let _ = s.sample(0, i);
+    }
+    println!("sampling: {:.1} µs per run", t0.elapsed().as_secs_f64() / 400.0 * 1e6);
 }

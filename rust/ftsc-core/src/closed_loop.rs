@@ -81,11 +81,11 @@ fn lane<const N: usize, const M: usize>(x: &[F<N>; M], k: usize) -> [f64; M] {
 }
 
 impl<const N: usize> Signals<N> {
-    /// `(Ux, Uy, Uz, τx, τy, τz)` of lane `k`, the channels of the effort and
-    /// chattering metrics.
-    pub fn controls(&self, k: usize) -> [f64; 6] {
+    /// `(Ux, Uy, Uz, τx, τy, τz)`, the channels of the effort and chattering metrics.
+    #[inline(always)]
+    pub fn controls(&self) -> [F<N>; 6] {
         let (u, tq) = (&self.virtual_control, &self.applied.torque);
-        [u[0].0[k], u[1].0[k], u[2].0[k], tq[0].0[k], tq[1].0[k], tq[2].0[k]]
+        [u[0], u[1], u[2], tq[0], tq[1], tq[2]]
     }
 
     fn write_row(&self, t: f64, x: &[F<N>; NX], k: usize, out: &mut Vec<f64>) {
@@ -286,8 +286,7 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
         let rows_total = (n_steps / record_every + 1) as usize;
         let mut data: [Vec<f64>; N] =
             std::array::from_fn(|_| Vec::with_capacity(if record { rows_total * N_COLUMNS } else { 0 }));
-        let steps = self.reference.step_target();
-        let mut metrics: [MetricsAccumulator; N] = std::array::from_fn(|k| MetricsAccumulator::new(step_sizes(&steps, q0, k)));
+        let mut metrics = MetricsAccumulator::new(step_sizes(&self.reference.step_target(), q0));
         let mut failed: [Option<Box<Divergence>>; N] = std::array::from_fn(|_| None);
         let x0 = self.initial_state(q0);
         let mut x = x0;
@@ -295,18 +294,16 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
         loop {
             let t = k as f64 * dt; // multiplied, not accumulated (SPEC §9)
             let (k1, sig) = self.stage(t, &x);
-            let sample = k % record_every == 0;
-            for lane in 0..N {
-                if failed[lane].is_some() {
-                    continue;
-                }
-                let u = sig.controls(lane);
-                let acc = &mut metrics[lane];
-                acc.step_control(&u);
-                if sample {
-                    acc.sample(t, &lane_of(&sig.error, lane), &u);
-                    if record {
-                        sig.write_row(t, &x, lane, &mut data[lane]);
+            // all lanes, failed ones too (their metrics were taken when they failed)
+            let u = sig.controls();
+            metrics.step_control(&u);
+            if k % record_every == 0 {
+                metrics.sample(t, &sig.error, &u);
+                if record {
+                    for lane in 0..N {
+                        if failed[lane].is_none() {
+                            sig.write_row(t, &x, lane, &mut data[lane]);
+                        }
                     }
                 }
             }
@@ -334,7 +331,7 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
                 failed[lane] = Some(Box::new(Divergence {
                     t: k as f64 * dt,
                     state: std::array::from_fn(|i| x[i].0[lane]),
-                    partial: Run { data: lane_data, rows, metrics: metrics[lane].finish(), steps: k },
+                    partial: Run { data: lane_data, rows, metrics: metrics.finish(lane), steps: k },
                 }));
                 for i in 0..NX {
                     x[i].0[lane] = x0[i].0[lane];
@@ -351,7 +348,7 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
                 Some(div) => Err(Error::Diverged(div)),
                 None => {
                     let rows = d.len() / N_COLUMNS;
-                    Ok(Run { data: d, rows, metrics: metrics[lane].finish(), steps: n_steps })
+                    Ok(Run { data: d, rows, metrics: metrics.finish(lane), steps: n_steps })
                 }
             }
         })
@@ -365,19 +362,13 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> System<F<N>
     }
 }
 
-fn lane_of<const N: usize>(x: &[F<N>; 6], k: usize) -> [f64; 6] {
-    lane(x, k)
-}
-
 /// Steps asked of x, y, z, ψ by a set-point reference (NaN for φ, θ, whose
 /// references come from the filter).
-fn step_sizes<const N: usize>(target: &Option<[F<N>; 4]>, q0: &[F<N>; NQ], k: usize) -> [f64; 6] {
+fn step_sizes<const N: usize>(target: &Option<[F<N>; 4]>, q0: &[F<N>; NQ]) -> [F<N>; 6] {
+    let none = F::splat(f64::NAN);
     match target {
-        Some(p) => {
-            let (p, q) = (lane(p, k), lane(q0, k));
-            [p[0] - q[0], p[1] - q[1], p[2] - q[2], f64::NAN, f64::NAN, p[3] - q[5]]
-        }
-        None => [f64::NAN; 6],
+        Some(p) => [p[0] - q0[0], p[1] - q0[1], p[2] - q0[2], none, none, p[3] - q0[5]],
+        None => [none; 6],
     }
 }
 

@@ -4,6 +4,8 @@
 //! Integrals use the trapezoid rule on the recorded grid; the chattering index sums
 //! `|U_{k+1} − U_k|` over every integration step.
 
+use crate::lanes::F;
+
 /// Tracking channels, in this order in every per-channel array.
 pub const CHANNELS: [&str; 6] = ["x", "y", "z", "phi", "theta", "psi"];
 /// Control channels.
@@ -49,88 +51,120 @@ impl Metrics {
     }
 }
 
+/// Online accumulator of [`Metrics`] over `N` lanes (struct of arrays, so that a
+/// block of runs updates all its lanes with vector operations; lane `k` gets the
+/// same bits as an accumulator of that lane alone).
 #[derive(Clone, Debug)]
-pub struct MetricsAccumulator {
+pub struct MetricsAccumulator<const N: usize> {
     /// Step size `reference − initial` per channel; NaN where there is no step.
-    step: [f64; 6],
-    prev: Option<(f64, [f64; 6], [f64; 6])>,
-    prev_step_u: Option<[f64; 6]>,
-    m: Metrics,
-    peak: [f64; 6],
-    last_outside: [f64; 6],
+    step: [F<N>; 6],
+    /// 2 % of |step|.
+    band: [F<N>; 6],
+    has_prev: bool,
+    prev_t: f64,
+    prev_e: [F<N>; 6],
+    prev_u: [F<N>; 6],
+    has_prev_step: bool,
+    prev_step_u: [F<N>; 6],
+    iae: [F<N>; 6],
+    ise: [F<N>; 6],
+    itae: [F<N>; 6],
+    effort: [F<N>; 6],
+    chattering: [F<N>; 6],
+    final_error: [F<N>; 6],
+    peak: [F<N>; 6],
+    last_outside: [F<N>; 6],
 }
 
-impl MetricsAccumulator {
-    /// `step[k]` is the size of the step the channel is asked to make (NaN if none,
+impl<const N: usize> MetricsAccumulator<N> {
+    /// `step[c]` is the size of the step channel `c` is asked to make (NaN if none,
     /// or if it is zero).
-    pub fn new(step: [f64; 6]) -> Self {
-        let step = step.map(|s| if s == 0.0 { f64::NAN } else { s });
+    pub fn new(step: [F<N>; 6]) -> Self {
+        let step = step.map(|s| s.map(|x| if x == 0.0 { f64::NAN } else { x }));
+        let zero = [F::splat(0.0); 6];
         Self {
+            band: step.map(|s| s.abs() * 0.02),
             step,
-            prev: None,
-            prev_step_u: None,
-            m: Metrics {
-                iae: [0.0; 6],
-                ise: [0.0; 6],
-                itae: [0.0; 6],
-                final_error: [f64::NAN; 6],
-                overshoot: [0.0; 6],
-                settling_time: [0.0; 6],
-                effort: [0.0; 6],
-                chattering: [0.0; 6],
-            },
-            peak: [0.0; 6],
-            last_outside: [0.0; 6],
+            has_prev: false,
+            prev_t: 0.0,
+            prev_e: zero,
+            prev_u: zero,
+            has_prev_step: false,
+            prev_step_u: zero,
+            iae: zero,
+            ise: zero,
+            itae: zero,
+            effort: zero,
+            chattering: zero,
+            final_error: [F::splat(f64::NAN); 6],
+            peak: zero,
+            last_outside: zero,
         }
     }
 
     /// A recorded sample at time `t`: errors `e` and controls `u`.
-    #[inline]
-    pub fn sample(&mut self, t: f64, e: &[f64; 6], u: &[f64; 6]) {
-        if let Some((t0, e0, u0)) = self.prev {
+    #[inline(always)]
+    pub fn sample(&mut self, t: f64, e: &[F<N>; 6], u: &[F<N>; 6]) {
+        if self.has_prev {
+            let (t0, e0, u0) = (self.prev_t, &self.prev_e, &self.prev_u);
             let h = 0.5 * (t - t0);
-            for k in 0..6 {
-                self.m.iae[k] += h * (e0[k].abs() + e[k].abs());
-                self.m.ise[k] += h * (e0[k] * e0[k] + e[k] * e[k]);
-                self.m.itae[k] += h * (t0 * e0[k].abs() + t * e[k].abs());
-                self.m.effort[k] += h * (u0[k] * u0[k] + u[k] * u[k]);
+            for c in 0..6 {
+                let (a0, a1) = (e0[c].abs(), e[c].abs());
+                self.iae[c] += (a0 + a1) * h;
+                self.ise[c] += (e0[c] * e0[c] + e[c] * e[c]) * h;
+                self.itae[c] += (a0 * t0 + a1 * t) * h;
+                self.effort[c] += (u0[c] * u0[c] + u[c] * u[c]) * h;
             }
         }
-        for k in 0..6 {
-            let step = self.step[k];
-            if step.is_finite() {
-                self.peak[k] = self.peak[k].max(step.signum() * e[k]);
-                if e[k].abs() > 0.02 * step.abs() {
-                    self.last_outside[k] = t;
-                }
-            }
+        let tt = F::splat(t);
+        for c in 0..6 {
+            // NaN steps give NaN products, which `max` and the compare ignore
+            let signed = e[c] * self.step[c].map(f64::signum);
+            self.peak[c] = self.peak[c].max(signed);
+            let outside = e[c].abs().cmp(self.band[c], |a, b| a > b);
+            self.last_outside[c] = outside.select(tt, self.last_outside[c]);
         }
-        self.m.final_error = *e;
-        self.prev = Some((t, *e, *u));
+        self.final_error = *e;
+        self.has_prev = true;
+        self.prev_t = t;
+        self.prev_e = *e;
+        self.prev_u = *u;
     }
 
     /// The controls at the start of every integration step (and at the end).
-    #[inline]
-    pub fn step_control(&mut self, u: &[f64; 6]) {
-        if let Some(u0) = self.prev_step_u {
-            for k in 0..6 {
-                self.m.chattering[k] += (u[k] - u0[k]).abs();
+    #[inline(always)]
+    pub fn step_control(&mut self, u: &[F<N>; 6]) {
+        if self.has_prev_step {
+            for c in 0..6 {
+                self.chattering[c] += (u[c] - self.prev_step_u[c]).abs();
             }
         }
-        self.prev_step_u = Some(*u);
+        self.has_prev_step = true;
+        self.prev_step_u = *u;
     }
 
-    pub fn finish(&self) -> Metrics {
-        let mut m = self.m;
-        for k in 0..6 {
-            let step = self.step[k];
+    /// The metrics of lane `k`.
+    pub fn finish(&self, k: usize) -> Metrics {
+        let l = |x: &[F<N>; 6]| x.map(|v| v.0[k]);
+        let mut m = Metrics {
+            iae: l(&self.iae),
+            ise: l(&self.ise),
+            itae: l(&self.itae),
+            final_error: l(&self.final_error),
+            overshoot: [0.0; 6],
+            settling_time: [0.0; 6],
+            effort: l(&self.effort),
+            chattering: l(&self.chattering),
+        };
+        for c in 0..6 {
+            let step = self.step[c].0[k];
             if step.is_finite() {
-                m.overshoot[k] = self.peak[k];
-                let outside = m.final_error[k].abs() > 0.02 * step.abs();
-                m.settling_time[k] = if outside { f64::NAN } else { self.last_outside[k] };
+                m.overshoot[c] = self.peak[c].0[k];
+                let outside = m.final_error[c].abs() > self.band[c].0[k];
+                m.settling_time[c] = if outside { f64::NAN } else { self.last_outside[c].0[k] };
             } else {
-                m.overshoot[k] = f64::NAN;
-                m.settling_time[k] = f64::NAN;
+                m.overshoot[c] = f64::NAN;
+                m.settling_time[c] = f64::NAN;
             }
         }
         m
@@ -146,14 +180,14 @@ mod tests {
         // e(t) = e^(−t) on [0, 5], fine grid: IAE = 1 − e^−5, ISE = (1 − e^−10)/2
         let n = 50_000;
         let dt = 5.0 / n as f64;
-        let mut acc = MetricsAccumulator::new([-1.0, f64::NAN, 0.0, f64::NAN, f64::NAN, f64::NAN]);
+        let mut acc = MetricsAccumulator::new([-1.0, f64::NAN, 0.0, f64::NAN, f64::NAN, f64::NAN].map(|x| F([x])));
         for k in 0..=n {
             let t = k as f64 * dt;
-            let e = (-t).exp();
-            acc.sample(t, &[e; 6], &[e; 6]);
-            acc.step_control(&[e; 6]);
+            let e = [F([(-t).exp()]); 6];
+            acc.sample(t, &e, &e);
+            acc.step_control(&e);
         }
-        let m = acc.finish();
+        let m = acc.finish(0);
         let t5 = (-5f64).exp();
         assert!((m.iae[0] - (1.0 - t5)).abs() < 1e-8);
         assert!((m.ise[0] - 0.5 * (1.0 - t5 * t5)).abs() < 1e-8);
@@ -169,14 +203,14 @@ mod tests {
 
     #[test]
     fn overshoot_and_unsettled_final_sample() {
-        let mut acc = MetricsAccumulator::new([2.0; 6]);
+        let mut acc = MetricsAccumulator::new([F([2.0]); 6]);
         for (t, e) in [(0.0, -2.0), (1.0, 0.3), (2.0, -0.01), (3.0, 0.01)] {
-            acc.sample(t, &[e; 6], &[0.0; 6]);
+            acc.sample(t, &[F([e]); 6], &[F([0.0]); 6]);
         }
-        let m = acc.finish();
+        let m = acc.finish(0);
         assert_eq!(m.overshoot[0], 0.3);
         assert_eq!(m.settling_time[0], 1.0);
-        acc.sample(4.0, &[0.5; 6], &[0.0; 6]);
-        assert!(acc.finish().settling_time[0].is_nan());
+        acc.sample(4.0, &[F([0.5]); 6], &[F([0.0]); 6]);
+        assert!(acc.finish(0).settling_time[0].is_nan());
     }
 }
