@@ -15,7 +15,7 @@ use crate::decoupling::{decouple, AttitudeCommand};
 use crate::disturbance::Disturbance;
 use crate::error::{Divergence, Error, Result};
 use crate::filter::CommandFilter;
-use crate::integrate::{rk4_step_from, System};
+use crate::integrate::{rk4_step_lanes, System};
 use crate::lanes::{gather, F};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::observer::Observer;
@@ -310,7 +310,7 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
             if k == n_steps {
                 break;
             }
-            x = rk4_step_from(self, t, &x, &k1, dt);
+            x = rk4_step_lanes(self, t, &x, &k1, dt);
             k += 1;
             // lanes whose state is still finite and bounded (NaN compares false)
             let mut bounded = [true; N];

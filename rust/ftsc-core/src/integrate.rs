@@ -3,6 +3,8 @@
 
 use std::ops::{Add, Mul};
 
+use crate::lanes::{flat, flat_mut, F};
+
 /// A right-hand side `ẋ = f(t, x)`. (A trait rather than a closure, so that the
 /// closed loop's stage inlines into code compiled for wider vector units.)
 pub trait System<T, const M: usize> {
@@ -48,6 +50,43 @@ where
     rk4_step_from(f, t, x, &k1, dt)
 }
 
+/// [`rk4_step_from`] for states of lane vectors, written as flat loops over all
+/// `M × N` numbers (the generic loops over `M` vectors may vectorise across
+/// vectors, with gathers). The same operations in the same order: the same bits.
+#[inline(always)]
+pub fn rk4_step_lanes<const N: usize, const M: usize, S>(f: &S, t: f64, x: &[F<N>; M], k1: &[F<N>; M], dt: f64) -> [F<N>; M]
+where
+    S: System<F<N>, M> + ?Sized,
+{
+    let h2 = 0.5 * dt;
+    let k2 = f.rhs(t + h2, &axpy_lanes(x, h2, k1));
+    let k3 = f.rhs(t + h2, &axpy_lanes(x, h2, &k2));
+    let k4 = f.rhs(t + dt, &axpy_lanes(x, dt, &k3));
+    let h6 = dt / 6.0;
+    let mut out = *x;
+    {
+        let (xs, a, b, c, d) = (flat(x), flat(k1), flat(&k2), flat(&k3), flat(&k4));
+        let o = flat_mut(&mut out);
+        for i in 0..o.len() {
+            o[i] = xs[i] + (a[i] + (b[i] + c[i]) * 2.0 + d[i]) * h6;
+        }
+    }
+    out
+}
+
+#[inline(always)]
+fn axpy_lanes<const N: usize, const M: usize>(x: &[F<N>; M], a: f64, k: &[F<N>; M]) -> [F<N>; M] {
+    let mut out = *x;
+    {
+        let (xs, ks) = (flat(x), flat(k));
+        let o = flat_mut(&mut out);
+        for i in 0..o.len() {
+            o[i] = xs[i] + ks[i] * a;
+        }
+    }
+    out
+}
+
 #[inline(always)]
 fn axpy<T, const M: usize>(x: &[T; M], a: f64, k: &[T; M]) -> [T; M]
 where
@@ -74,6 +113,20 @@ mod tests {
         }
         let exact = [1.0 / (1.0 + 0.5), 1f64.sin().exp()];
         (x[0] - exact[0]).abs().max((x[1] - exact[1]).abs())
+    }
+
+    #[test]
+    fn lane_step_is_the_generic_step() {
+        let f = |t: f64, x: &[F<2>; 3]| [x[1], -x[0] * F::splat(t.cos()), x[2] * x[0]];
+        let x = [F([0.3, -1.0]), F([0.1, 2.0]), F([1.0, 0.5])];
+        let k1 = f(0.2, &x);
+        let a = rk4_step_lanes(&f, 0.2, &x, &k1, 0.01);
+        let b = rk4_step_from(&f, 0.2, &x, &k1, 0.01);
+        for i in 0..3 {
+            for k in 0..2 {
+                assert_eq!(a[i].0[k].to_bits(), b[i].0[k].to_bits());
+            }
+        }
     }
 
     #[test]

@@ -187,6 +187,22 @@ impl<const N: usize> Default for F<N> {
     }
 }
 
+/// The `C × N` values of `C` lane vectors as one slice. Loops over it vectorise
+/// across lanes with contiguous loads; a loop over the `C` vectors themselves may
+/// instead be vectorised across vectors with gathers.
+#[inline(always)]
+pub fn flat<const N: usize, const C: usize>(x: &[F<N>; C]) -> &[f64] {
+    // SAFETY: F<N> is repr(transparent) over [f64; N], so [F<N>; C] is C·N
+    // contiguous f64 with the alignment of f64
+    unsafe { std::slice::from_raw_parts(x.as_ptr().cast::<f64>(), C * N) }
+}
+
+#[inline(always)]
+pub fn flat_mut<const N: usize, const C: usize>(x: &mut [F<N>; C]) -> &mut [f64] {
+    // SAFETY: as in `flat`
+    unsafe { std::slice::from_raw_parts_mut(x.as_mut_ptr().cast::<f64>(), C * N) }
+}
+
 /// Builds the lanes of a parameter from `N` sources.
 #[inline]
 pub fn gather<T, const N: usize>(items: &[T; N], f: impl Fn(&T) -> f64) -> F<N> {

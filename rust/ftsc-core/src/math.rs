@@ -10,7 +10,7 @@
 //! branch-free ports in [`crate::math_lanes`] (the same bits) for several.
 //! `sqrt` is IEEE-754 correctly rounded in hardware and needs no replacement.
 
-use crate::lanes::F;
+use crate::lanes::{flat, flat_mut, F};
 use crate::math_lanes;
 
 #[inline(always)]
@@ -179,20 +179,6 @@ pub fn sig_channels<const N: usize, const C: usize>(x: &[F<N>; C], a: &[F<N>; C]
         }
     }
     out
-}
-
-/// The `C × N` values of `C` channels as one slice.
-#[inline(always)]
-fn flat<const N: usize, const C: usize>(x: &[F<N>; C]) -> &[f64] {
-    // SAFETY: F<N> is repr(transparent) over [f64; N], so [F<N>; C] is C·N
-    // contiguous f64 with the alignment of f64
-    unsafe { std::slice::from_raw_parts(x.as_ptr().cast::<f64>(), C * N) }
-}
-
-#[inline(always)]
-fn flat_mut<const N: usize, const C: usize>(x: &mut [F<N>; C]) -> &mut [f64] {
-    // SAFETY: as in `flat`
-    unsafe { std::slice::from_raw_parts_mut(x.as_mut_ptr().cast::<f64>(), C * N) }
 }
 
 // A single lane calls `libm` directly: the branchy scalar code is faster there
