@@ -139,9 +139,10 @@ def test_ctrl_c_stops_at_the_next_chunk_and_keeps_finished_runs():
     finally:
         timer.cancel()
     assert r.partial and 0 < len(r) < 2000
-    np.testing.assert_array_equal(r["run"], np.arange(len(r)))
-    full = ftsc.monte_carlo(base, len(r), seed=3, vary={"plant.m": ftsc.relative(0.1)}, progress=False)
-    assert r["IAE.x"].tobytes() == full["IAE.x"].tobytes()
+    runs = r["run"]
+    assert np.all(np.diff(runs) > 0), "finished runs come back in run order"
+    full = ftsc.monte_carlo(base, int(runs.max()) + 1, seed=3, vary={"plant.m": ftsc.relative(0.1)}, progress=False)
+    assert r["IAE.x"].tobytes() == full["IAE.x"][runs].tobytes()
 
 
 @pytest.mark.parametrize("suffix", [".parquet", ".csv", ".npz"])

@@ -455,10 +455,30 @@ def monte_carlo(
     futures: list[cf.Future] = []
     try:
         if executor is None:
-            for start, stop in chunks:
-                done.append(run_chunk(base_json, vary_json, seed, start, stop, threads, every))
-                if bar is not None:
-                    bar.update(stop - start)
+            # two chunks in flight: while one chunk's last blocks finish, the next
+            # one already runs, so the cores do not idle at chunk boundaries
+            local = cf.ThreadPoolExecutor(max_workers=2, thread_name_prefix="ftsc-batch")
+            try:
+                queue = iter(chunks)
+                running: set[cf.Future] = set()
+                for start, stop in queue:
+                    running.add(local.submit(run_chunk, base_json, vary_json, seed, start, stop, threads, every))
+                    if len(running) < 2:
+                        continue
+                    finished, running = cf.wait(running, return_when=cf.FIRST_COMPLETED)
+                    for fut in finished:
+                        out = fut.result()
+                        done.append(out)
+                        if bar is not None:
+                            bar.update(len(out["status"]))
+                for fut in cf.as_completed(running):
+                    out = fut.result()
+                    done.append(out)
+                    if bar is not None:
+                        bar.update(len(out["status"]))
+            finally:
+                # on Ctrl-C, a chunk already running finishes in the background
+                local.shutdown(wait=False, cancel_futures=True)
         else:
             futures = [executor.submit(run_chunk, base_json, vary_json, seed, a, b, threads, every) for a, b in chunks]
             for fut in cf.as_completed(futures):

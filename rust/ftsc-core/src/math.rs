@@ -45,24 +45,40 @@ const INV_LN2: f64 = 1.442_695_040_888_963_387_00;
 /// 1.5·2^52: adding it rounds to an integer held in the low mantissa bits.
 const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
 
-/// `e^x` for `|x| < 708` (fdlibm's algorithm, error < 1 ulp): no branch, no
+/// `e^x` for `|x| < 708` (error within an ulp of libm's): no branch, no
 /// float→int conversion, so a loop over lanes of it vectorises.
 #[inline(always)]
 fn exp_core(x: f64) -> f64 {
-    const P1: f64 = 1.666_666_666_666_660_190_37e-1;
-    const P2: f64 = -2.777_777_777_701_559_338_42e-3;
-    const P3: f64 = 6.613_756_321_437_934_361_17e-5;
-    const P4: f64 = -1.653_390_220_546_525_153_90e-6;
-    const P5: f64 = 4.138_136_797_057_238_460_39e-8;
+    // Taylor coefficients 1/k!, k = 2…13: on |r| <= ln2/2 the truncation error is
+    // below 5e-18 relative, so the result is within an ulp, with no division
+    // (fdlibm's rational form needs one, the slowest vector operation here)
+    const C2: f64 = 1.0 / 2.0;
+    const C3: f64 = 1.0 / 6.0;
+    const C4: f64 = 1.0 / 24.0;
+    const C5: f64 = 1.0 / 120.0;
+    const C6: f64 = 1.0 / 720.0;
+    const C7: f64 = 1.0 / 5040.0;
+    const C8: f64 = 1.0 / 40320.0;
+    const C9: f64 = 1.0 / 362880.0;
+    const C10: f64 = 1.0 / 3628800.0;
+    const C11: f64 = 1.0 / 39916800.0;
+    const C12: f64 = 1.0 / 479001600.0;
+    const C13: f64 = 1.0 / 6227020800.0;
     // x = k ln2 + r, |r| <= ln2/2 (k from the shift trick)
     let shifted = x * INV_LN2 + ROUND_SHIFT;
     let k = shifted - ROUND_SHIFT;
     let hi = x - k * LN2_HI;
     let lo = k * LN2_LO;
     let r = hi - lo;
-    let t = r * r;
-    let c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
-    let y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
+    // e^r − 1 − r = r² q(r), q by Estrin's scheme (short dependency chains)
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let q01 = (C2 + C3 * r) + (C4 + C5 * r) * r2;
+    let q23 = (C6 + C7 * r) + (C8 + C9 * r) * r2;
+    let q45 = (C10 + C11 * r) + (C12 + C13 * r) * r2;
+    let q = q01 + q23 * r4 + q45 * r8;
+    let y = 1.0 + (r + r2 * q);
     // 2^k: the low bits of `shifted` hold k (two's complement); |k| <= 1022 here
     let scale = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
     y * scale
