@@ -35,7 +35,7 @@ def _ftsc(threads: int):
 @pytest.mark.parametrize("threads", [1, 2])
 def test_ftsc_batch(benchmark, threads):
     benchmark.group = GROUP
-    res = benchmark.pedantic(_ftsc, args=(threads,), rounds=3, iterations=1, warmup_rounds=1)
+    res = benchmark.pedantic(_ftsc, args=(threads,), rounds=5, iterations=1, warmup_rounds=1)
     assert len(res) == N and res.failure_rate == 0.0
     benchmark.extra_info["runs_per_s"] = N / benchmark.stats.stats.median
 
@@ -43,6 +43,6 @@ def test_ftsc_batch(benchmark, threads):
 def test_numba_prange_batch(benchmark, numba_loop):
     benchmark.group = GROUP
     masses = 0.625 * np.random.default_rng(0).uniform(0.8, 1.2, N)
-    out = benchmark.pedantic(numba_loop.run_batch_mass, args=(masses,), rounds=3, iterations=1)
+    out = benchmark.pedantic(numba_loop.run_batch_mass, args=(masses,), rounds=5, iterations=1)
     assert out.shape == (N, 6)
     benchmark.extra_info["runs_per_s"] = N / benchmark.stats.stats.median

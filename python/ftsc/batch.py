@@ -392,8 +392,8 @@ def monte_carlo(
     field changes the simulated vehicle only, the controller keeps ``[vehicle]``
     (model mismatch); varying ``vehicle.*`` changes both.
 
-    `threads` bounds the Rust threads per chunk (default: all cores locally, 1 per
-    task with an `executor`). `executor` is any ``concurrent.futures.Executor``
+    `threads` is the number of threads (default: all cores locally; with an
+    `executor`, the Rust threads of each task, default 1). `executor` is any ``concurrent.futures.Executor``
     (a Dask ``client.get_executor()``, a ``ProcessPoolExecutor``); chunks of plain
     data go to :func:`run_chunk`. Results are identical in every case.
 
@@ -440,11 +440,9 @@ def monte_carlo(
             )
 
     if chunk_size is None:
-        # about 10 chunks (progress, Ctrl-C; each chunk ends in a barrier) of whole
-        # blocks of 8 runs (the vector path), a multiple of the threads per chunk
-        workers = threads or os.cpu_count() or 1
-        blocks = max(1, min(256, math.ceil(n / 80)))
-        chunk_size = 8 * workers * math.ceil(blocks / workers)
+        # about 20 chunks (progress, Ctrl-C, load balance) of whole blocks of 8 runs
+        # (the vector path)
+        chunk_size = 8 * max(1, min(256, math.ceil(n / 160)))
     if chunk_size < 1:
         raise ConfigError(f"chunk_size = {chunk_size}: must be >= 1")
     chunks = [(s, min(s + chunk_size, n)) for s in range(0, n, chunk_size)]
@@ -455,30 +453,21 @@ def monte_carlo(
     futures: list[cf.Future] = []
     try:
         if executor is None:
-            # two chunks in flight: while one chunk's last blocks finish, the next
-            # one already runs, so the cores do not idle at chunk boundaries
-            local = cf.ThreadPoolExecutor(max_workers=2, thread_name_prefix="ftsc-batch")
+            # `threads` workers, each running whole chunks on one Rust thread: no
+            # chunk ends in a barrier that idles the other cores
+            workers = threads or os.cpu_count() or 1
+            own = cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="ftsc-batch")
             try:
-                queue = iter(chunks)
-                running: set[cf.Future] = set()
-                for start, stop in queue:
-                    running.add(local.submit(run_chunk, base_json, vary_json, seed, start, stop, threads, every))
-                    if len(running) < 2:
-                        continue
-                    finished, running = cf.wait(running, return_when=cf.FIRST_COMPLETED)
-                    for fut in finished:
-                        out = fut.result()
-                        done.append(out)
-                        if bar is not None:
-                            bar.update(len(out["status"]))
-                for fut in cf.as_completed(running):
+                futures = [own.submit(run_chunk, base_json, vary_json, seed, a, b, 1, every) for a, b in chunks]
+                for fut in cf.as_completed(futures):
                     out = fut.result()
                     done.append(out)
                     if bar is not None:
                         bar.update(len(out["status"]))
             finally:
-                # on Ctrl-C, a chunk already running finishes in the background
-                local.shutdown(wait=False, cancel_futures=True)
+                # on Ctrl-C the chunks not started are dropped; running ones finish
+                # in the background and are not waited for
+                own.shutdown(wait=False, cancel_futures=True)
         else:
             futures = [executor.submit(run_chunk, base_json, vary_json, seed, a, b, threads, every) for a, b in chunks]
             for fut in cf.as_completed(futures):
