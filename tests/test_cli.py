@@ -164,17 +164,14 @@ def test_report_numbers_come_from_the_runs(reproduced, paper_runs):
         assert v[(name, "chattering", "tau_x", 5.0)] == ftsc.metrics(r, t_from=5.0)["chattering"][3]
 
 
-def test_pid_baseline_is_a_third_case1_column_when_built_in(reproduced):
+def test_pid_baseline_is_a_third_case1_column(reproduced):
     text = (reproduced / "report.md").read_text(encoding="utf-8")
     runs, _ = _report_tables(text)[0]
     values = _read_csv(reproduced / "metrics.csv")
-    if "case1-pid" in ftsc.scenarios():
-        assert [r for r in runs if r] == ["case1", "case1-tsmc", "case1-pid"]
-        assert ("case1-pid", "IAE", "x", 0.0) in values
-        assert "the PID baseline settles" in text
-    else:
-        assert [r for r in runs if r] == ["case1", "case1-tsmc"]
-        assert not any(k[0] == "case1-pid" for k in values)
+    assert "case1-pid" in ftsc.scenarios()
+    assert [r for r in runs if r] == ["case1", "case1-tsmc", "case1-pid"]
+    assert ("case1-pid", "IAE", "x", 0.0) in values
+    assert "the PID baseline settles" in text
 
 
 def test_without_pid_the_case1_comparison_has_two_columns(tmp_path, monkeypatch):

@@ -144,8 +144,6 @@ def test_numpy_metrics_reproduce_the_core(paper_runs, name):
 
 
 def test_pid_metrics_reproduce_the_core():
-    if "case1-pid" not in ftsc.scenarios():
-        pytest.skip("this build has no PID baseline")
     r = ftsc.simulate("case1-pid")
     _assert_same(r.metrics, M.metrics(r, recompute=True))
 
