@@ -21,7 +21,7 @@ fn each<const N: usize>(f: impl Fn(usize) -> F<N>) -> [F<N>; 6] {
     }
     out
 }
-use crate::math::{sig, sig_channels};
+use crate::math::{self, sig, sig_channels};
 use crate::scenario::{FtscGains, PidGains, TsmcGains};
 
 pub trait ControlLaw<const N: usize>: Copy + Send + Sync {
@@ -104,10 +104,7 @@ impl<const N: usize> Tsmc<N> {
 /// `sign(x)` per lane, `sign(0) = 0`.
 #[inline(always)]
 fn sign<const N: usize>(x: F<N>) -> F<N> {
-    let zero = F::splat(0.0);
-    let pos = x.cmp(zero, |a, b| a > b);
-    let neg = x.cmp(zero, |a, b| a < b);
-    pos.select(F::splat(1.0), neg.select(F::splat(-1.0), zero))
+    x.map(math::sign)
 }
 
 impl<const N: usize> ControlLaw<N> for Tsmc<N> {

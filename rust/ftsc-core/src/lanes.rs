@@ -92,11 +92,6 @@ impl<const N: usize> F<N> {
     pub fn eq_zero(self) -> M<N> {
         self.cmp(F::splat(0.0), |a, b| a == b)
     }
-
-    #[inline(always)]
-    pub fn lane(self, k: usize) -> f64 {
-        self.0[k]
-    }
 }
 
 impl<const N: usize> M<N> {
@@ -110,11 +105,6 @@ impl<const N: usize> M<N> {
             }
         }
         F(out)
-    }
-
-    #[inline(always)]
-    pub fn all(self) -> bool {
-        self.0.iter().all(|&b| b)
     }
 
     #[inline(always)]

@@ -18,10 +18,6 @@ impl<const N: usize> Observer<N> {
         Self { kd: gather(spec, |o| o.kd), enabled: spec[0].enabled }
     }
 
-    pub fn enabled(&self) -> bool {
-        self.enabled
-    }
-
     /// `ẑ(0) = −k_d ẋ2(0)`, so that `D̂(0) = 0`.
     pub fn initial_state(&self, x2: &[F<N>]) -> [F<N>; 3] {
         [-self.kd * x2[0], -self.kd * x2[1], -self.kd * x2[2]]
