@@ -135,7 +135,7 @@ mod tests {
     #[test]
     fn saturation_clamps_speeds_and_feeds_back_through_6() {
         let v = Vehicle::PAPER;
-        let spec = ActuatorSpec { saturation: true, omega_min: 100.0, omega_max: 1000.0 };
+        let spec = ActuatorSpec { saturation: true, omega_min: 100.0, omega_max: 1000.0, time_constant: 0.0 };
         let a = Actuators::new(&[spec], &[v], &[v]);
         let (applied, w2) = a.apply(&cmd(100.0, [0.0; 3]));
         assert!(w2.iter().all(|x| x.0[0] == 1e6));

@@ -19,7 +19,7 @@ use crate::integrate::{rk4_step_lanes, System};
 use crate::lanes::{gather, F};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::observer::Observer;
-use crate::plant::{AttitudeTrig, PaperPlant, Plant, RotationalModel, Wrench, NQ};
+use crate::plant::{AttitudeTrig, PaperPlant, Plant, PlantInput, RotationalModel, Wrench, NQ};
 use crate::reference::{Constant, RefSample, Reference};
 use crate::scenario::{ControllerSpec, PlantModel, Scenario};
 
@@ -240,7 +240,8 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
         let d = self.disturbance.at(t);
         let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
         let trig = AttitudeTrig::new(&x[3..6]);
-        let dq = self.plant.derivative(q, &trig, &applied, &d);
+        let input = PlantInput { wrench: applied, d, ..Default::default() };
+        let dq = self.plant.derivative(q, &trig, &input);
 
         // B U_applied as the controller's model sees it (SPEC §8)
         let zp_dot = self
@@ -418,6 +419,7 @@ fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>
     let (dt, n, every) = (first.simulation.dt, first.n_steps(), first.simulation.record_every);
     let plant = match first.plant.model {
         PlantModel::Paper => PaperPlant::new(&scs.map(|s| s.plant.vehicle(&s.vehicle))),
+        PlantModel::RigidBody => todo!("rigid-body plant"),
     };
     let reference = Constant::from_spec(&scs.map(|s| s.reference));
     macro_rules! gains {

@@ -1,7 +1,9 @@
-//! Plant dynamics: the paper's model (4) (SPEC §3).
+//! Plant dynamics: the [`Plant`] trait and the paper's model (4) (SPEC §3); the
+//! rigid-body plant is in [`crate::rigid_body`].
 //!
-//! The plant state is `P, η, Ṗ, η̇` (12 numbers per lane). A plant maps it, the
-//! applied thrust and torques and the disturbance to its time derivative.
+//! A plant has 12 states per lane (for model (4) `P, η, Ṗ, η̇`; the rigid body
+//! keeps body rates instead of `η̇`). It maps them and its inputs to their time
+//! derivative, and tells the controller `X = [P, η]` and `Ẋ`.
 
 use crate::lanes::{gather, F};
 use crate::math;
@@ -78,11 +80,28 @@ impl<const N: usize> RotationalModel<N> {
     }
 }
 
+/// What drives the plant at one stage.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PlantInput<const N: usize> {
+    /// Thrust and body torques of the rotors, (6) with the plant's coefficients.
+    pub wrench: Wrench<N>,
+    /// Signed rotor speed sum `Ω_r = ω1 − ω2 + ω3 − ω4` (rad/s; the rotors of (6)
+    /// whose reaction torque is `+kM ω²` count positive), for the gyroscopic torque.
+    pub rotor_speed_sum: F<N>,
+    /// Wind velocity in the world frame (m/s).
+    pub wind: [F<N>; 3],
+    /// Additive disturbance accelerations `d` over x, y, z, φ, θ, ψ (m/s², rad/s²).
+    pub d: [F<N>; 6],
+}
+
 /// A vehicle model the closed loop can integrate.
-pub trait Plant<const N: usize> {
-    /// Time derivative of the plant state `q` under the applied `wrench` and the
-    /// disturbance `d` (accelerations, m/s² and rad/s²).
-    fn derivative(&self, q: &[F<N>; NQ], trig: &AttitudeTrig<N>, wrench: &Wrench<N>, d: &[F<N>; 6]) -> [F<N>; NQ];
+pub trait Plant<const N: usize>: Send + Sync {
+    /// Time derivative of the plant state `q`; `trig` holds the sines and cosines
+    /// of `q[3..6]`.
+    fn derivative(&self, q: &[F<N>; NQ], trig: &AttitudeTrig<N>, input: &PlantInput<N>) -> [F<N>; NQ];
+
+    /// `X = [x, y, z, φ, θ, ψ]` and `Ẋ` as the controller sees them (before sensor errors).
+    fn output(&self, q: &[F<N>; NQ], trig: &AttitudeTrig<N>) -> [F<N>; NQ];
 }
 
 /// Model (4) of the paper.
@@ -100,8 +119,10 @@ impl<const N: usize> PaperPlant<N> {
 }
 
 impl<const N: usize> Plant<N> for PaperPlant<N> {
+    /// Model (4); the rotor gyroscopic term and the wind are not part of it.
     #[inline(always)]
-    fn derivative(&self, q: &[F<N>; NQ], trig: &AttitudeTrig<N>, w: &Wrench<N>, d: &[F<N>; 6]) -> [F<N>; NQ] {
+    fn derivative(&self, q: &[F<N>; NQ], trig: &AttitudeTrig<N>, input: &PlantInput<N>) -> [F<N>; NQ] {
+        let (w, d) = (&input.wrench, &input.d);
         let acc = trig.thrust_acceleration(w.thrust, self.m, self.g);
         let rate = &q[9..12];
         let f = self.rot.drift(rate);
@@ -121,6 +142,16 @@ impl<const N: usize> Plant<N> for PaperPlant<N> {
             f[2] + b[2] * w.torque[2] + d[5],
         ]
     }
+
+    #[inline(always)]
+    fn output(&self, q: &[F<N>; NQ], _trig: &AttitudeTrig<N>) -> [F<N>; NQ] {
+        *q
+    }
+}
+
+#[cfg(test)]
+pub(crate) fn input<const N: usize>(wrench: Wrench<N>, d: [F<N>; 6]) -> PlantInput<N> {
+    PlantInput { wrench, d, ..Default::default() }
 }
 
 #[cfg(test)]
@@ -137,7 +168,7 @@ mod tests {
         let plant = PaperPlant::new(&[v]);
         let q = lanes1([0.0; NQ]);
         let w = Wrench { thrust: F([v.m * v.g]), torque: [F([0.0]); 3] };
-        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &w, &[F([0.0]); 6]);
+        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &input(w, [F([0.0]); 6]));
         assert!(dq.iter().all(|x| x.0[0].abs() < 1e-15), "{dq:?}");
     }
 
@@ -152,7 +183,7 @@ mod tests {
         let q = lanes1(raw);
         let w = Wrench { thrust: F([7.0]), torque: [F([1e-3]), F([-2e-3]), F([3e-3])] };
         let d = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6].map(|x| F([x]));
-        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &w, &d).map(|x| x.0[0]);
+        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &input(w, d)).map(|x| x.0[0]);
         let a = 7.0 / v.m;
         let want_x = a * (phi.cos() * theta.sin() * psi.cos() + phi.sin() * psi.sin()) + 0.1;
         let want_y = a * (phi.cos() * theta.sin() * psi.sin() - phi.sin() * psi.cos()) + 0.2;
@@ -172,7 +203,7 @@ mod tests {
         let plant = PaperPlant::new(&[v1, v2]);
         let q = [F([0.0, 0.0]); NQ];
         let w = Wrench { thrust: F([v1.m * v1.g, v1.m * v1.g]), torque: [F([0.0; 2]); 3] };
-        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &w, &[F([0.0; 2]); 6]);
+        let dq = plant.derivative(&q, &AttitudeTrig::new(&q[3..6]), &input(w, [F([0.0; 2]); 6]));
         assert!(dq[8].0[0].abs() < 1e-15);
         assert!((dq[8].0[1] - (0.625 * 9.81 - 9.81)).abs() < 1e-12);
     }

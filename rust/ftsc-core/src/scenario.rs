@@ -22,6 +22,12 @@ pub struct Scenario {
     pub observer: Observers,
     pub actuators: ActuatorSpec,
     pub disturbance: Vec<DisturbanceTerm>,
+    /// Wind (rigid-body plant only: it acts through drag).
+    pub wind: WindSpec,
+    /// Band-limited random accelerations added to `d(t)`.
+    pub random_disturbance: RandomDisturbanceSpec,
+    /// Noise and bias on the states the controller sees.
+    pub sensors: SensorSpec,
 }
 
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -33,6 +39,13 @@ pub struct Simulation {
     pub duration: f64,
     /// Record every this many steps (and at t = 0).
     pub record_every: u64,
+    /// Seed of every random process of the run (turbulence, random disturbances,
+    /// sensor noise).
+    pub seed: u64,
+    /// Controller update rate (Hz); 0 evaluates the controller at every RK4 stage
+    /// (continuous control, SPEC §9). Otherwise `1 / (control_rate dt)` must be an
+    /// integer: the controller runs every that many steps, zero-order hold between.
+    pub control_rate: f64,
 }
 
 /// Vehicle parameters (Table 1, SPEC §2).
@@ -61,6 +74,10 @@ pub enum PlantModel {
     #[default]
     #[serde(rename = "paper")]
     Paper,
+    /// Newton–Euler rigid body with body rates, full Euler kinematics, rotor
+    /// gyroscopic torque and drag (`rigid_body` module, docs/rigid-body.md).
+    #[serde(rename = "rigid-body")]
+    RigidBody,
 }
 
 /// The simulated vehicle: its model and, for model mismatch, the parameters in
@@ -83,6 +100,12 @@ pub struct PlantSpec {
     pub iy: Option<f64>,
     #[serde(rename = "Iz", skip_serializing_if = "Option::is_none")]
     pub iz: Option<f64>,
+    /// Rotor (and motor) inertia about its axis, kg m² (rigid-body plant).
+    pub rotor_inertia: f64,
+    /// Linear drag per body axis, N s/m (rigid-body plant): `F = −R diag(c) Rᵀ v_air`.
+    pub drag_linear: [f64; 3],
+    /// Quadratic drag, N s²/m² (rigid-body plant): `F = −c |v_air| v_air`.
+    pub drag_quadratic: f64,
 }
 
 impl PlantSpec {
@@ -98,6 +121,11 @@ impl PlantSpec {
             iz: self.iz.unwrap_or(nominal.iz),
             g: nominal.g,
         }
+    }
+
+    /// Whether the plant feels the air (drag); wind needs it.
+    pub fn has_drag(&self) -> bool {
+        self.drag_linear.iter().any(|&c| c != 0.0) || self.drag_quadratic != 0.0
     }
 }
 
@@ -290,11 +318,133 @@ pub struct ActuatorSpec {
     pub omega_min: f64,
     /// rad/s
     pub omega_max: f64,
+    /// First-order motor lag `T_m` (s): `ω̇_i = (ω_cmd,i − ω_i) / T_m`; 0 means the
+    /// rotors follow their commands instantly (SPEC §4).
+    pub time_constant: f64,
 }
 
 impl Default for ActuatorSpec {
     fn default() -> Self {
-        Self { saturation: false, omega_min: 0.0, omega_max: 2000.0 }
+        Self { saturation: false, omega_min: 0.0, omega_max: 2000.0, time_constant: 0.0 }
+    }
+}
+
+/// Wind: a mean, sinusoid gusts and Dryden turbulence, in the world frame (m/s).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct WindSpec {
+    /// Constant wind velocity (m/s, world frame).
+    pub mean: [f64; 3],
+    pub gusts: Vec<GustSpec>,
+    pub turbulence: TurbulenceSpec,
+}
+
+impl WindSpec {
+    pub fn is_calm(&self) -> bool {
+        self.mean == [0.0; 3] && self.gusts.is_empty() && self.turbulence.intensity == Intensity::None
+    }
+}
+
+/// A sinusoid gust `amplitude sin(frequency t + phase)` from `t_on` (world frame).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct GustSpec {
+    /// m/s per world axis
+    pub amplitude: [f64; 3],
+    /// rad/s
+    pub frequency: f64,
+    /// rad
+    pub phase: f64,
+    /// s
+    pub t_on: f64,
+}
+
+/// Turbulence intensity of MIL-F-8785C / MIL-HDBK-1797 (wind speed at 20 ft:
+/// 15, 30, 45 knots).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Intensity {
+    #[default]
+    None,
+    Light,
+    Moderate,
+    Severe,
+}
+
+/// Dryden turbulence (low-altitude forms of MIL-F-8785C).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct TurbulenceSpec {
+    pub intensity: Intensity,
+    /// Altitude above ground (m) for the scale lengths and intensities.
+    pub altitude: f64,
+    /// Airspeed (m/s) that turns the spatial spectra into time spectra; 0 uses
+    /// the horizontal mean wind speed, at least 1 m/s.
+    pub airspeed: f64,
+}
+
+impl Default for TurbulenceSpec {
+    fn default() -> Self {
+        Self { intensity: Intensity::None, altitude: 10.0, airspeed: 0.0 }
+    }
+}
+
+/// First-order band-limited white noise added to the six disturbance channels
+/// (accelerations, m/s² and rad/s², like `d(t)`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct RandomDisturbanceSpec {
+    /// Standard deviation per channel x, y, z, φ, θ, ψ.
+    pub sigma: [f64; 6],
+    /// Corner frequency (rad/s) of the first-order shaping filter.
+    pub bandwidth: f64,
+}
+
+impl Default for RandomDisturbanceSpec {
+    fn default() -> Self {
+        Self { sigma: [0.0; 6], bandwidth: 10.0 }
+    }
+}
+
+impl RandomDisturbanceSpec {
+    pub fn is_off(&self) -> bool {
+        self.sigma == [0.0; 6]
+    }
+}
+
+/// One value per measured component the controller sees.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorChannels {
+    pub position: [f64; 3],
+    pub attitude: [f64; 3],
+    pub velocity: [f64; 3],
+    pub attitude_rate: [f64; 3],
+}
+
+impl SensorChannels {
+    pub fn flat(&self) -> [f64; 12] {
+        let mut out = [0.0; 12];
+        out[0..3].copy_from_slice(&self.position);
+        out[3..6].copy_from_slice(&self.attitude);
+        out[6..9].copy_from_slice(&self.velocity);
+        out[9..12].copy_from_slice(&self.attitude_rate);
+        out
+    }
+}
+
+/// Additive sensor errors: white Gaussian noise (standard deviation, drawn once
+/// per controller update, or per RK4 step in continuous mode) and a constant bias.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorSpec {
+    pub noise: SensorChannels,
+    pub bias: SensorChannels,
+}
+
+impl SensorSpec {
+    pub fn is_ideal(&self) -> bool {
+        self.noise.flat() == [0.0; 12] && self.bias.flat() == [0.0; 12]
     }
 }
 
@@ -346,7 +496,7 @@ impl Default for DisturbanceTerm {
 
 impl Default for Simulation {
     fn default() -> Self {
-        Self { dt: 1e-3, duration: 10.0, record_every: 1 }
+        Self { dt: 1e-3, duration: 10.0, record_every: 1, seed: 0, control_rate: 0.0 }
     }
 }
 
@@ -387,6 +537,9 @@ impl Default for Scenario {
             observer: Observers::default(),
             actuators: ActuatorSpec::default(),
             disturbance: Vec::new(),
+            wind: WindSpec::default(),
+            random_disturbance: RandomDisturbanceSpec::default(),
+            sensors: SensorSpec::default(),
         }
     }
 }
@@ -542,6 +695,122 @@ impl Scenario {
             finite(&format!("disturbance.{k}.phase"), d.phase)?;
             finite(&format!("disturbance.{k}.t_on"), d.t_on)?;
         }
+        self.validate_extensions()
+    }
+
+    /// Controller updates every this many RK4 steps (0: continuous control).
+    pub fn control_every(&self) -> u64 {
+        let rate = self.simulation.control_rate;
+        if rate > 0.0 {
+            (1.0 / (rate * self.simulation.dt)).round() as u64
+        } else {
+            0
+        }
+    }
+
+    /// Whether the run uses the random number generator.
+    pub fn is_stochastic(&self) -> bool {
+        self.wind.turbulence.intensity != Intensity::None
+            || !self.random_disturbance.is_off()
+            || self.sensors.noise.flat() != [0.0; 12]
+    }
+
+    /// The parts beyond the paper: rigid body, motor lag, wind, sensors, sampled control.
+    fn validate_extensions(&self) -> Result<()> {
+        let s = &self.simulation;
+        let path = "simulation.control_rate";
+        finite(path, s.control_rate)?;
+        if s.control_rate < 0.0 {
+            return Err(Error::config(path, s.control_rate, "must be >= 0 (Hz; 0 is continuous control)"));
+        }
+        if s.control_rate > 0.0 {
+            let ratio = 1.0 / (s.control_rate * s.dt);
+            if ratio < 0.5 || (ratio - ratio.round()).abs() > 1e-6 * ratio.round() {
+                return Err(Error::config(
+                    path,
+                    s.control_rate,
+                    format!(
+                        "1/control_rate must be a whole number of steps of simulation.dt = {} (e.g. {} Hz: every {} steps)",
+                        s.dt,
+                        1.0 / (s.dt * ratio.round().max(1.0)),
+                        ratio.round().max(1.0),
+                    ),
+                ));
+            }
+        }
+        let p = &self.plant;
+        if p.model == PlantModel::RigidBody {
+            // (temporary, while the rigid-body plant is being wired in)
+            return Err(Error::config("plant.model", "\"rigid-body\"", "is not available in this build yet"));
+        }
+        nonnegative("plant.rotor_inertia", p.rotor_inertia)?;
+        for (k, c) in p.drag_linear.iter().enumerate() {
+            nonnegative(&format!("plant.drag_linear.{k}"), *c)?;
+        }
+        nonnegative("plant.drag_quadratic", p.drag_quadratic)?;
+        if p.model == PlantModel::Paper {
+            let needs = "needs plant.model = \"rigid-body\" (model (4) has no such term)";
+            if p.rotor_inertia != 0.0 {
+                return Err(Error::config("plant.rotor_inertia", p.rotor_inertia, needs));
+            }
+            if p.drag_linear != [0.0; 3] {
+                return Err(Error::config("plant.drag_linear", format!("{:?}", p.drag_linear), needs));
+            }
+            if p.drag_quadratic != 0.0 {
+                return Err(Error::config("plant.drag_quadratic", p.drag_quadratic, needs));
+            }
+        }
+        let a = &self.actuators;
+        let path = "actuators.time_constant";
+        nonnegative(path, a.time_constant)?;
+        if a.time_constant > 0.0 && a.time_constant < s.dt {
+            return Err(Error::config(
+                path,
+                a.time_constant,
+                format!("must be 0 (no lag) or >= simulation.dt = {} (RK4 is unstable on faster modes)", s.dt),
+            ));
+        }
+        let w = &self.wind;
+        finite3("wind.mean", &w.mean)?;
+        for (k, g) in w.gusts.iter().enumerate() {
+            finite3(&format!("wind.gusts.{k}.amplitude"), &g.amplitude)?;
+            finite(&format!("wind.gusts.{k}.frequency"), g.frequency)?;
+            finite(&format!("wind.gusts.{k}.phase"), g.phase)?;
+            finite(&format!("wind.gusts.{k}.t_on"), g.t_on)?;
+        }
+        positive("wind.turbulence.altitude", w.turbulence.altitude)?;
+        nonnegative("wind.turbulence.airspeed", w.turbulence.airspeed)?;
+        if !w.is_calm() && !(p.model == PlantModel::RigidBody && p.has_drag()) {
+            let (path, value) = if w.mean != [0.0; 3] {
+                ("wind.mean", format!("{:?}", w.mean))
+            } else if !w.gusts.is_empty() {
+                ("wind.gusts", format!("[{} gusts]", w.gusts.len()))
+            } else {
+                ("wind.turbulence.intensity", format!("{:?}", w.turbulence.intensity).to_lowercase())
+            };
+            return Err(Error::config(
+                path,
+                value,
+                "wind acts through drag: it needs plant.model = \"rigid-body\" and a nonzero plant.drag_linear or plant.drag_quadratic",
+            ));
+        }
+        let r = &self.random_disturbance;
+        for (k, v) in r.sigma.iter().enumerate() {
+            nonnegative(&format!("random_disturbance.sigma.{k}"), *v)?;
+        }
+        positive("random_disturbance.bandwidth", r.bandwidth)?;
+        let sn = &self.sensors;
+        for (key, noise, bias) in [
+            ("position", sn.noise.position, sn.bias.position),
+            ("attitude", sn.noise.attitude, sn.bias.attitude),
+            ("velocity", sn.noise.velocity, sn.bias.velocity),
+            ("attitude_rate", sn.noise.attitude_rate, sn.bias.attitude_rate),
+        ] {
+            for k in 0..3 {
+                nonnegative(&format!("sensors.noise.{key}.{k}"), noise[k])?;
+            }
+            finite3(&format!("sensors.bias.{key}"), &bias)?;
+        }
         Ok(())
     }
 }
@@ -559,6 +828,15 @@ fn finite3(path: &str, v: &[f64; 3]) -> Result<()> {
         finite(&format!("{path}.{k}"), *x)?;
     }
     Ok(())
+}
+
+fn nonnegative(path: &str, v: f64) -> Result<()> {
+    finite(path, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::config(path, v, "must be >= 0"))
+    }
 }
 
 fn positive(path: &str, v: f64) -> Result<()> {
