@@ -31,6 +31,7 @@ pub mod metrics;
 pub mod observer;
 pub mod plant;
 pub mod reference;
+pub mod rigid_body;
 pub mod rng;
 pub mod scenario;
 
