@@ -336,7 +336,7 @@ mod tests {
         for &(eps, (gap, size)) in &cases {
             // attitudes of order ε, differences of order ε²
             assert!(size > eps && size < 10.0 * eps, "{cases:?}");
-            assert!(gap < 2.0 * eps * eps, "{cases:?}");
+            assert!(gap < 1.3 * eps * eps, "{cases:?}");
         }
         for w in cases.windows(2) {
             let ratio = w[0].1 .0 / w[1].1 .0;
@@ -344,38 +344,57 @@ mod tests {
         }
     }
 
-    /// Energy, world angular momentum `R (I ω + h_r)` and body `|I ω + h_r|`.
-    fn invariants(v: &Vehicle, jr: f64, omega_r: f64, x: &[f64; NQ]) -> (f64, Vector3<f64>, f64) {
+    /// Translational energy `½ m |v|² + m g z`, rotational energy `½ ωᵀ I ω`,
+    /// `|R (I ω + h_r)|` and body `|I ω + h_r|`, with the
+    /// rotors' momentum `h_r = −J_r Ω_r e3` (module doc).
+    fn invariants(v: &Vehicle, jr: f64, omega_r: f64, x: &[f64; NQ]) -> [f64; 4] {
         let i = Matrix3::from_diagonal(&Vector3::new(v.ix, v.iy, v.iz));
         let w = Vector3::new(x[9], x[10], x[11]);
         let vel = Vector3::new(x[6], x[7], x[8]);
-        let e = 0.5 * v.m * vel.norm_squared() + v.m * v.g * x[2] + 0.5 * w.dot(&(i * w));
         let hb = i * w - Vector3::new(0.0, 0.0, jr * omega_r);
-        (e, rot(&x[3..6]) * hb, hb.norm())
+        let hw = rot(&x[3..6]) * hb;
+        [0.5 * v.m * vel.norm_squared() + v.m * v.g * x[2], 0.5 * w.dot(&(i * w)), hw.norm(), hb.norm()]
+    }
+
+    /// Largest relative drifts of the invariants over 10 s of a free tumble at
+    /// step `dt`, the largest |θ| and |ψ| on the way, and the final state.
+    fn tumble(jr: f64, omega_r: f64, dt: f64) -> ([f64; 4], f64, f64, [f64; NQ]) {
+        let rb = RigidBody::new(&[V], &[spec(jr, [0.0; 3], 0.0)]);
+        let u = In { thrust: 0.0, omega_r, ..In::hover(&V) };
+        let x0 = [0.0, 0.0, 50.0, 0.1, -0.05, 0.3, 1.0, -0.5, 2.0, 1.0, 0.8, 6.0];
+        let i = Matrix3::from_diagonal(&Vector3::new(V.ix, V.iy, V.iz));
+        let hw = |x: &[f64; NQ]| rot(&x[3..6]) * (i * Vector3::new(x[9], x[10], x[11]) - Vector3::new(0.0, 0.0, jr * omega_r));
+        let inv0 = invariants(&V, jr, omega_r, &x0);
+        let h0 = hw(&x0);
+        let (mut drift, mut theta_max, mut psi_max) = ([0.0f64; 4], 0.0f64, 0.0f64);
+        let n = (10.0 / dt).round() as usize;
+        let x = simulate(&rb, x0, &u, dt, n, |x| {
+            let inv = invariants(&V, jr, omega_r, x);
+            for k in [0, 1, 3] {
+                drift[k] = drift[k].max((inv[k] - inv0[k]).abs() / inv0[k]);
+            }
+            // the whole vector, not just its length
+            drift[2] = drift[2].max((hw(x) - h0).norm() / h0.norm());
+            theta_max = theta_max.max(x[4].abs());
+            psi_max = psi_max.max(x[5].abs());
+        });
+        (drift, theta_max, psi_max, x)
     }
 
     #[test]
     fn free_tumble_conserves_energy_and_angular_momentum() {
         for (jr, omega_r) in [(0.0, 0.0), (6e-5, 150.0)] {
-            let rb = RigidBody::new(&[V], &[spec(jr, [0.0; 3], 0.0)]);
-            let u = In { thrust: 0.0, ..In::hover(&V) };
-            let x0 = [0.0, 0.0, 50.0, 0.1, -0.05, 0.3, 1.0, -0.5, 2.0, 1.0, 0.8, 6.0];
-            let (e0, h0, hb0) = invariants(&V, jr, omega_r, &x0);
-            let u = In { omega_r, ..u };
-            let (mut de, mut dh, mut dhb, mut theta_max, mut psi_range) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-            let x = simulate(&rb, x0, &u, 1e-3, 10_000, |x| {
-                let (e, h, hb) = invariants(&V, jr, omega_r, x);
-                de = de.max((e - e0).abs() / e0.abs());
-                dh = dh.max((h - h0).norm() / h0.norm());
-                dhb = dhb.max((hb - hb0).abs() / hb0);
-                theta_max = theta_max.max(x[4].abs());
-                psi_range = psi_range.max(x[5].abs());
-            });
-            // it tumbles: many turns in yaw, a wobbling tilt, well away from θ = ±90°
-            assert!(psi_range > 30.0 && theta_max > 0.1 && theta_max < 1.0, "{psi_range} {theta_max}");
-            // ballistic translation: RK4 is exact on a parabola
+            let (drift, theta_max, psi_max, x) = tumble(jr, omega_r, 1e-3);
+            // it tumbles: many turns in yaw, a wobbling tilt, away from θ = ±90°
+            assert!(psi_max > 30.0 && theta_max > 0.1 && theta_max < 1.0, "{psi_max} {theta_max}");
+            // ballistic translation: RK4 is exact on a parabola (up to rounding)
             assert!((x[2] - (50.0 + 2.0 * 10.0 - 0.5 * 9.81 * 100.0)).abs() < 1e-9, "{}", x[2]);
-            assert!(de < 1e-9 && dh < 1e-8 && dhb < 1e-9, "jr {jr}: energy {de:e}, world momentum {dh:e}, body |H| {dhb:e}");
+            let [e_tr, e_rot, h_world, h_body] = drift;
+            assert!(e_tr < 1e-11 && e_rot < 1e-12 && h_world < 2e-9 && h_body < 1e-11, "jr {jr}: {drift:?}");
+            // the world momentum's drift is RK4's truncation error: 2⁴ times larger at twice the step
+            let (drift2, ..) = tumble(jr, omega_r, 2e-3);
+            let ratio = drift2[2] / h_world;
+            assert!(ratio > 15.0 && ratio < 17.0, "jr {jr}: {drift:?} {drift2:?}");
         }
     }
 
