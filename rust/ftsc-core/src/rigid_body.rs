@@ -345,36 +345,32 @@ mod tests {
     }
 
     /// Translational energy `½ m |v|² + m g z`, rotational energy `½ ωᵀ I ω`,
-    /// `|R (I ω + h_r)|` and body `|I ω + h_r|`, with the
+    /// body `|I ω + h_r|`, and the world angular momentum `R (I ω + h_r)`, with the
     /// rotors' momentum `h_r = −J_r Ω_r e3` (module doc).
-    fn invariants(v: &Vehicle, jr: f64, omega_r: f64, x: &[f64; NQ]) -> [f64; 4] {
-        let i = Matrix3::from_diagonal(&Vector3::new(v.ix, v.iy, v.iz));
+    fn invariants(jr: f64, omega_r: f64, x: &[f64; NQ]) -> ([f64; 3], Vector3<f64>) {
+        let i = Matrix3::from_diagonal(&Vector3::new(V.ix, V.iy, V.iz));
         let w = Vector3::new(x[9], x[10], x[11]);
         let vel = Vector3::new(x[6], x[7], x[8]);
         let hb = i * w - Vector3::new(0.0, 0.0, jr * omega_r);
-        let hw = rot(&x[3..6]) * hb;
-        [0.5 * v.m * vel.norm_squared() + v.m * v.g * x[2], 0.5 * w.dot(&(i * w)), hw.norm(), hb.norm()]
+        ([0.5 * V.m * vel.norm_squared() + V.m * V.g * x[2], 0.5 * w.dot(&(i * w)), hb.norm()], rot(&x[3..6]) * hb)
     }
 
-    /// Largest relative drifts of the invariants over 10 s of a free tumble at
-    /// step `dt`, the largest |θ| and |ψ| on the way, and the final state.
+    /// Largest relative drifts of the invariants (translational and rotational
+    /// energy, world momentum vector, body momentum length) over 10 s of a free
+    /// tumble at step `dt`, the largest |θ| and |ψ| on the way, and the final state.
     fn tumble(jr: f64, omega_r: f64, dt: f64) -> ([f64; 4], f64, f64, [f64; NQ]) {
         let rb = RigidBody::new(&[V], &[spec(jr, [0.0; 3], 0.0)]);
         let u = In { thrust: 0.0, omega_r, ..In::hover(&V) };
         let x0 = [0.0, 0.0, 50.0, 0.1, -0.05, 0.3, 1.0, -0.5, 2.0, 1.0, 0.8, 6.0];
-        let i = Matrix3::from_diagonal(&Vector3::new(V.ix, V.iy, V.iz));
-        let hw = |x: &[f64; NQ]| rot(&x[3..6]) * (i * Vector3::new(x[9], x[10], x[11]) - Vector3::new(0.0, 0.0, jr * omega_r));
-        let inv0 = invariants(&V, jr, omega_r, &x0);
-        let h0 = hw(&x0);
+        let (s0, h0) = invariants(jr, omega_r, &x0);
         let (mut drift, mut theta_max, mut psi_max) = ([0.0f64; 4], 0.0f64, 0.0f64);
         let n = (10.0 / dt).round() as usize;
         let x = simulate(&rb, x0, &u, dt, n, |x| {
-            let inv = invariants(&V, jr, omega_r, x);
-            for k in [0, 1, 3] {
-                drift[k] = drift[k].max((inv[k] - inv0[k]).abs() / inv0[k]);
+            let (s, h) = invariants(jr, omega_r, x);
+            let rel = [(s[0] - s0[0]) / s0[0], (s[1] - s0[1]) / s0[1], (h - h0).norm() / h0.norm(), (s[2] - s0[2]) / s0[2]];
+            for k in 0..4 {
+                drift[k] = drift[k].max(rel[k].abs());
             }
-            // the whole vector, not just its length
-            drift[2] = drift[2].max((hw(x) - h0).norm() / h0.norm());
             theta_max = theta_max.max(x[4].abs());
             psi_max = psi_max.max(x[5].abs());
         });
