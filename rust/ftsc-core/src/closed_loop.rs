@@ -399,7 +399,7 @@ pub fn record_bytes(sc: &Scenario) -> u64 {
 pub fn compatible(a: &Scenario, b: &Scenario) -> bool {
     std::mem::discriminant(&a.controller) == std::mem::discriminant(&b.controller)
         && a.plant.model == b.plant.model
-        && std::mem::discriminant(&a.reference) == std::mem::discriminant(&b.reference)
+        && crate::scenario::ReferenceSpec::same_structure(&a.reference, &b.reference)
         && a.simulation.dt == b.simulation.dt
         && a.n_steps() == b.n_steps()
         && a.simulation.record_every == b.simulation.record_every
