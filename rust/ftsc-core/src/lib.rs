@@ -33,6 +33,7 @@ pub mod plant;
 pub mod reference;
 pub mod rng;
 pub mod scenario;
+pub mod wind;
 
 pub use closed_loop::{simulate, simulate_with, Run};
 pub use error::Error;

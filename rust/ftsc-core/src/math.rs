@@ -142,6 +142,11 @@ pub fn ln(x: f64) -> f64 {
     }
 }
 
+/// `e^x − 1`, accurate near 0 (`libm`; set-up code only, e.g. exact discretisations).
+#[inline]
+pub fn expm1(x: f64) -> f64 {
+    libm::expm1(x)
+}
 
 #[inline(always)]
 pub fn sqrt(x: f64) -> f64 {

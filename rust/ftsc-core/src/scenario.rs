@@ -381,12 +381,21 @@ pub struct TurbulenceSpec {
     /// Airspeed (m/s) that turns the spatial spectra into time spectra; 0 uses
     /// the horizontal mean wind speed, at least 1 m/s.
     pub airspeed: f64,
+    /// Sampling period (s) of the exactly discretised filters, rounded to a whole
+    /// number (>= 1) of steps of `simulation.dt`; linear interpolation between
+    /// samples (docs/wind.md). Shared by the lanes of a block.
+    pub sample_period: f64,
 }
 
 impl Default for TurbulenceSpec {
     fn default() -> Self {
-        Self { intensity: Intensity::None, altitude: 10.0, airspeed: 0.0 }
+        Self { intensity: Intensity::None, altitude: 10.0, airspeed: 0.0, sample_period: 0.01 }
     }
+}
+
+impl TurbulenceSpec {
+    /// Altitude range (m) of the low-altitude Dryden forms: 10 ft to 1000 ft.
+    pub const ALTITUDE_RANGE: (f64, f64) = (3.048, 304.8);
 }
 
 /// First-order band-limited white noise added to the six disturbance channels
@@ -398,11 +407,16 @@ pub struct RandomDisturbanceSpec {
     pub sigma: [f64; 6],
     /// Corner frequency (rad/s) of the first-order shaping filter.
     pub bandwidth: f64,
+    /// Sampling period (s) of the exactly discretised filter, rounded to a whole
+    /// number (>= 1) of steps of `simulation.dt`; 0 samples every step. Linear
+    /// interpolation between samples; keep `bandwidth * sample_period` small
+    /// (docs/wind.md). Shared by the lanes of a block.
+    pub sample_period: f64,
 }
 
 impl Default for RandomDisturbanceSpec {
     fn default() -> Self {
-        Self { sigma: [0.0; 6], bandwidth: 10.0 }
+        Self { sigma: [0.0; 6], bandwidth: 10.0, sample_period: 0.0 }
     }
 }
 
@@ -780,6 +794,15 @@ impl Scenario {
         }
         positive("wind.turbulence.altitude", w.turbulence.altitude)?;
         nonnegative("wind.turbulence.airspeed", w.turbulence.airspeed)?;
+        positive("wind.turbulence.sample_period", w.turbulence.sample_period)?;
+        let (lo, hi) = TurbulenceSpec::ALTITUDE_RANGE;
+        if w.turbulence.intensity != Intensity::None && !(lo..=hi).contains(&w.turbulence.altitude) {
+            return Err(Error::config(
+                "wind.turbulence.altitude",
+                w.turbulence.altitude,
+                format!("the low-altitude Dryden model (MIL-F-8785C) holds from {lo} m to {hi} m (10 ft to 1000 ft)"),
+            ));
+        }
         if !w.is_calm() && !(p.model == PlantModel::RigidBody && p.has_drag()) {
             let (path, value) = if w.mean != [0.0; 3] {
                 ("wind.mean", format!("{:?}", w.mean))
@@ -799,6 +822,7 @@ impl Scenario {
             nonnegative(&format!("random_disturbance.sigma.{k}"), *v)?;
         }
         positive("random_disturbance.bandwidth", r.bandwidth)?;
+        nonnegative("random_disturbance.sample_period", r.sample_period)?;
         let sn = &self.sensors;
         for (key, noise, bias) in [
             ("position", sn.noise.position, sn.bias.position),
