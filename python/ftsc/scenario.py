@@ -33,8 +33,11 @@ _DEFAULTS: dict[str, Any] = json.loads(_core.defaults())
 #: Allowed values of the string-valued keys ("*" stands for a list index).
 CHOICES: dict[str, tuple[str, ...]] = {
     "controller.kind": tuple(_DEFAULTS["controller"]),
-    "reference.kind": ("constant",),
-    "plant.model": ("paper",),
+    "reference.kind": tuple(_DEFAULTS["reference"]) + ("circle",),
+    "reference.yaw_mode": ("constant", "tangent"),
+    "reference.order": ("min-jerk", "min-snap"),
+    "plant.model": ("paper", "rigid-body"),
+    "wind.turbulence.intensity": ("none", "light", "moderate", "severe"),
     "disturbance.*.kind": ("constant", "sine"),
     "disturbance.*.channel": ("x", "y", "z", "phi", "theta", "psi"),
 }
@@ -75,6 +78,8 @@ def _coerce(path: str, default: Any, value: Any) -> Any:
         return value
     if isinstance(default, numbers.Real):
         return _number(path, value, integer=isinstance(default, int))
+    if isinstance(default, list) and path in _FREE_LENGTH:
+        return _free_list(path, default, value)
     if isinstance(default, list):
         if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (Sequence,)) and not hasattr(value, "__len__"):
             raise _fail(path, value, f"must be an array of {len(default)} numbers")
@@ -83,6 +88,25 @@ def _coerce(path: str, default: Any, value: Any) -> Any:
             raise _fail(path, items, f"must be an array of {len(default)} numbers")
         return [_number(f"{path}.{k}", v) for k, v in enumerate(items)]
     raise AssertionError(f"no rule for {path}")  # pragma: no cover
+
+
+#: Arrays whose length is the user's (waypoints): element shape from the default.
+_FREE_LENGTH = ("reference.points", "reference.times")
+
+
+def _free_list(path: str, default: list[Any], value: Any) -> list[Any]:
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Sequence):
+        raise _fail(path, value, "must be an array")
+    items = list(value)
+    if default and isinstance(default[0], list):
+        width = len(default[0])
+        out = []
+        for k, item in enumerate(items):
+            if isinstance(item, (str, bytes, Mapping)) or not isinstance(item, Sequence) or len(item) != width:
+                raise _fail(f"{path}.{k}", item, f"must be an array of {width} numbers")
+            out.append([_number(f"{path}.{k}.{j}", v) for j, v in enumerate(item)])
+        return out
+    return [_number(f"{path}.{k}", v) for k, v in enumerate(items)]
 
 
 def _number(path: str, value: Any, integer: bool = False) -> float | int:
@@ -113,23 +137,27 @@ def _merge(path: str, base: dict[str, Any], user: Any) -> None:
         if key not in base:
             valid = list(base) + (list(PLANT_OVERRIDES) if path == "plant" else [])
             raise _unknown(path, key, valid)
-        if sub == "disturbance":
-            base[key] = _disturbances(value)
+        if sub in _TABLE_LISTS:
+            base[key] = _table_list(sub, value)
         elif isinstance(base[key], dict):
             _merge(sub, base[key], value)
         else:
             base[key] = _coerce(sub, base[key], value)
 
 
-def _disturbances(value: Any) -> list[dict[str, Any]]:
+#: Arrays of tables and the defaults of one element.
+_TABLE_LISTS = {"disturbance": _DEFAULTS["disturbance"], "wind.gusts": _DEFAULTS["gust"]}
+
+
+def _table_list(path: str, value: Any) -> list[dict[str, Any]]:
     if isinstance(value, Mapping):
         value = [value]
     if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
-        raise _fail("disturbance", value, "must be an array of tables ([[disturbance]] in TOML)")
+        raise _fail(path, value, f"must be an array of tables ([[{path}]] in TOML)")
     out = []
     for k, term in enumerate(value):
-        item = copy.deepcopy(_DEFAULTS["disturbance"])
-        _merge(f"disturbance.{k}", item, term)
+        item = copy.deepcopy(_TABLE_LISTS[path])
+        _merge(f"{path}.{k}", item, term)
         out.append(item)
     return out
 
@@ -143,6 +171,10 @@ def resolve(user: Mapping[str, Any]) -> dict[str, Any]:
     if isinstance(ctrl, Mapping) and "kind" in ctrl:
         kind = _coerce("controller.kind", "", ctrl["kind"])
         base["controller"] = copy.deepcopy(_DEFAULTS["controller"][kind])
+    ref = user.get("reference", {})
+    if isinstance(ref, Mapping) and "kind" in ref:
+        kind = _coerce("reference.kind", "", ref["kind"])
+        base["reference"] = copy.deepcopy(_DEFAULTS["reference"]["helix" if kind == "circle" else kind])
     _merge("", base, user)
     return base
 

@@ -1,4 +1,5 @@
-//! Rotor-speed inverter (7) and rotor forces (6) (SPEC §4).
+//! Rotor-speed inverter (7), rotor forces (6) (SPEC §4) and the rotors
+//! themselves: optional speed limits and a first-order motor lag.
 
 use nalgebra::Matrix4;
 
@@ -43,37 +44,66 @@ fn apply4<const N: usize>(m: &[[F<N>; 4]; 4], u: &[F<N>; 4]) -> [F<N>; 4] {
 }
 
 /// The actuator chain: commanded `(U_F, τ)` → `ω_i²` by (7) with the controller's
-/// model → optional clamp → applied `(U_F, τ)` by (6) with the plant's parameters.
+/// model → optional clamp to `[ω_min², ω_max²]` → rotors → applied `(U_F, τ)` by
+/// (6) with the plant's parameters.
+///
+/// Without motor lag the rotors are at their commanded speeds at once (SPEC §4).
+/// With a lag `T_m` each rotor speed is a state: `ω̇_i = (ω_cmd,i − ω_i) / T_m`
+/// with `ω_cmd,i = sqrt(max(ω_i², 0))` of the clamped command (a real rotor cannot
+/// turn at an imaginary speed, so a lagged rotor never goes below 0).
 #[derive(Clone, Copy, Debug)]
 pub struct Actuators<const N: usize> {
     inverter: [[F<N>; 4]; 4],
     mixer: [[F<N>; 4]; 4],
     clamp: Option<(F<N>, F<N>)>,
-    /// Saturation off and (6) of the plant equal to (6) of the model: the applied
-    /// wrench is the commanded one exactly (SPEC §4), not its round trip.
+    /// Saturation and lag off, and (6) of the plant equal to (6) of the model: the
+    /// applied wrench is the commanded one exactly (SPEC §4), not its round trip.
     passthrough: bool,
+    /// `1 / T_m` when the rotors lag (on all lanes or none).
+    inv_lag: Option<F<N>>,
+    /// Whether the plant needs the signed rotor speed sum (gyroscopic torque).
+    speed_sum: bool,
+}
+
+/// What the rotors do at one stage.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Actuation<const N: usize> {
+    pub applied: Wrench<N>,
+    /// Applied `ω_i²`.
+    pub omega_sq: [F<N>; 4],
+    /// `ω̇_i` of the lagged rotors (zero without lag).
+    pub rotor_rate: [F<N>; 4],
+    /// `Ω_r = ω1 − ω2 + ω3 − ω4` (computed only when the plant needs it).
+    pub speed_sum: F<N>,
 }
 
 impl<const N: usize> Actuators<N> {
-    /// `passthrough` must hold on all lanes or none (the batch engine groups runs so).
-    pub fn new(spec: &[ActuatorSpec; N], model: &[Vehicle; N], plant: &[Vehicle; N]) -> Self {
+    /// `passthrough` and the lag switch must hold on all lanes or none (the batch
+    /// engine groups runs so). `speed_sum`: compute `Ω_r` for the plant.
+    pub fn new(spec: &[ActuatorSpec; N], model: &[Vehicle; N], plant: &[Vehicle; N], speed_sum: bool) -> Self {
         let saturation = spec[0].saturation;
         Self {
             inverter: lanes_of(std::array::from_fn(|k| inverter(&model[k]))),
             mixer: lanes_of(std::array::from_fn(|k| mixer(&plant[k]))),
             clamp: saturation.then(|| (gather(spec, |s| s.omega_min * s.omega_min), gather(spec, |s| s.omega_max * s.omega_max))),
             passthrough: Self::passes_through(&spec[0], &model[0], &plant[0]),
+            inv_lag: (spec[0].time_constant > 0.0).then(|| gather(spec, |s| 1.0 / s.time_constant)),
+            speed_sum,
         }
     }
 
     /// Whether the applied wrench is the commanded one for this lane.
     pub fn passes_through(spec: &ActuatorSpec, model: &Vehicle, plant: &Vehicle) -> bool {
-        !spec.saturation && model.kf == plant.kf && model.km == plant.km && model.l == plant.l
+        !spec.saturation && spec.time_constant == 0.0 && model.kf == plant.kf && model.km == plant.km && model.l == plant.l
     }
 
-    /// Returns the applied wrench and the applied `ω_i²`.
+    pub fn lags(&self) -> bool {
+        self.inv_lag.is_some()
+    }
+
+    /// The commanded, clamped `ω_i²`: (7), then the speed limits.
     #[inline(always)]
-    pub fn apply(&self, command: &Wrench<N>) -> (Wrench<N>, [F<N>; 4]) {
+    pub fn command(&self, command: &Wrench<N>) -> [F<N>; 4] {
         let u = [command.thrust, command.torque[0], command.torque[1], command.torque[2]];
         let mut w2 = apply4(&self.inverter, &u);
         if let Some((lo, hi)) = self.clamp {
@@ -81,13 +111,43 @@ impl<const N: usize> Actuators<N> {
                 *w = w.clamp(lo, hi);
             }
         }
+        w2
+    }
+
+    /// Rotor speeds at rest at the command `w2` (the lagged rotors' initial state).
+    pub fn steady_speeds(w2: &[F<N>; 4]) -> [F<N>; 4] {
+        w2.map(|w| w.max(F::splat(0.0)).sqrt())
+    }
+
+    /// The rotors under the command `(command, w2 = self.command(command))`, with
+    /// the lagged rotors at `speeds`.
+    #[inline(always)]
+    pub fn actuate(&self, command: &Wrench<N>, w2: &[F<N>; 4], speeds: &[F<N>; 4]) -> Actuation<N> {
+        let zero = F::splat(0.0);
+        let (omega_sq, rotor_rate, omega) = match self.inv_lag {
+            None => (*w2, [zero; 4], if self.speed_sum { Self::steady_speeds(w2) } else { [zero; 4] }),
+            Some(inv) => {
+                let target = Self::steady_speeds(w2);
+                let rate = std::array::from_fn(|i| (target[i] - speeds[i]) * inv);
+                (speeds.map(|w| w * w), rate, *speeds)
+            }
+        };
         let applied = if self.passthrough {
             *command
         } else {
-            let f = apply4(&self.mixer, &w2);
+            let f = apply4(&self.mixer, &omega_sq);
             Wrench { thrust: f[0], torque: [f[1], f[2], f[3]] }
         };
-        (applied, w2)
+        let speed_sum = if self.speed_sum { omega[0] - omega[1] + omega[2] - omega[3] } else { zero };
+        Actuation { applied, omega_sq, rotor_rate, speed_sum }
+    }
+
+    /// Returns the applied wrench and the applied `ω_i²` of rotors without lag.
+    #[inline(always)]
+    pub fn apply(&self, command: &Wrench<N>) -> (Wrench<N>, [F<N>; 4]) {
+        let w2 = self.command(command);
+        let a = self.actuate(command, &w2, &[F::splat(0.0); 4]);
+        (a.applied, a.omega_sq)
     }
 }
 
@@ -118,7 +178,7 @@ mod tests {
         let v = Vehicle::PAPER;
         let spec = ActuatorSpec::default();
         // force the (6)∘(7) path instead of the pass-through
-        let a = Actuators { passthrough: false, ..Actuators::new(&[spec], &[v], &[v]) };
+        let a = Actuators { passthrough: false, ..Actuators::new(&[spec], &[v], &[v], false) };
         let c = cmd(6.5, [0.01, -0.02, 0.003]);
         let (applied, w2) = a.apply(&c);
         assert!((applied.thrust.0[0] - 6.5).abs() < 1e-12);
@@ -136,7 +196,7 @@ mod tests {
     fn saturation_clamps_speeds_and_feeds_back_through_6() {
         let v = Vehicle::PAPER;
         let spec = ActuatorSpec { saturation: true, omega_min: 100.0, omega_max: 1000.0, time_constant: 0.0 };
-        let a = Actuators::new(&[spec], &[v], &[v]);
+        let a = Actuators::new(&[spec], &[v], &[v], false);
         let (applied, w2) = a.apply(&cmd(100.0, [0.0; 3]));
         assert!(w2.iter().all(|x| x.0[0] == 1e6));
         assert!((applied.thrust.0[0] - 4.0 * v.kf * 1e6).abs() < 1e-12);

@@ -179,7 +179,7 @@ impl Sampler {
                     ))
                 }
             };
-            let integer = found.as_ref().is_some_and(|f| f.is_u64() && v.path.ends_with("record_every"));
+            let integer = found.as_ref().is_some_and(|f| f.is_u64() && (v.path.ends_with("record_every") || v.path == "simulation.seed"));
             prepared.push(Prepared { path, dist: v.dist, nominal, integer });
         }
         Ok(Self { base: value, vary: prepared })
@@ -198,16 +198,28 @@ impl Sampler {
         self.vary.iter().enumerate().map(|(j, v)| draw(&v.dist, v.nominal, seed, run, j as u64, &v.path)).collect()
     }
 
+    /// Whether `simulation.seed` is one of the varied fields (then it is not derived).
+    fn varies_seed(&self) -> bool {
+        self.vary.iter().any(|v| v.path == ["simulation", "seed"])
+    }
+
     /// The base scenario with `values` set at the variation paths, validated.
-    pub fn scenario(&self, values: &[f64]) -> Result<Scenario> {
+    /// Unless `simulation.seed` is varied, run `run` of a batch under `seed` gets
+    /// its own `simulation.seed` (turbulence, random disturbances, sensor noise):
+    /// [`run_seed`].
+    pub fn scenario(&self, values: &[f64], seeded: Option<(u64, u64)>) -> Result<Scenario> {
         let mut doc = self.base.clone();
+        if let (Some((seed, run)), false) = (seeded, self.varies_seed()) {
+            doc["simulation"]["seed"] = Value::from(run_seed(seed, run));
+        }
         for (v, &x) in self.vary.iter().zip(values) {
             let path = v.path.join(".");
             let slot = lookup_mut(&mut doc, &v.path)
                 .ok_or_else(|| Error::config(format!("montecarlo.vary.{path}"), x, "is not a field of the scenario"))?;
             *slot = if v.integer {
-                if x.fract() != 0.0 || x < 1.0 {
-                    return Err(Error::config(path, x, "must be an integer >= 1"));
+                let least = if path == "simulation.seed" { 0.0 } else { 1.0 };
+                if x.fract() != 0.0 || x < least {
+                    return Err(Error::config(path, x, format!("must be an integer >= {least}")));
                 }
                 Value::from(x as u64)
             } else {
@@ -223,12 +235,18 @@ impl Sampler {
     pub fn sample(&self, seed: u64, run: u64) -> (Vec<f64>, Result<Scenario>) {
         match self.values(seed, run) {
             Ok(values) => {
-                let sc = self.scenario(&values);
+                let sc = self.scenario(&values, Some((seed, run)));
                 (values, sc)
             }
             Err(e) => (vec![f64::NAN; self.len()], Err(e)),
         }
     }
+}
+
+/// `simulation.seed` of run `run` of a batch under `seed`: 53 random bits, so that
+/// it is exact in TOML, JSON and Python floats.
+pub fn run_seed(seed: u64, run: u64) -> u64 {
+    rng::bits(seed, run, u64::MAX, 0) >> 11
 }
 
 /// Truncated normals are drawn by rejection; past this many tries the bounds are

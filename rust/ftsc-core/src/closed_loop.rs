@@ -1,36 +1,47 @@
-//! The closed loop of SPEC §9: one augmented state (plant 12, command filter 4,
-//! position DO 3, attitude DO 3, and ∫e 6 for the PID baseline), the whole
-//! controller evaluated at every RK4 stage, recording and metrics.
+//! The closed loop of SPEC §9: one augmented state (plant 12, rotor speeds 4,
+//! command filter 4, position DO 3, attitude DO 3, and ∫e 6 for the PID baseline
+//! only), the whole controller evaluated at every RK4 stage — or, with a control
+//! rate, at its sampling instants with zero-order hold between — recording and
+//! metrics.
 //!
 //! [`ClosedLoop`] is generic over the number of lanes `N` (runs side by side, see
-//! [`crate::lanes`]), the plant, the reference and the control law, so a stage is
-//! straight-line code with no dynamic dispatch; [`simulate`] picks the
-//! instantiation from the scenario once, outside the loop, and [`simulate_block`]
-//! runs eight compatible scenarios at once. Both dispatch at run time to code
-//! compiled for the CPU's vector extensions; every path gives the same bits.
+//! [`crate::lanes`]), the state size, the plant, the reference and the control law,
+//! so a stage is straight-line code with no dynamic dispatch; [`simulate`] picks
+//! the instantiation from the scenario once, outside the loop, and
+//! [`simulate_block`] runs eight compatible scenarios at once. Both dispatch at run
+//! time to code compiled for the CPU's vector extensions; every path gives the
+//! same bits.
 
 use crate::actuators::{rotor_speed, Actuators};
 use crate::controller::{ControlLaw, Ftsc, Pid, Tsmc};
-use crate::decoupling::{decouple, AttitudeCommand};
+use crate::decoupling::decouple;
 use crate::disturbance::Disturbance;
 use crate::error::{Divergence, Error, Result};
-use crate::filter::CommandFilter;
+use crate::filter::{CommandFilter, DiscreteFilter};
 use crate::integrate::{rk4_step_lanes, System};
 use crate::lanes::{gather, F};
 use crate::metrics::{Metrics, MetricsAccumulator};
-use crate::observer::Observer;
+use crate::observer::{self, Observer};
 use crate::plant::{AttitudeTrig, PaperPlant, Plant, PlantInput, RotationalModel, Wrench, NQ};
-use crate::reference::{Constant, RefSample, Reference};
-use crate::scenario::{ControllerSpec, PlantModel, Scenario};
+use crate::math;
+use crate::reference::{RefSample, Reference};
+use crate::scenario::{ControllerSpec, PlantModel, ReferenceSpec, Scenario};
+use crate::sensors::Sensors;
+use crate::reference::Trajectory;
+use crate::rigid_body::RigidBody;
+use crate::wind::{ExoStep, Exogenous};
 
-/// Size of the augmented state: SPEC §9's 22, then `∫e` over the six channels
-/// (used by the PID baseline only; it does not feed back into the other laws).
-pub const NX: usize = 28;
-const XI: usize = 12; // ξ_φ, ξ_θ
-const XI_DOT: usize = 14; // ξ̇_φ, ξ̇_θ
-const Z_P: usize = 16; // position DO ẑ
-const Z_A: usize = 19; // attitude DO ẑ
-const E_INT: usize = 22; // ∫e
+/// Size of the augmented state of the FTSC and TSMC loops: plant 12, rotor
+/// speeds 4 (used with motor lag), then SPEC §9's filter and observer states.
+pub const NX: usize = 26;
+/// The PID loop adds `∫e` over the six channels.
+pub const NX_PID: usize = 32;
+const ROT: usize = 12; // ω1..ω4 of lagged rotors
+const XI: usize = 16; // ξ_φ, ξ_θ
+const XI_DOT: usize = 18; // ξ̇_φ, ξ̇_θ
+const Z_P: usize = 20; // position DO ẑ
+const Z_A: usize = 23; // attitude DO ẑ
+const E_INT: usize = 26; // ∫e (PID only)
 
 /// Recorded signals and their widths, in column order (SPEC §12).
 pub const SIGNALS: [(&str, usize); 14] = [
@@ -64,9 +75,11 @@ pub const BLOCK: usize = 8;
 /// Everything the controller computes at one stage, besides the state derivative.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Signals<const N: usize> {
+    /// The plant's true output `X, Ẋ` (the recorded state).
+    pub output: [F<N>; 12],
     pub position_ref: [F<N>; 3],
     pub attitude_ref: [F<N>; 3],
-    /// `e = X − X_d` over x, y, z, φ, θ, ψ
+    /// True `e = X − X_d` over x, y, z, φ, θ, ψ (what the metrics measure).
     pub error: [F<N>; 6],
     pub virtual_control: [F<N>; 3],
     pub applied: Wrench<N>,
@@ -88,9 +101,9 @@ impl<const N: usize> Signals<N> {
         [u[0], u[1], u[2], tq[0], tq[1], tq[2]]
     }
 
-    fn write_row(&self, t: f64, x: &[F<N>; NX], k: usize, out: &mut Vec<f64>) {
+    fn write_row(&self, t: f64, k: usize, out: &mut Vec<f64>) {
         out.push(t);
-        out.extend(x[0..NQ].iter().map(|v| v.0[k]));
+        out.extend_from_slice(&lane(&self.output, k));
         out.extend_from_slice(&lane(&self.position_ref, k));
         out.extend_from_slice(&lane(&self.attitude_ref, k));
         out.extend_from_slice(&lane(&self.virtual_control, k));
@@ -114,7 +127,48 @@ pub struct Run {
     pub steps: u64,
 }
 
-pub struct ClosedLoop<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> {
+/// The controller's outputs at one evaluation (held between updates in sampled mode).
+#[derive(Clone, Copy, Debug, Default)]
+struct Control<const N: usize> {
+    r: RefSample<N>,
+    /// `ξ_φ, ξ_θ` the evaluation used.
+    xi: [F<N>; 2],
+    e: [F<N>; 6],
+    s: [F<N>; 6],
+    d_hat_p: [F<N>; 3],
+    d_hat_a: [F<N>; 3],
+    up: [F<N>; 3],
+    /// Roll and pitch commands of (5).
+    cmd: [F<N>; 2],
+    xi_ddot: [F<N>; 2],
+    /// `f` of (8) at the measured rates.
+    drift: [F<N>; 3],
+    /// `(U_F, τ)` and its clamped `ω_i²`.
+    command: Wrench<N>,
+    w2: [F<N>; 4],
+}
+
+/// Inputs of one RK4 step besides the state.
+#[derive(Clone, Copy, Debug)]
+struct StepInputs<const N: usize> {
+    exo: Option<ExoStep<N>>,
+    /// Sensor bias + noise of this step (continuous mode).
+    sensor_error: Option<[F<N>; 12]>,
+    /// The held control (sampled mode).
+    held: Option<Control<N>>,
+}
+
+/// Discretised controller dynamics of sampled mode.
+#[derive(Clone, Copy, Debug)]
+struct Sampled<const N: usize> {
+    every: u64,
+    period: f64,
+    filter: DiscreteFilter<N>,
+    decay_p: F<N>,
+    decay_a: F<N>,
+}
+
+pub struct ClosedLoop<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> {
     plant: P,
     reference: R,
     law: L,
@@ -123,26 +177,62 @@ pub struct ClosedLoop<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLa
     position_observer: Observer<N>,
     attitude_observer: Observer<N>,
     disturbance: Disturbance<N>,
+    exogenous: Exogenous<N>,
+    sensors: Sensors<N>,
+    /// Whether the sensors perturb the attitude (then the controller's trigonometry
+    /// is of the measured angles).
+    sensed_attitude: bool,
+    sampled: Option<Sampled<N>>,
     /// The controller's model (not the plant's when they differ).
     m: F<N>,
     g: F<N>,
     rot: RotationalModel<N>,
 }
 
-impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<N, P, R, L> {
+impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<N, X, P, R, L> {
     /// `scs` must be [`compatible`] (one structure, per-lane values).
     pub fn new(scs: &[&Scenario; N], plant: P, reference: R, law: L) -> Self {
+        assert_eq!(X, if L::INTEGRAL { NX_PID } else { NX }, "state size of this law");
         let vehicles = scs.map(|s| s.vehicle);
         let plants = scs.map(|s| s.plant.vehicle(&s.vehicle));
+        let seeds = scs.map(|s| s.simulation.seed);
+        let filters = scs.map(|s| *s.controller.filter());
+        let position_obs = scs.map(|s| s.observer.position);
+        let attitude_obs = scs.map(|s| s.observer.attitude);
+        let first = scs[0];
+        let sampled = (first.control_every() > 0).then(|| {
+            let every = first.control_every();
+            let period = every as f64 * first.simulation.dt;
+            Sampled {
+                every,
+                period,
+                filter: DiscreteFilter::new(&filters, period),
+                decay_p: observer::decay(&position_obs, period),
+                decay_a: observer::decay(&attitude_obs, period),
+            }
+        });
+        let sensed_attitude = scs.iter().any(|s| {
+            let (n, b) = (&s.sensors.noise.attitude, &s.sensors.bias.attitude);
+            n.iter().chain(b).any(|&v| v != 0.0)
+        });
         Self {
             plant,
             reference,
             law,
-            actuators: Actuators::new(&scs.map(|s| s.actuators), &vehicles, &plants),
-            filter: CommandFilter::new(&scs.map(|s| *s.controller.filter())),
-            position_observer: Observer::new(&scs.map(|s| s.observer.position)),
-            attitude_observer: Observer::new(&scs.map(|s| s.observer.attitude)),
+            actuators: Actuators::new(
+                &scs.map(|s| s.actuators),
+                &vehicles,
+                &plants,
+                first.plant.model == PlantModel::RigidBody,
+            ),
+            filter: CommandFilter::new(&filters),
+            position_observer: Observer::new(&position_obs),
+            attitude_observer: Observer::new(&attitude_obs),
             disturbance: Disturbance::new(&scs.map(|s| &s.disturbance[..])),
+            exogenous: Exogenous::new(&scs.map(|s| &s.wind), &scs.map(|s| &s.random_disturbance), &seeds, first.simulation.dt),
+            sensors: Sensors::new(&scs.map(|s| s.sensors), &seeds),
+            sensed_attitude,
+            sampled,
             m: gather(&vehicles, |v| v.m),
             g: gather(&vehicles, |v| v.g),
             rot: RotationalModel::new(&vehicles),
@@ -150,81 +240,57 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
     }
 
     /// `e`, `ė` over x, y, z, φ, θ, ψ: position against the reference, attitude
-    /// against the filter states and the yaw reference (SPEC §5, §7).
+    /// against the filter states `xi` and the yaw reference (SPEC §5, §7).
     #[inline(always)]
-    fn errors(r: &RefSample<N>, x: &[F<N>; NX]) -> ([F<N>; 6], [F<N>; 6]) {
+    fn errors(r: &RefSample<N>, y: &[F<N>; 12], xi: &[F<N>; 2], xi_dot: &[F<N>; 2]) -> ([F<N>; 6], [F<N>; 6]) {
         let e = [
-            x[0] - r.position[0],
-            x[1] - r.position[1],
-            x[2] - r.position[2],
-            x[3] - x[XI],
-            x[4] - x[XI + 1],
-            x[5] - r.yaw[0],
+            y[0] - r.position[0],
+            y[1] - r.position[1],
+            y[2] - r.position[2],
+            y[3] - xi[0],
+            y[4] - xi[1],
+            y[5] - r.yaw[0],
         ];
         let e_dot = [
-            x[6] - r.velocity[0],
-            x[7] - r.velocity[1],
-            x[8] - r.velocity[2],
-            x[9] - x[XI_DOT],
-            x[10] - x[XI_DOT + 1],
-            x[11] - r.yaw[1],
+            y[6] - r.velocity[0],
+            y[7] - r.velocity[1],
+            y[8] - r.velocity[2],
+            y[9] - xi_dot[0],
+            y[10] - xi_dot[1],
+            y[11] - r.yaw[1],
         ];
         (e, e_dot)
     }
 
-    /// `D̂_p` and (25) for the position group (B = I, f = 0), then (5).
+    /// The controller at time `t` on the measured output `y` and the controller
+    /// states in `x` (SPEC §9 order): references → D̂_p → U_p → (5) → filter → D̂_a
+    /// → τ → (7). The feedback parts of both groups depend only on the state, so
+    /// they are computed together first.
     #[inline(always)]
-    fn position_command(
-        &self,
-        r: &RefSample<N>,
-        x: &[F<N>; NX],
-        feedback: &[F<N>; 6],
-    ) -> ([F<N>; 3], [F<N>; 3], AttitudeCommand<N>) {
-        let d_hat = self.position_observer.estimate(&x[Z_P..Z_P + 3], &x[6..9]);
-        let up = [
-            r.acceleration[0] - d_hat[0] - feedback[0],
-            r.acceleration[1] - d_hat[1] - feedback[1],
-            r.acceleration[2] - d_hat[2] - feedback[2],
-        ];
-        (d_hat, up, decouple(&up, self.m, self.g, r.sin_yaw, r.cos_yaw))
-    }
-
-    /// The initial augmented state: filter at `cmd(0)` at rest, `D̂(0) = 0` (SPEC §7, §8).
-    pub fn initial_state(&self, q0: &[F<N>; NQ]) -> [F<N>; NX] {
-        let mut x = [F::splat(0.0); NX];
-        x[..NQ].copy_from_slice(q0);
-        x[Z_P..Z_P + 3].copy_from_slice(&self.position_observer.initial_state(&q0[6..9]));
-        x[Z_A..Z_A + 3].copy_from_slice(&self.attitude_observer.initial_state(&q0[9..12]));
-        let r = self.reference.sample(F::splat(0.0));
-        let (e, e_dot) = Self::errors(&r, &x);
-        let (feedback, _) = self.law.feedback(&e, &e_dot, &[F::splat(0.0); 6]);
-        let (_, _, cmd) = self.position_command(&r, &x, &feedback);
-        x[XI] = cmd.phi;
-        x[XI + 1] = cmd.theta;
-        x
-    }
-
-    /// One stage (SPEC §9 order): references → D̂_p → U_p → (5) → filter → D̂_a → τ →
-    /// actuators → plant with d(t) → observers. The feedback parts of both groups
-    /// depend only on the state, so they are computed together first.
-    #[inline(always)]
-    pub fn stage(&self, t: f64, x: &[F<N>; NX]) -> ([F<N>; NX], Signals<N>) {
-        let t = F::splat(t);
+    fn control(&self, t: F<N>, x: &[F<N>; X], y: &[F<N>; 12]) -> Control<N> {
         let r = self.reference.sample(t);
-        let (e, e_dot) = Self::errors(&r, x);
-        let e_int: &[F<N>; 6] = x[E_INT..E_INT + 6].try_into().unwrap();
-        let (feedback, s) = self.law.feedback(&e, &e_dot, e_int);
+        let xi = [x[XI], x[XI + 1]];
+        let xi_dot = [x[XI_DOT], x[XI_DOT + 1]];
+        let (e, e_dot) = Self::errors(&r, y, &xi, &xi_dot);
+        let e_int: [F<N>; 6] = if L::INTEGRAL { x[E_INT..E_INT + 6].try_into().unwrap() } else { [F::splat(0.0); 6] };
+        let (feedback, s) = self.law.feedback(&e, &e_dot, &e_int);
 
-        let (d_hat_p, up, cmd) = self.position_command(&r, x, &feedback);
+        // D̂_p and (25) for the position group (B = I, f = 0), then (5)
+        let d_hat_p = self.position_observer.estimate(&x[Z_P..Z_P + 3], &y[6..9]);
+        let up = [
+            r.acceleration[0] - d_hat_p[0] - feedback[0],
+            r.acceleration[1] - d_hat_p[1] - feedback[1],
+            r.acceleration[2] - d_hat_p[2] - feedback[2],
+        ];
+        let cmd = decouple(&up, self.m, self.g, r.sin_yaw, r.cos_yaw);
 
-        let (xi, xi_dot) = ([x[XI], x[XI + 1]], [x[XI_DOT], x[XI_DOT + 1]]);
         let xi_ddot = [
             self.filter.acceleration(cmd.phi, xi[0], xi_dot[0]),
             self.filter.acceleration(cmd.theta, xi[1], xi_dot[1]),
         ];
         let eta_d_ddot = [xi_ddot[0], xi_ddot[1], r.yaw[2]];
 
-        let rate = &x[9..12];
+        let rate = &y[9..12];
         let d_hat_a = self.attitude_observer.estimate(&x[Z_A..Z_A + 3], rate);
         let drift = self.rot.drift(rate);
         // (25) for the attitude group: τ = B⁻¹ (η̈_d − f − D̂_a − F), B⁻¹ = diag(Ix, Iy, Iz)
@@ -234,47 +300,159 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
             inertia[1] * (eta_d_ddot[1] - drift[1] - d_hat_a[1] - feedback[4]),
             inertia[2] * (eta_d_ddot[2] - drift[2] - d_hat_a[2] - feedback[5]),
         ];
+        let command = Wrench { thrust: cmd.thrust, torque };
+        let w2 = self.actuators.command(&command);
+        Control { r, xi, e, s, d_hat_p, d_hat_a, up, cmd: [cmd.phi, cmd.theta], xi_ddot, drift, command, w2 }
+    }
 
-        let (applied, omega_sq) = self.actuators.apply(&Wrench { thrust: cmd.thrust, torque });
+    /// [`Self::control`] as a call, for the paths that run once per run or per
+    /// controller period (keeps the inlined copies to the RK4 stages).
+    #[inline(never)]
+    fn control_outlined(&self, t: F<N>, x: &[F<N>; X], y: &[F<N>; 12]) -> Control<N> {
+        self.control(t, x, y)
+    }
 
-        let d = self.disturbance.at(t);
+    /// `f + B U_applied` of the attitude group as the controller's model sees it (SPEC §8).
+    #[inline(always)]
+    fn known_attitude_acc(&self, drift: &[F<N>; 3], applied: &Wrench<N>) -> [F<N>; 3] {
+        let b = &self.rot.b;
+        [drift[0] + b[0] * applied.torque[0], drift[1] + b[1] * applied.torque[1], drift[2] + b[2] * applied.torque[2]]
+    }
+
+    /// The plant's output and what the controller measures of it.
+    #[inline(always)]
+    fn measure(&self, q: &[F<N>; NQ], error: Option<&[F<N>; 12]>) -> (AttitudeTrig<N>, [F<N>; 12], [F<N>; 12], AttitudeTrig<N>) {
+        let trig = AttitudeTrig::new(&q[3..6]);
+        let y_true = self.plant.output(q, &trig);
+        match error {
+            None => (trig, y_true, y_true, trig),
+            Some(err) => {
+                let y: [F<N>; 12] = std::array::from_fn(|i| y_true[i] + err[i]);
+                let trig_c = if self.sensed_attitude { sensed_trig(&y) } else { trig };
+                (trig, y_true, y, trig_c)
+            }
+        }
+    }
+
+    /// The initial augmented state: filter at `cmd(0)` at rest, `D̂(0) = 0` (SPEC §7,
+    /// §8), lagged rotors at the speeds of the initial command; from the true output.
+    pub fn initial_state(&self, q0: &[F<N>; NQ]) -> [F<N>; X] {
+        let mut x = [F::splat(0.0); X];
+        x[..NQ].copy_from_slice(q0);
+        let (_, y, _, _) = self.measure(q0, None);
+        x[Z_P..Z_P + 3].copy_from_slice(&self.position_observer.initial_state(&y[6..9]));
+        x[Z_A..Z_A + 3].copy_from_slice(&self.attitude_observer.initial_state(&y[9..12]));
+        let t0 = F::splat(0.0);
+        let c = self.control_outlined(t0, &x, &y);
+        x[XI] = c.cmd[0];
+        x[XI + 1] = c.cmd[1];
+        if self.actuators.lags() {
+            let c = self.control_outlined(t0, &x, &y);
+            x[ROT..ROT + 4].copy_from_slice(&Actuators::steady_speeds(&c.w2));
+        }
+        x
+    }
+
+    /// One stage: the controller (or the held one), rotors, plant with `d(t)` and
+    /// wind, observers.
+    #[inline(always)]
+    fn stage(&self, t: f64, x: &[F<N>; X], inp: &StepInputs<N>) -> ([F<N>; X], Signals<N>) {
+        let tl = F::splat(t);
         let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
-        let trig = AttitudeTrig::new(&x[3..6]);
-        let input = PlantInput { wrench: applied, d, ..Default::default() };
+        let (trig, y_true, y, trig_c) = self.measure(q, inp.sensor_error.as_ref());
+        let c = match &inp.held {
+            Some(held) => *held,
+            None => self.control(tl, x, &y),
+        };
+        let rotors: &[F<N>; 4] = x[ROT..ROT + 4].try_into().unwrap();
+        let act = self.actuators.actuate(&c.command, &c.w2, rotors);
+
+        let mut d = self.disturbance.at(tl);
+        let mut wind = [F::splat(0.0); 3];
+        if let Some(exo) = &inp.exo {
+            let random = exo.random_disturbance(t);
+            for i in 0..6 {
+                d[i] = d[i] + random[i];
+            }
+            wind = exo.wind(t);
+        }
+        let input = PlantInput { wrench: act.applied, rotor_speed_sum: act.speed_sum, wind, d };
         let dq = self.plant.derivative(q, &trig, &input);
 
-        // B U_applied as the controller's model sees it (SPEC §8)
-        let zp_dot = self
-            .position_observer
-            .derivative(&trig.thrust_acceleration(applied.thrust, self.m, self.g), &d_hat_p);
-        let b = &self.rot.b;
-        let known_a = [
-            drift[0] + b[0] * applied.torque[0],
-            drift[1] + b[1] * applied.torque[1],
-            drift[2] + b[2] * applied.torque[2],
-        ];
-        let za_dot = self.attitude_observer.derivative(&known_a, &d_hat_a);
-
-        let mut dx = [F::splat(0.0); NX];
+        let mut dx = [F::splat(0.0); X];
         dx[..NQ].copy_from_slice(&dq);
-        dx[XI..XI + 2].copy_from_slice(&xi_dot);
-        dx[XI_DOT..XI_DOT + 2].copy_from_slice(&xi_ddot);
-        dx[Z_P..Z_P + 3].copy_from_slice(&zp_dot);
-        dx[Z_A..Z_A + 3].copy_from_slice(&za_dot);
-        dx[E_INT..E_INT + 6].copy_from_slice(&e);
+        if self.actuators.lags() {
+            dx[ROT..ROT + 4].copy_from_slice(&act.rotor_rate);
+        }
+        if inp.held.is_none() {
+            // B U_applied as the controller's model sees it (SPEC §8)
+            let zp_dot = self
+                .position_observer
+                .derivative(&trig_c.thrust_acceleration(act.applied.thrust, self.m, self.g), &c.d_hat_p);
+            let za_dot = self.attitude_observer.derivative(&self.known_attitude_acc(&c.drift, &act.applied), &c.d_hat_a);
+            dx[XI..XI + 2].copy_from_slice(&[x[XI_DOT], x[XI_DOT + 1]]);
+            dx[XI_DOT..XI_DOT + 2].copy_from_slice(&c.xi_ddot);
+            dx[Z_P..Z_P + 3].copy_from_slice(&zp_dot);
+            dx[Z_A..Z_A + 3].copy_from_slice(&za_dot);
+            if L::INTEGRAL {
+                dx[E_INT..E_INT + 6].copy_from_slice(&c.e);
+            }
+        }
 
+        // the metrics' error is the true one, against the reference at t
+        let error = if inp.held.is_some() {
+            let r = self.reference.sample(tl);
+            Self::errors(&r, &y_true, &c.xi, &c.xi).0
+        } else if inp.sensor_error.is_some() {
+            Self::errors(&c.r, &y_true, &c.xi, &c.xi).0
+        } else {
+            c.e
+        };
         let signals = Signals {
-            position_ref: r.position,
-            attitude_ref: [xi[0], xi[1], r.yaw[0]],
-            error: e,
-            virtual_control: up,
-            applied,
-            omega_sq,
+            output: y_true,
+            position_ref: c.r.position,
+            attitude_ref: [c.xi[0], c.xi[1], c.r.yaw[0]],
+            error,
+            virtual_control: c.up,
+            applied: act.applied,
+            omega_sq: act.omega_sq,
             disturbance: d,
-            disturbance_estimate: [d_hat_p[0], d_hat_p[1], d_hat_p[2], d_hat_a[0], d_hat_a[1], d_hat_a[2]],
-            sliding: s,
+            disturbance_estimate: [c.d_hat_p[0], c.d_hat_p[1], c.d_hat_p[2], c.d_hat_a[0], c.d_hat_a[1], c.d_hat_a[2]],
+            sliding: c.s,
         };
         (dx, signals)
+    }
+
+    /// Sampled mode, at an update instant: evaluates the controller on the
+    /// measured state, then advances the discrete controller states in `x` to the
+    /// next instant (exact ZOH discretisations; `∫e` by the rectangle rule).
+    #[inline(never)]
+    fn update(&self, sampled: &Sampled<N>, t: f64, x: &mut [F<N>; X], error: Option<&[F<N>; 12]>) -> Control<N> {
+        let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
+        let (_, _, y, trig_c) = self.measure(q, error);
+        let c = self.control_outlined(F::splat(t), x, &y);
+        let rotors: [F<N>; 4] = x[ROT..ROT + 4].try_into().unwrap();
+        let applied = self.actuators.actuate(&c.command, &c.w2, &rotors).applied;
+        let zp = self.position_observer.discrete_step(
+            sampled.decay_p,
+            &x[Z_P..Z_P + 3],
+            &trig_c.thrust_acceleration(applied.thrust, self.m, self.g),
+            &y[6..9],
+        );
+        let za = self
+            .attitude_observer
+            .discrete_step(sampled.decay_a, &x[Z_A..Z_A + 3], &self.known_attitude_acc(&c.drift, &applied), &y[9..12]);
+        for i in 0..2 {
+            (x[XI + i], x[XI_DOT + i]) = sampled.filter.step(c.cmd[i], x[XI + i], x[XI_DOT + i]);
+        }
+        x[Z_P..Z_P + 3].copy_from_slice(&zp);
+        x[Z_A..Z_A + 3].copy_from_slice(&za);
+        if L::INTEGRAL {
+            for i in 0..6 {
+                x[E_INT + i] = x[E_INT + i] + c.e[i] * sampled.period;
+            }
+        }
+        c
     }
 
     /// Integrates `n_steps` RK4 steps of `dt` from `q0` on every lane, recording
@@ -291,10 +469,29 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
         let mut failed: [Option<Box<Divergence>>; N] = std::array::from_fn(|_| None);
         let x0 = self.initial_state(q0);
         let mut x = x0;
+        let mut exogenous = self.exogenous.clone();
+        let exo_on = exogenous.is_active();
+        let ideal = self.sensors.is_ideal();
+        let mut held: Option<Control<N>> = None;
         let mut k: u64 = 0;
         loop {
             let t = k as f64 * dt; // multiplied, not accumulated (SPEC §9)
-            let (k1, sig) = self.stage(t, &x);
+            let mut inp = StepInputs { exo: exo_on.then(|| exogenous.step(k)), sensor_error: None, held: None };
+            match &self.sampled {
+                None => {
+                    if !ideal {
+                        inp.sensor_error = Some(self.sensors.errors(k));
+                    }
+                }
+                Some(sampled) => {
+                    if k % sampled.every == 0 {
+                        let error = (!ideal).then(|| self.sensors.errors(k / sampled.every));
+                        held = Some(self.update(sampled, t, &mut x, error.as_ref()));
+                    }
+                    inp.held = held;
+                }
+            }
+            let (k1, sig) = self.stage(t, &x, &inp);
             // all lanes, failed ones too (their metrics were taken when they failed)
             let u = sig.controls();
             metrics.step_control(&u);
@@ -303,7 +500,7 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
                 if record {
                     for lane in 0..N {
                         if failed[lane].is_none() {
-                            sig.write_row(t, &x, lane, &mut data[lane]);
+                            sig.write_row(t, lane, &mut data[lane]);
                         }
                     }
                 }
@@ -311,7 +508,7 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
             if k == n_steps {
                 break;
             }
-            x = rk4_step_lanes(self, t, &x, &k1, dt);
+            x = rk4_step_lanes(&Step { cl: self, inp: &inp }, t, &x, &k1, dt);
             k += 1;
             // lanes whose state is still finite and bounded (NaN compares false)
             let mut bounded = [true; N];
@@ -334,7 +531,7 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
                     state: std::array::from_fn(|i| x[i].0[lane]),
                     partial: Run { data: lane_data, rows, metrics: metrics.finish(lane), steps: k },
                 }));
-                for i in 0..NX {
+                for i in 0..X {
                     x[i].0[lane] = x0[i].0[lane];
                 }
             }
@@ -356,10 +553,22 @@ impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> ClosedLoop<
     }
 }
 
-impl<const N: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> System<F<N>, NX> for ClosedLoop<N, P, R, L> {
+/// The trigonometry of measured angles (a call: rare, and large inlined).
+#[inline(never)]
+fn sensed_trig<const N: usize>(y: &[F<N>; 12]) -> AttitudeTrig<N> {
+    AttitudeTrig::new(&y[3..6])
+}
+
+/// The right-hand side of one RK4 step: the closed loop with that step's inputs.
+struct Step<'a, const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> {
+    cl: &'a ClosedLoop<N, X, P, R, L>,
+    inp: &'a StepInputs<N>,
+}
+
+impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> System<F<N>, X> for Step<'_, N, X, P, R, L> {
     #[inline(always)]
-    fn rhs(&self, t: f64, x: &[F<N>; NX]) -> [F<N>; NX] {
-        self.stage(t, x).0
+    fn rhs(&self, t: f64, x: &[F<N>; X]) -> [F<N>; X] {
+        self.cl.stage(t, x, self.inp).0
     }
 }
 
@@ -373,7 +582,8 @@ fn step_sizes<const N: usize>(target: &Option<[F<N>; 4]>, q0: &[F<N>; NQ]) -> [F
     }
 }
 
-/// Initial plant state `P, η, Ṗ, η̇` of a scenario.
+/// Initial plant state of a scenario: `P, η, Ṗ` and `η̇` (model (4)) or the body
+/// rates that give it (rigid body).
 pub fn initial_plant_state(sc: &Scenario) -> [f64; NQ] {
     let i = &sc.initial;
     let mut q = [0.0; NQ];
@@ -381,8 +591,22 @@ pub fn initial_plant_state(sc: &Scenario) -> [f64; NQ] {
     q[3..6].copy_from_slice(&i.attitude);
     q[6..9].copy_from_slice(&i.velocity);
     q[9..12].copy_from_slice(&i.attitude_rate);
+    if sc.plant.model == PlantModel::RigidBody {
+        q[9..12].copy_from_slice(&body_rates(&i.attitude, &i.attitude_rate));
+    }
     q
 }
+
+/// Body rates `ω = W(η) η̇` of ZYX Euler angles: `p = φ̇ − ψ̇ sθ`,
+/// `q = θ̇ cφ + ψ̇ cθ sφ`, `r = −θ̇ sφ + ψ̇ cθ cφ` (the inverse of the kinematics in
+/// [`crate::rigid_body`]).
+pub fn body_rates(eta: &[f64; 3], eta_dot: &[f64; 3]) -> [f64; 3] {
+    let (sphi, cphi) = math::sin_cos(eta[0]);
+    let (stheta, ctheta) = math::sin_cos(eta[1]);
+    let [dphi, dtheta, dpsi] = *eta_dot;
+    [dphi - dpsi * stheta, dtheta * cphi + dpsi * ctheta * sphi, -dtheta * sphi + dpsi * ctheta * cphi]
+}
+
 
 /// Largest recording [`simulate_with`] accepts, in bytes.
 pub const MAX_RECORD_BYTES: u64 = 4 << 30;
@@ -393,22 +617,27 @@ pub fn record_bytes(sc: &Scenario) -> u64 {
 }
 
 /// Whether scenarios can share a block: the same controller kind, plant model,
-/// integration grid, observer and saturation switches, actuator pass-through and
-/// disturbance structure. Values (gains, parameters, amplitudes, initial state,
-/// references) may differ.
+/// reference structure, integration grid and control rate, observer, saturation
+/// and lag switches, actuator pass-through, and disturbance, wind and sensor
+/// structure. Values (gains, parameters, amplitudes, initial state, references,
+/// seeds) may differ.
 pub fn compatible(a: &Scenario, b: &Scenario) -> bool {
     std::mem::discriminant(&a.controller) == std::mem::discriminant(&b.controller)
         && a.plant.model == b.plant.model
-        && crate::scenario::ReferenceSpec::same_structure(&a.reference, &b.reference)
+        && ReferenceSpec::same_structure(&a.reference, &b.reference)
         && a.simulation.dt == b.simulation.dt
         && a.n_steps() == b.n_steps()
         && a.simulation.record_every == b.simulation.record_every
+        && a.control_every() == b.control_every()
         && a.observer.position.enabled == b.observer.position.enabled
         && a.observer.attitude.enabled == b.observer.attitude.enabled
         && a.actuators.saturation == b.actuators.saturation
+        && (a.actuators.time_constant > 0.0) == (b.actuators.time_constant > 0.0)
         && Actuators::<1>::passes_through(&a.actuators, &a.vehicle, &a.plant.vehicle(&a.vehicle))
             == Actuators::<1>::passes_through(&b.actuators, &b.vehicle, &b.plant.vehicle(&b.vehicle))
         && Disturbance::<1>::same_structure(&a.disturbance, &b.disturbance)
+        && Exogenous::<1>::same_structure((&a.wind, &a.random_disturbance), (&b.wind, &b.random_disturbance))
+        && Sensors::<1>::structure(&a.sensors) == Sensors::<1>::structure(&b.sensors)
 }
 
 /// Builds the closed loop of `scs` (compatible, validated) and runs it.
@@ -417,11 +646,7 @@ fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>
     let first = scs[0];
     let q0: [F<N>; NQ] = std::array::from_fn(|i| F::from_fn(|k| initial_plant_state(scs[k])[i]));
     let (dt, n, every) = (first.simulation.dt, first.n_steps(), first.simulation.record_every);
-    let plant = match first.plant.model {
-        PlantModel::Paper => PaperPlant::new(&scs.map(|s| s.plant.vehicle(&s.vehicle))),
-        PlantModel::RigidBody => todo!("rigid-body plant"),
-    };
-    let reference = Constant::from_spec(&scs.map(|s| s.reference));
+    let reference = Trajectory::from_spec(&scs.map(|s| s.reference));
     macro_rules! gains {
         ($variant:ident) => {{
             let pick = |s: &Scenario| match &s.controller {
@@ -431,19 +656,29 @@ fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>
             (scs.map(|s| pick(s).0), scs.map(|s| pick(s).1))
         }};
     }
-    match &first.controller {
-        ControllerSpec::Ftsc { .. } => {
-            let (p, a) = gains!(Ftsc);
-            ClosedLoop::new(scs, plant, reference, Ftsc::new(&p, &a)).run(&q0, dt, n, every, record)
-        }
-        ControllerSpec::Tsmc { .. } => {
-            let (p, a) = gains!(Tsmc);
-            ClosedLoop::new(scs, plant, reference, Tsmc::new(&p, &a)).run(&q0, dt, n, every, record)
-        }
-        ControllerSpec::Pid { .. } => {
-            let (p, a) = gains!(Pid);
-            ClosedLoop::new(scs, plant, reference, Pid::new(&p, &a)).run(&q0, dt, n, every, record)
-        }
+    macro_rules! with_law {
+        ($plant:expr) => {{
+            let plant = $plant;
+            match &first.controller {
+                ControllerSpec::Ftsc { .. } => {
+                    let (p, a) = gains!(Ftsc);
+                    ClosedLoop::<N, NX, _, _, _>::new(scs, plant, reference, Ftsc::new(&p, &a)).run(&q0, dt, n, every, record)
+                }
+                ControllerSpec::Tsmc { .. } => {
+                    let (p, a) = gains!(Tsmc);
+                    ClosedLoop::<N, NX, _, _, _>::new(scs, plant, reference, Tsmc::new(&p, &a)).run(&q0, dt, n, every, record)
+                }
+                ControllerSpec::Pid { .. } => {
+                    let (p, a) = gains!(Pid);
+                    ClosedLoop::<N, NX_PID, _, _, _>::new(scs, plant, reference, Pid::new(&p, &a)).run(&q0, dt, n, every, record)
+                }
+            }
+        }};
+    }
+    let vehicles = scs.map(|s| s.plant.vehicle(&s.vehicle));
+    match first.plant.model {
+        PlantModel::Paper => with_law!(PaperPlant::new(&vehicles)),
+        PlantModel::RigidBody => with_law!(RigidBody::new(&vehicles, &scs.map(|s| s.plant))),
     }
 }
 
@@ -451,31 +686,48 @@ fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>
 /// vector extensions enabled (AVX-512 for blocks, AVX2 for both; a single run is
 /// fastest with AVX2) or for the baseline. No FMA is ever enabled, and IEEE
 /// operations give the same bits at every vector width.
-fn dispatch<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
+fn dispatch_one(sc: &Scenario, record: bool) -> Result<Run> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2(scs: &[&Scenario; 1], record: bool) -> [Result<Run>; 1] {
+            run_lanes(scs, record)
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the feature was just detected on this CPU
+            let [out] = unsafe { avx2(&[sc], record) };
+            return out;
+        }
+    }
+    let [out] = run_lanes(&[sc], record);
+    out
+}
+
+/// [`dispatch_one`] for blocks: AVX-512 where the CPU has it.
+fn dispatch_block(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
-        fn avx512<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
-            run_lanes(scs, record)
+        fn avx512(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
+            run_lanes(scs, false)
         }
         #[target_feature(enable = "avx2")]
-        fn avx2<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
-            run_lanes(scs, record)
+        fn avx2(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
+            run_lanes(scs, false)
         }
-        if N > 1
-            && std::is_x86_feature_detected!("avx512f")
+        if std::is_x86_feature_detected!("avx512f")
             && std::is_x86_feature_detected!("avx512dq")
             && std::is_x86_feature_detected!("avx512vl")
         {
             // SAFETY: the features were just detected on this CPU
-            return unsafe { avx512(scs, record) };
+            return unsafe { avx512(scs) };
         }
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: as above
-            return unsafe { avx2(scs, record) };
+            return unsafe { avx2(scs) };
         }
     }
-    run_lanes(scs, record)
+    run_lanes(scs, false)
 }
 
 /// Runs a scenario. With `record` off only the metrics are kept.
@@ -493,8 +745,7 @@ pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
             ),
         ));
     }
-    let [out] = dispatch(&[sc], record);
-    out
+    dispatch_one(sc, record)
 }
 
 /// Runs a scenario and records its signals.
@@ -506,7 +757,7 @@ pub fn simulate(sc: &Scenario) -> Result<Run> {
 /// metrics only; lane `k` is bit-identical to `simulate_with(scs[k], false)`.
 pub fn simulate_block(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
     debug_assert!(scs.iter().all(|s| compatible(scs[0], s)));
-    dispatch(scs, false)
+    dispatch_block(scs)
 }
 
 #[cfg(test)]

@@ -25,6 +25,8 @@ use crate::math::{self, sig, sig_channels};
 use crate::scenario::{FtscGains, PidGains, TsmcGains};
 
 pub trait ControlLaw<const N: usize>: Copy + Send + Sync {
+    /// Whether the law uses `∫e` (the closed loop carries those six states only then).
+    const INTEGRAL: bool = false;
     /// `(F, s)` from `e = X − X_d`, `ė` and `∫e` (integrated by the closed loop
     /// from t = 0), channel order x, y, z, φ, θ, ψ.
     fn feedback(&self, e: &[F<N>; 6], e_dot: &[F<N>; 6], e_int: &[F<N>; 6]) -> ([F<N>; 6], [F<N>; 6]);
@@ -141,6 +143,8 @@ impl<const N: usize> Pid<N> {
 }
 
 impl<const N: usize> ControlLaw<N> for Pid<N> {
+    const INTEGRAL: bool = true;
+
     #[inline(always)]
     fn feedback(&self, e: &[F<N>; 6], e_dot: &[F<N>; 6], e_int: &[F<N>; 6]) -> ([F<N>; 6], [F<N>; 6]) {
         let f = each(|c| self.kp[c] * e[c] + self.ki[c] * e_int[c] + self.kd[c] * e_dot[c]);

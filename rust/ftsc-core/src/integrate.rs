@@ -52,20 +52,25 @@ where
 
 /// [`rk4_step_from`] for states of lane vectors, written as flat loops over all
 /// `M × N` numbers (the generic loops over `M` vectors may vectorise across
-/// vectors, with gathers). The same operations in the same order: the same bits.
+/// vectors, with gathers), and with stages 2–4 in a loop that is kept rolled, so
+/// that a large right-hand side is inlined once rather than three times. The same
+/// operations in the same order: the same bits.
 #[inline(always)]
 pub fn rk4_step_lanes<const N: usize, const M: usize, S>(f: &S, t: f64, x: &[F<N>; M], k1: &[F<N>; M], dt: f64) -> [F<N>; M]
 where
     S: System<F<N>, M> + ?Sized,
 {
     let h2 = 0.5 * dt;
-    let k2 = f.rhs(t + h2, &axpy_lanes(x, h2, k1));
-    let k3 = f.rhs(t + h2, &axpy_lanes(x, h2, &k2));
-    let k4 = f.rhs(t + dt, &axpy_lanes(x, dt, &k3));
+    let mut k = [*k1; 4];
+    // an opaque trip count: unrolled, the loop would inline `f` three times
+    for s in 1..std::hint::black_box(4usize) {
+        let (ts, a) = if s < 3 { (t + h2, h2) } else { (t + dt, dt) };
+        k[s] = f.rhs(ts, &axpy_lanes(x, a, &k[s - 1]));
+    }
     let h6 = dt / 6.0;
     let mut out = *x;
     {
-        let (xs, a, b, c, d) = (flat(x), flat(k1), flat(&k2), flat(&k3), flat(&k4));
+        let (xs, a, b, c, d) = (flat(x), flat(&k[0]), flat(&k[1]), flat(&k[2]), flat(&k[3]));
         let o = flat_mut(&mut out);
         for i in 0..o.len() {
             o[i] = xs[i] + (a[i] + (b[i] + c[i]) * 2.0 + d[i]) * h6;

@@ -34,6 +34,7 @@ pub mod reference;
 pub mod rigid_body;
 pub mod rng;
 pub mod scenario;
+pub mod sensors;
 pub mod wind;
 
 pub use closed_loop::{simulate, simulate_with, Run};

@@ -2,6 +2,10 @@
 //!
 //! States `ẑ`; estimate `D̂ = ẑ + k_d ẋ2`; `dẑ/dt = −k_d (f + B U_applied + ẑ + k_d ẋ2)`,
 //! so `D̂` obeys `dD̂/dt = k_d (D − D̂)` and tracks a constant disturbance at rate `k_d`.
+//!
+//! For sampled control, (11) is discretised exactly with its inputs (`f + B U`,
+//! `ẋ2`) held over the period `T`: it is then linear in `ẑ` with rate `−k_d`, so
+//! `ẑ_{j+1} = e^{−k_d T} ẑ_j − (1 − e^{−k_d T}) (f + B U + k_d ẋ2)_j`.
 
 use crate::lanes::{gather, F};
 use crate::scenario::ObserverSpec;
@@ -45,6 +49,23 @@ impl<const N: usize> Observer<N> {
     }
 }
 
+/// `e^{−k_d T}` per lane: the decay of the sampled observer over one period.
+pub fn decay<const N: usize>(spec: &[ObserverSpec; N], period: f64) -> F<N> {
+    gather(spec, |o| (-o.kd * period).exp())
+}
+
+impl<const N: usize> Observer<N> {
+    /// `ẑ` one period later (exact ZOH discretisation of (11), `decay` from [`decay`]).
+    #[inline(always)]
+    pub fn discrete_step(&self, decay: F<N>, z: &[F<N>], known_acc: &[F<N>; 3], x2: &[F<N>]) -> [F<N>; 3] {
+        if !self.enabled {
+            return [z[0], z[1], z[2]];
+        }
+        let gain = F::splat(1.0) - decay;
+        std::array::from_fn(|i| decay * z[i] - gain * (known_acc[i] + self.kd * x2[i]))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,5 +106,22 @@ mod tests {
         let ob = Observer::new(&[ObserverSpec { enabled: false, kd: 50.0 }]);
         assert_eq!(ob.estimate(&one(1.0), &one(2.0)), [F([0.0]); 3]);
         assert_eq!(ob.derivative(&one(1.0), &one(0.0)), [F([0.0]); 3]);
+    }
+
+    #[test]
+    fn sampled_observer_matches_the_continuous_one_on_held_inputs() {
+        // with u and ẋ2 constant, the continuous ẑ(t) solves ż = −k_d (u + ẑ + k_d v):
+        // ẑ(t) = −(u + k_d v) + (ẑ0 + u + k_d v) e^(−k_d t)
+        let (kd, period, u, v, z0) = (50.0, 2e-3, 0.3, 0.7, 1.5);
+        let spec = [ObserverSpec { enabled: true, kd }];
+        let ob = Observer::new(&spec);
+        let dec = decay(&spec, period);
+        let mut z = one(z0);
+        for j in 1..=50 {
+            z = ob.discrete_step(dec, &z, &one(u), &one(v));
+            let t = j as f64 * period;
+            let want = -(u + kd * v) + (z0 + u + kd * v) * (-kd * t).exp();
+            assert!((z[0].0[0] - want).abs() < 1e-12, "{} vs {want}", z[0].0[0]);
+        }
     }
 }

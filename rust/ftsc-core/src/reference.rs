@@ -115,15 +115,28 @@ impl<const N: usize> Trajectory<N> {
     }
 }
 
-impl<const N: usize> Reference<N> for Trajectory<N> {
-    #[inline(always)]
-    fn sample(&self, t: F<N>) -> RefSample<N> {
+impl<const N: usize> Trajectory<N> {
+    /// The moving kinds, as a call: a few trigonometric or polynomial evaluations,
+    /// cheap next to a stage, which would otherwise inline all of them into every
+    /// copy of the stage of every closed-loop instantiation.
+    #[inline(never)]
+    fn sample_moving(&self, t: F<N>) -> RefSample<N> {
         match &self.kind {
             Kind::Fixed(s) => *s,
             Kind::Step(s) => s.sample(t),
             Kind::Helix(h) => h.sample(t),
             Kind::Lissajous(l) => l.sample(t),
             Kind::Waypoints(w) => w.sample(t),
+        }
+    }
+}
+
+impl<const N: usize> Reference<N> for Trajectory<N> {
+    #[inline(always)]
+    fn sample(&self, t: F<N>) -> RefSample<N> {
+        match &self.kind {
+            Kind::Fixed(s) => *s,
+            _ => self.sample_moving(t),
         }
     }
 

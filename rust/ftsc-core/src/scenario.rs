@@ -1143,11 +1143,10 @@ impl Scenario {
                 ));
             }
         }
-        let p = &self.plant;
-        if p.model == PlantModel::RigidBody {
-            // (temporary, while the rigid-body plant is being wired in)
-            return Err(Error::config("plant.model", "\"rigid-body\"", "is not available in this build yet"));
+        if s.seed >= 1 << 53 {
+            return Err(Error::config("simulation.seed", s.seed, "must be an integer in [0, 2^53)"));
         }
+        let p = &self.plant;
         nonnegative("plant.rotor_inertia", p.rotor_inertia)?;
         for (k, c) in p.drag_linear.iter().enumerate() {
             nonnegative(&format!("plant.drag_linear.{k}"), *c)?;
@@ -1401,6 +1400,7 @@ pub fn defaults_json() -> String {
             .map(|r| (r.kind_name().to_string(), serde_json::to_value(r).expect("a reference always serialises")))
             .collect::<serde_json::Map<_, _>>(),
         "disturbance": DisturbanceTerm::default(),
+        "gust": GustSpec::default(),
     })
     .to_string()
 }
