@@ -29,7 +29,7 @@ def test_defaults_are_case1():
     assert Scenario() == Scenario.builtin("case1").replace({"description": Scenario()["description"]})
     d = Scenario().to_dict()
     assert d["controller"]["position"] == {"alpha": 1.5, "beta": 0.1, "gamma": 0.8, "p": 7.0, "r": 5.0, "tau": 0.2, "kn": 1.0}
-    assert d["simulation"] == {"dt": 1e-3, "duration": 10.0, "record_every": 1}
+    assert d["simulation"] == {"dt": 1e-3, "duration": 10.0, "record_every": 1, "seed": 0, "control_rate": 0.0}
 
 
 @pytest.mark.parametrize("name", ["case1", "case1-tsmc", "case1-pid", "case2-do"])
@@ -152,7 +152,7 @@ def test_unknown_keys_suggest_the_closest(data, message):
     ({"controller": {"kind": "fsmc"}}, "controller.kind = 'fsmc': must be one of 'ftsc', 'pid', 'tsmc' (did you mean 'tsmc'?)"),
     ({"disturbance": [{"channel": "w"}]}, "disturbance.0.channel = 'w': must be one of"),
     ({"disturbance": [{"kind": "cosine"}]}, "disturbance.0.kind = 'cosine': must be one of 'constant', 'sine'"),
-    ({"reference": {"kind": "circle"}}, "reference.kind = 'circle': must be one of 'constant'"),
+    ({"reference": {"kind": "helx"}}, "reference.kind = 'helx': must be one of 'constant', 'figure8', 'helix'"),
     ({"plant": {"model": "rigid"}}, "plant.model = 'rigid': must be one of 'paper'"),
     ({"simulation": {"dt": "0.001"}}, "simulation.dt = '0.001': must be a number"),
     ({"simulation": {"dt": True}}, "simulation.dt = True: must be a number"),
