@@ -203,4 +203,36 @@ mod tests {
         assert_eq!(rotor_speed(&w2.map(|x| x.0[0])), [1000.0; 4]);
         assert_eq!(rotor_speed(&[-4.0, 4.0, 0.0, 9.0]), [0.0, 2.0, 0.0, 3.0]);
     }
+
+    #[test]
+    fn lagged_rotors_follow_a_step_command_exponentially() {
+        // from rest at ω0 with a constant command ω_c: ω(t) = ω_c + (ω0 − ω_c) e^(−t/T)
+        use crate::integrate::rk4_step;
+        let v = Vehicle::PAPER;
+        let tm = 0.03;
+        let spec = ActuatorSpec { saturation: true, omega_min: 0.0, omega_max: 1200.0, time_constant: tm };
+        let a = Actuators::new(&[spec], &[v], &[v], true);
+        let c = cmd(2.0 * v.m * v.g, [0.0; 3]); // clamps at 1200 rad/s
+        let w2 = a.command(&c);
+        let target = 1200.0;
+        assert!(w2.iter().all(|w| w.0[0] == target * target));
+        let (dt, w0) = (1e-3, 400.0);
+        let mut w = [w0; 4];
+        let rhs = |_t: f64, w: &[f64; 4]| a.actuate(&c, &w2, &w.map(|x| F([x]))).rotor_rate.map(|x| x.0[0]);
+        for k in 0..200 {
+            w = rk4_step(&rhs, k as f64 * dt, &w, dt);
+            let t = (k + 1) as f64 * dt;
+            let want = target + (w0 - target) * (-t / tm).exp();
+            // RK4 at dt/T = 1/30: a global error of about 1e-9 relative
+            assert!(w.iter().all(|x| (x - want).abs() < 1e-8 * target), "{w:?} vs {want}");
+        }
+        // the applied wrench is (6) at the rotors' speeds, and Ω_r = ω1 − ω2 + ω3 − ω4
+        let speeds = [F([500.0]), F([600.0]), F([700.0]), F([800.0])];
+        let act = a.actuate(&c, &w2, &speeds);
+        let m = mixer(&v) * nalgebra::Vector4::new(500.0f64.powi(2), 600.0f64.powi(2), 700.0f64.powi(2), 800.0f64.powi(2));
+        assert!((act.applied.thrust.0[0] - m[0]).abs() < 1e-12);
+        assert!((act.applied.torque[2].0[0] - m[3]).abs() < 1e-15);
+        assert_eq!(act.speed_sum.0[0], 500.0 - 600.0 + 700.0 - 800.0);
+    }
 }
+
