@@ -195,9 +195,21 @@ def _plot_run(result: Any, out: Path, formats: Sequence[str], dpi: int) -> list[
         ("attitude_control", lambda: plot.attitude_control(result, title=f"Attitude controller outputs — {result.name}")),
         ("trajectory", lambda: plot.trajectory(result, title=f"3-D trajectory — {result.name}")),
     ]
+    if plot._moving_reference(result):
+        # a trajectory reference (helix, figure8, waypoints, …): flown vs reference path
+        figures.append(("path", lambda: plot.path(result)))
     if sc["disturbance"] or sc["observer.position.enabled"] or sc["observer.attitude.enabled"]:
-        figures.append(("disturbance", lambda: plot.disturbance(result, title=f"Disturbance and its estimate — {result.name}")))
-    if sc["controller.kind"] == "ftsc" and result.success:
+        # wind acts through drag and model mismatch through the plant: neither is in
+        # the recorded d, but the observers estimate their lumped effect
+        windy = sc["plant.model"] == "rigid-body" and (any(sc["wind.mean"]) or sc["wind.gusts"] or sc["wind.turbulence.intensity"] != "none")
+        dtitle = f"Disturbance and its estimate — {result.name}"
+        if sc["plant.model"] == "rigid-body":
+            dtitle += "\n" + ("$\\hat D$ lumps wind drag and model error; $d$ is the explicit disturbance only" if windy
+                              else "$\\hat D$ lumps the rigid-body and parameter model error; $d$ is the explicit disturbance only")
+        figures.append(("disturbance", lambda: plot.disturbance(result, title=dtitle)))
+    if sc["controller.kind"] == "ftsc" and result.success and sc["plant.model"] == "paper" and not plot._moving_reference(result):
+        # the SPEC §13 bounds are for model (4) and a set-point; on the rigid body,
+        # in wind or along a trajectory they do not apply, so they are not drawn
         figures.append(("convergence", lambda: plot.convergence(result)))
     files: list[Path] = []
     for kind, make in figures:

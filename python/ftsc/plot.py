@@ -15,9 +15,12 @@ function                   paper figure           panels
 :func:`position_control`   Figs. 5, 10            Ux, Uy, Uz
 :func:`attitude_control`   Figs. 6, 11            τx, τy, τz
 :func:`trajectory`         Fig. 7                 3-D path
+:func:`path`               —                      flown vs reference path: top view, 3-D
 :func:`disturbance`        Fig. 12                d and its estimate D̂
 :func:`convergence`        (theory, SPEC §13)     |s|, |e| with the bounds
-:func:`overview`           —                      one run, four panels
+:func:`overview`           —                      one run, four panels (six with
+                                                  actuator dynamics: rotor speeds, tilt)
+:func:`montecarlo`         —                      batch robustness: histograms, scatter
 =========================  =====================  =========================
 
 :func:`save` writes a figure as PNG (150 dpi by default) and/or vector PDF/SVG.
@@ -42,9 +45,11 @@ __all__ = [
     "position_control",
     "attitude_control",
     "trajectory",
+    "path",
     "disturbance",
     "convergence",
     "overview",
+    "montecarlo",
     "save",
     "style",
     "COLORS",
@@ -243,15 +248,128 @@ def trajectory(results: Any, labels: Sequence[str] | None = None, *, title: str 
         starts = {tuple(np.round(r.position[0], 12)) for _, r in runs}
         for s in starts:
             ax.scatter(*s, color="0.15", marker="o", s=18, depthshade=False)
+        moving = any(_moving_reference(r) for _, r in runs)
+        if moving:
+            # a trajectory reference: draw it, and call its last point what it is
+            refs = [r.position_ref for _, r in runs]
+            if _same(refs):
+                ax.plot(*refs[0].T, label="reference", **REFERENCE)
+            else:
+                for i, (lab, r) in enumerate(runs):
+                    ax.plot(*r.position_ref.T, color=COLORS[i % len(COLORS)], linestyle=REFERENCE["linestyle"],
+                            linewidth=0.9, label=f"reference ({lab})")
         targets = {tuple(np.round(r.position_ref[-1], 12)) for _, r in runs}
         for k, tgt in enumerate(targets):
-            ax.scatter(*tgt, color="0.15", marker="*", s=70, depthshade=False, label="set-point" if k == 0 else None)
+            ax.scatter(*tgt, color="0.15", marker="*", s=70, depthshade=False,
+                       label=("end of reference" if moving else "set-point") if k == 0 else None)
         ax.set_xlabel(_TEX["position"][0])
         ax.set_ylabel(_TEX["position"][1])
         ax.set_zlabel(_TEX["position"][2])
         ax.legend(loc="upper left")
         if title:
             ax.set_title(title)
+    return fig
+
+
+def _moving_reference(result: Any) -> bool:
+    """True when the position reference is not one point (a trajectory)."""
+    return bool(np.any(np.ptp(result.position_ref, axis=0) > 0.0))
+
+
+def _draw_path(ax: Any, runs: list[tuple[str, Any]], dims: tuple[int, ...], *, legend: bool) -> None:
+    """Flown paths (solid, per run) and the reference (dashed) on a 2-D (x–y) or
+    3-D axes, with the start (circle) and end (square) of each flown path and the
+    reference's start (open circle) and end (star)."""
+    n = len(runs)
+    refs = [r.position_ref for _, r in runs]
+    shared = _same(refs)
+    for i, (lab, r) in enumerate(runs):
+        c = COLORS[i % len(COLORS)]
+        p = r.position
+        ax.plot(*(p[:, d] for d in dims), color=c, label=lab, zorder=_zorder(i, n))
+        if not shared:
+            ax.plot(*(r.position_ref[:, d] for d in dims), color=c, linestyle=REFERENCE["linestyle"], linewidth=0.9,
+                    alpha=0.8, label=f"reference ({lab})", zorder=_zorder(i, n) + 0.05)
+    if shared:
+        ax.plot(*(refs[0][:, d] for d in dims), label="reference", zorder=2.0 + n * 0.1 + 0.5, **REFERENCE)
+    kw3 = {"depthshade": False} if len(dims) == 3 else {}
+    for i, (lab, r) in enumerate(runs):
+        c = COLORS[i % len(COLORS)]
+        first = i == 0
+        ax.scatter(*(r.position[0, d] for d in dims), color=c, marker="o", s=28, zorder=5,
+                   label="start" if first else None, edgecolors="0.15", linewidths=0.6, **kw3)
+        ax.scatter(*(r.position[-1, d] for d in dims), color=c, marker="s", s=28, zorder=5,
+                   label=f"end, t = {r.t[-1]:g} s" if first else None, edgecolors="0.15", linewidths=0.6, **kw3)
+    for k, ref in enumerate(refs[:1] if shared else refs):
+        ax.scatter(*(ref[0, d] for d in dims), facecolors="none", edgecolors="0.15", marker="o", s=60, zorder=4,
+                   label="reference start" if k == 0 else None, **kw3)
+        ax.scatter(*(ref[-1, d] for d in dims), color="0.15", marker="*", s=70, zorder=4,
+                   label="reference end" if k == 0 else None, **kw3)
+    names = _TEX["position"]
+    ax.set_xlabel(names[dims[0]])
+    ax.set_ylabel(names[dims[1]])
+    if len(dims) == 3:
+        ax.set_zlabel(names[dims[2]])
+        from matplotlib.ticker import MaxNLocator
+
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_major_locator(MaxNLocator(5))
+        # equal scales, so a circle looks round (a flat axis keeps a minimum height)
+        spans = [max(np.ptp(np.concatenate([r.position[:, d] for _, r in runs] + [ref[:, d] for ref in refs])), 1e-9) for d in dims]
+        top = max(spans)
+        ax.set_box_aspect([max(s, 0.25 * top) for s in spans])
+        if spans[2] < 0.25 * top:
+            ax.text2D(0.02, 0.98, "z scale exaggerated", transform=ax.transAxes, ha="left", va="top", fontsize=7, color="0.3")
+    else:
+        ax.set_aspect("equal", adjustable="datalim")
+    if legend:
+        ax.legend(loc="best")
+
+
+def path(results: Any, ax: Any = None, labels: Sequence[str] | None = None, *, view: str = "both",
+         title: str | None = None, figsize=None):
+    """The flown path against the reference path, for trajectory references
+    (``helix``, ``figure8``, ``lissajous``, ``waypoints``): a top view (x–y, equal
+    scales) and a 3-D view, flown paths solid, the reference dashed, starts as
+    circles, ends as squares (reference: open circle and star). One or more runs.
+
+    ``view`` is ``"both"`` (default), ``"top"`` or ``"3d"``. With `ax` (a 2-D axes
+    for ``"top"``, a 3-D one for ``"3d"``) the view is drawn into it and its figure
+    returned; the default title is the scenario name."""
+    runs = _runs(results, labels)
+    if view not in ("both", "top", "3d"):
+        raise ValueError(f"view = {view!r}: use 'both', 'top' or '3d'")
+    import matplotlib.pyplot as plt
+
+    if title is None:
+        names = dict.fromkeys(r.name for _, r in runs)
+        title = f"Flown path vs reference — {', '.join(names)}"
+    with style():
+        if ax is not None:
+            if view == "both":
+                view = "3d" if getattr(ax, "name", "") == "3d" else "top"
+            if (view == "3d") != (getattr(ax, "name", "") == "3d"):
+                raise ValueError(f"view = {view!r} needs a {'3-D' if view == '3d' else '2-D'} axes")
+            _draw_path(ax, runs, (0, 1, 2) if view == "3d" else (0, 1), legend=True)
+            if title:
+                ax.set_title(title)
+            return ax.figure
+        if view == "both":
+            fig = plt.figure(figsize=figsize or (10.0, 4.8), layout="constrained")
+            top = fig.add_subplot(1, 2, 1)
+            d3 = fig.add_subplot(1, 2, 2, projection="3d")
+            _draw_path(top, runs, (0, 1), legend=False)
+            _draw_path(d3, runs, (0, 1, 2), legend=False)
+            top.set_title("top view")
+            d3.set_title("3-D view")
+            handles, labs = top.get_legend_handles_labels()
+            fig.legend(handles, labs, loc="outside lower center", ncols=min(6, len(handles)))
+        else:
+            fig = plt.figure(figsize=figsize or (5.6, 5.0), layout="constrained")
+            a = fig.add_subplot(projection="3d" if view == "3d" else None)
+            _draw_path(a, runs, (0, 1, 2) if view == "3d" else (0, 1), legend=True)
+        if title:
+            fig.suptitle(title)
     return fig
 
 
@@ -370,37 +488,107 @@ def convergence(result: Any, bounds: Any = None, *, title: str | None = None, fi
     return fig
 
 
-def overview(result: Any, *, title: str | None = None, t_range=None, figsize=None):
+def _has_actuator_dynamics(result: Any) -> bool:
+    sc = result.scenario
+    return bool(sc["plant.model"] == "rigid-body" or sc["actuators.saturation"] or sc["actuators.time_constant"] > 0)
+
+
+def overview(result: Any, *, title: str | None = None, t_range=None, figsize=None, actuators: bool | None = None):
     """One run in four panels: position vs reference, attitude vs reference,
-    virtual control (Ux, Uy, Uz) and torques (τx, τy, τz). ``SimResult.plot()``."""
+    virtual control (Ux, Uy, Uz) and torques (τx, τy, τz). ``SimResult.plot()``.
+
+    When the yaw turns through more than π and several times further than roll
+    and pitch (e.g. a helix with the nose along the path), ψ goes on its own
+    right-hand axis so φ and θ stay readable. With ``actuators`` (default: for the
+    rigid-body plant, saturation or motor lag) a third row shows the four rotor
+    speeds with the saturation limits, and the tilt angle
+    ``arccos(cos φ cos θ)`` of the thrust axis from vertical."""
     r = result
+    extra = _has_actuator_dynamics(r) if actuators is None else bool(actuators)
     with style():
-        fig, axes = _figure(2, 2, figsize=figsize or (9.0, 5.6))
+        fig, axes = _figure(3 if extra else 2, 2, figsize=figsize or ((9.0, 7.8) if extra else (9.0, 5.6)))
         panels = (
             (axes[0, 0], r.position, r.position_ref, _TEX["sym_position"], "position [m]"),
             (axes[0, 1], r.attitude, r.attitude_ref, _TEX["sym_attitude"], "attitude [rad]"),
             (axes[1, 0], r.virtual_control, None, _TEX["sym_control"], r"virtual control [m/s$^2$]"),
             (axes[1, 1], r.torque, None, _TEX["sym_torque"], r"torque [N$\cdot$m]"),
         )
+        psi_span = float(np.ptp(r.attitude[:, 2])) if len(r) else 0.0
+        tilt_span = float(max(np.ptp(r.attitude[:, 0]), np.ptp(r.attitude[:, 1]))) if len(r) else 0.0
+        split_yaw = psi_span > np.pi and psi_span > 4.0 * tilt_span
+        yaw_ax = None
         for ax, y, ref, syms, ylabel in panels:
             for k in range(3):
                 c = CHANNEL_COLORS[k]
-                ax.plot(r.t, y[:, k], color=c, label=syms[k], linewidth=1.1)
+                target = ax
+                if split_yaw and ax is axes[0, 1] and k == 2:
+                    yaw_ax = yaw_ax or ax.twinx()
+                    target = yaw_ax
+                target.plot(r.t, y[:, k], color=c, label=syms[k], linewidth=1.1)
                 if ref is not None:
-                    ax.plot(r.t, ref[:, k], color=c, linestyle=(0, (4, 2)), linewidth=0.9, alpha=0.8)
+                    target.plot(r.t, ref[:, k], color=c, linestyle=(0, (4, 2)), linewidth=0.9, alpha=0.8)
             ax.set_ylabel(ylabel)
-            if t_range is not None:
-                ax.set_xlim(*t_range)
-            else:
-                ax.set_xlim(r.t[0], r.t[-1])
             ax.legend(loc="best", ncols=3)
+        if yaw_ax is not None:
+            axes[0, 1].set_ylabel(r"$\phi$, $\theta$ [rad]")
+            yaw_ax.set_ylabel(r"$\psi$ [rad] (right axis)", color=CHANNEL_COLORS[2])
+            yaw_ax.tick_params(axis="y", colors=CHANNEL_COLORS[2])
+            yaw_ax.spines["right"].set_visible(True)
+            yaw_ax.grid(False)
+            h1, l1 = axes[0, 1].get_legend_handles_labels()
+            h2, l2 = yaw_ax.get_legend_handles_labels()
+            axes[0, 1].legend(h1 + h2, l1 + l2, loc="upper center", ncols=3)
         axes[0, 0].plot([], [], color="0.3", linestyle=(0, (4, 2)), linewidth=0.9, label="reference (dashed)")
         axes[0, 0].legend(loc="best", ncols=2)
-        for ax in axes[1]:
+        if extra:
+            sc = r.scenario
+            ax = axes[2, 0]
+            for k in range(4):
+                ax.plot(r.t, r.rotor_speed[:, k], color=COLORS[k], label=rf"$\omega_{k + 1}$", linewidth=1.0)
+            if sc["actuators.saturation"]:
+                for lim, name in ((sc["actuators.omega_min"], "min"), (sc["actuators.omega_max"], "max")):
+                    ax.axhline(lim, color="0.3", linestyle=(0, (1, 2)), linewidth=0.9)
+                lo, hi = float(np.min(r.rotor_speed)), float(np.max(r.rotor_speed))
+                pad = 0.15 * max(hi - lo, 1.0)
+                ax.set_ylim(min(lo, sc["actuators.omega_min"]) - pad, max(hi, sc["actuators.omega_max"]) + pad)
+                ax.plot([], [], color="0.3", linestyle=(0, (1, 2)), linewidth=0.9, label="limits")
+            ax.set_ylabel(r"rotor speed [rad/s]")
+            ax.legend(loc="best", ncols=5)
+            ax = axes[2, 1]
+            tilt = np.degrees(np.arccos(np.clip(np.cos(r.attitude[:, 0]) * np.cos(r.attitude[:, 1]), -1.0, 1.0)))
+            ax.plot(r.t, tilt, color="0.2", linewidth=1.0, label="tilt")
+            ax.set_ylim(bottom=0.0)
+            ax.set_ylabel("tilt from vertical [deg]")
+        for row in axes:
+            for ax in row:
+                if t_range is not None:
+                    ax.set_xlim(*t_range)
+                else:
+                    ax.set_xlim(r.t[0], r.t[-1])
+        for ax in axes[-1]:
             ax.set_xlabel(TIME_LABEL)
         status = "" if r.success else f" — {r.message}"
         fig.suptitle(title or f"{r.name}{status}")
     return fig
+
+
+_FIELD_UNITS = {"m": "kg", "L": "m", "kF": r"N/(rad/s)$^2$", "kM": r"N$\cdot$m/(rad/s)$^2$", "Ix": r"kg$\cdot$m$^2$",
+                "Iy": r"kg$\cdot$m$^2$", "Iz": r"kg$\cdot$m$^2$", "g": r"m/s$^2$"}
+
+
+def _column_label(column: str) -> str:
+    """A Monte Carlo column with its unit where it is known: tracking metrics of the
+    position channels in m (IAE m·s, ISE m²·s, ITAE m·s²), of the attitude
+    channels in rad; settling time in s; vehicle and plant parameters in SI."""
+    parts = column.split(".")
+    if len(parts) == 2 and parts[0] in ("IAE", "ISE", "ITAE", "final_error", "overshoot", "settling_time"):
+        q = "m" if parts[1] in ("x", "y", "z") else "rad"
+        unit = {"IAE": f"{q}$\\cdot$s", "ISE": f"{q}$^2\\cdot$s", "ITAE": f"{q}$\\cdot$s$^2$", "final_error": q,
+                "overshoot": q, "settling_time": "s"}[parts[0]]
+        return f"{column} [{unit}]"
+    if len(parts) == 2 and parts[0] in ("plant", "vehicle") and parts[1] in _FIELD_UNITS:
+        return f"{column} [{_FIELD_UNITS[parts[1]]}]"
+    return column
 
 
 def montecarlo(result: Any, metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z"), against: str | None = None, *,
@@ -418,7 +606,7 @@ def montecarlo(result: Any, metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z")
             x = x[np.isfinite(x)]
             ax = axes[0, j]
             ax.hist(x, bins=bins, color=CHANNEL_COLORS[j % len(CHANNEL_COLORS)], alpha=0.85)
-            ax.set_xlabel(m)
+            ax.set_xlabel(_column_label(m))
             ax.set_ylabel("runs")
             if against:
                 ax = axes[1, j]
@@ -428,8 +616,8 @@ def montecarlo(result: Any, metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z")
                     lo = np.nanmin(result[m][ok]) if np.any(ok) else 0.0
                     ax.scatter(result[against][bad], np.full(int(bad.sum()), lo), marker="x", s=14, color="0.2",
                                label=f"failed ({int(bad.sum())})")
-                ax.set_xlabel(against)
-                ax.set_ylabel(m)
+                ax.set_xlabel(_column_label(against))
+                ax.set_ylabel(_column_label(m))
                 ax.legend(loc="best")
         fig.suptitle(title or f"{result.scenario.name}: {len(result)} runs, seed {result.seed}, "
                      f"{result.failure_rate:.1%} failed")
