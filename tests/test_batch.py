@@ -235,9 +235,10 @@ def test_robustness_figure(local):
     fig = ftsc.plot.montecarlo(local, metrics=("IAE.x", "IAE.z"), against="plant.m")
     try:
         assert len(fig.axes) == 4
-        assert fig.axes[0].get_xlabel() == "IAE.x" and fig.axes[0].get_ylabel() == "runs"
+        # labels carry units: "IAE.x [m·s]", "plant.m [kg]"
+        assert fig.axes[0].get_xlabel().startswith("IAE.x [") and fig.axes[0].get_ylabel() == "runs"
         scatter = fig.axes[2]
-        assert scatter.get_xlabel() == "plant.m" and scatter.get_ylabel() == "IAE.x"
+        assert scatter.get_xlabel().startswith("plant.m [") and scatter.get_ylabel().startswith("IAE.x [")
         assert len(scatter.collections[0].get_offsets()) == len(local)
     finally:
         plt.close(fig)
