@@ -141,14 +141,6 @@ impl<const N: usize> Actuators<N> {
         let speed_sum = if self.speed_sum { omega[0] - omega[1] + omega[2] - omega[3] } else { zero };
         Actuation { applied, omega_sq, rotor_rate, speed_sum }
     }
-
-    /// Returns the applied wrench and the applied `ω_i²` of rotors without lag.
-    #[inline(always)]
-    pub fn apply(&self, command: &Wrench<N>) -> (Wrench<N>, [F<N>; 4]) {
-        let w2 = self.command(command);
-        let a = self.actuate(command, &w2, &[F::splat(0.0); 4]);
-        (a.applied, a.omega_sq)
-    }
 }
 
 /// Recorded rotor speed `ω_i = sqrt(max(ω_i², 0))`.
@@ -159,6 +151,12 @@ pub fn rotor_speed(w2: &[f64; 4]) -> [f64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The applied wrench and `ω_i²` of rotors without lag.
+    fn apply(a: &Actuators<1>, command: &Wrench<1>) -> (Wrench<1>, [F<1>; 4]) {
+        let act = a.actuate(command, &a.command(command), &[F([0.0]); 4]);
+        (act.applied, act.omega_sq)
+    }
 
     fn cmd(thrust: f64, torque: [f64; 3]) -> Wrench<1> {
         Wrench { thrust: F([thrust]), torque: torque.map(|x| F([x])) }
@@ -180,14 +178,14 @@ mod tests {
         // force the (6)∘(7) path instead of the pass-through
         let a = Actuators { passthrough: false, ..Actuators::new(&[spec], &[v], &[v], false) };
         let c = cmd(6.5, [0.01, -0.02, 0.003]);
-        let (applied, w2) = a.apply(&c);
+        let (applied, w2) = apply(&a, &c);
         assert!((applied.thrust.0[0] - 6.5).abs() < 1e-12);
         for k in 0..3 {
             assert!((applied.torque[k].0[0] - c.torque[k].0[0]).abs() < 1e-15);
         }
         assert!(w2.iter().all(|x| x.0[0] > 0.0));
         // hover: all four rotors equal, U_F = 4 kF ω²
-        let (_, w2h) = a.apply(&cmd(v.m * v.g, [0.0; 3]));
+        let (_, w2h) = apply(&a, &cmd(v.m * v.g, [0.0; 3]));
         let want = v.m * v.g / (4.0 * v.kf);
         assert!(w2h.iter().all(|x| (x.0[0] - want).abs() < 1e-9 * want));
     }
@@ -197,7 +195,7 @@ mod tests {
         let v = Vehicle::PAPER;
         let spec = ActuatorSpec { saturation: true, omega_min: 100.0, omega_max: 1000.0, time_constant: 0.0 };
         let a = Actuators::new(&[spec], &[v], &[v], false);
-        let (applied, w2) = a.apply(&cmd(100.0, [0.0; 3]));
+        let (applied, w2) = apply(&a, &cmd(100.0, [0.0; 3]));
         assert!(w2.iter().all(|x| x.0[0] == 1e6));
         assert!((applied.thrust.0[0] - 4.0 * v.kf * 1e6).abs() < 1e-12);
         assert_eq!(rotor_speed(&w2.map(|x| x.0[0])), [1000.0; 4]);

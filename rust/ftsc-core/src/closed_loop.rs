@@ -79,7 +79,8 @@ pub struct Signals<const N: usize> {
     pub output: [F<N>; 12],
     pub position_ref: [F<N>; 3],
     pub attitude_ref: [F<N>; 3],
-    /// True `e = X − X_d` over x, y, z, φ, θ, ψ (what the metrics measure).
+    /// `e = X − X_d` over x, y, z, φ, θ, ψ: the controller's at a stage, the true
+    /// one (what the metrics measure) at a recorded step, see [`ClosedLoop::run`].
     pub error: [F<N>; 6],
     pub virtual_control: [F<N>; 3],
     pub applied: Wrench<N>,
@@ -150,12 +151,12 @@ struct Control<const N: usize> {
 
 /// Inputs of one RK4 step besides the state.
 #[derive(Clone, Copy, Debug)]
-struct StepInputs<const N: usize> {
+struct StepInputs<'a, const N: usize> {
     exo: Option<ExoStep<N>>,
     /// Sensor bias + noise of this step (continuous mode).
     sensor_error: Option<[F<N>; 12]>,
     /// The held control (sampled mode).
-    held: Option<Control<N>>,
+    held: Option<&'a Control<N>>,
 }
 
 /// Discretised controller dynamics of sampled mode.
@@ -179,9 +180,6 @@ pub struct ClosedLoop<const N: usize, const X: usize, P: Plant<N>, R: Reference<
     disturbance: Disturbance<N>,
     exogenous: Exogenous<N>,
     sensors: Sensors<N>,
-    /// Whether the sensors perturb the attitude (then the controller's trigonometry
-    /// is of the measured angles).
-    sensed_attitude: bool,
     sampled: Option<Sampled<N>>,
     /// The controller's model (not the plant's when they differ).
     m: F<N>,
@@ -195,7 +193,6 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         assert_eq!(X, if L::INTEGRAL { NX_PID } else { NX }, "state size of this law");
         let vehicles = scs.map(|s| s.vehicle);
         let plants = scs.map(|s| s.plant.vehicle(&s.vehicle));
-        let seeds = scs.map(|s| s.simulation.seed);
         let filters = scs.map(|s| *s.controller.filter());
         let position_obs = scs.map(|s| s.observer.position);
         let attitude_obs = scs.map(|s| s.observer.attitude);
@@ -211,10 +208,6 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
                 decay_a: observer::decay(&attitude_obs, period),
             }
         });
-        let sensed_attitude = scs.iter().any(|s| {
-            let (n, b) = (&s.sensors.noise.attitude, &s.sensors.bias.attitude);
-            n.iter().chain(b).any(|&v| v != 0.0)
-        });
         Self {
             plant,
             reference,
@@ -229,9 +222,8 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
             position_observer: Observer::new(&position_obs),
             attitude_observer: Observer::new(&attitude_obs),
             disturbance: Disturbance::new(&scs.map(|s| &s.disturbance[..])),
-            exogenous: Exogenous::new(&scs.map(|s| &s.wind), &scs.map(|s| &s.random_disturbance), &seeds, first.simulation.dt),
-            sensors: Sensors::new(&scs.map(|s| s.sensors), &seeds),
-            sensed_attitude,
+            exogenous: Exogenous::from_scenarios(scs),
+            sensors: Sensors::new(&scs.map(|s| s.sensors), &scs.map(|s| s.simulation.seed)),
             sampled,
             m: gather(&vehicles, |v| v.m),
             g: gather(&vehicles, |v| v.g),
@@ -328,7 +320,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
             None => (trig, y_true, y_true, trig),
             Some(err) => {
                 let y: [F<N>; 12] = std::array::from_fn(|i| y_true[i] + err[i]);
-                let trig_c = if self.sensed_attitude { sensed_trig(&y) } else { trig };
+                let trig_c = if self.sensors.perturbs_attitude() { sensed_trig(&y) } else { trig };
                 (trig, y_true, y, trig_c)
             }
         }
@@ -360,9 +352,13 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         let tl = F::splat(t);
         let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
         let (trig, y_true, y, trig_c) = self.measure(q, inp.sensor_error.as_ref());
-        let c = match &inp.held {
-            Some(held) => *held,
-            None => self.control(tl, x, &y),
+        let computed;
+        let c = match inp.held {
+            Some(held) => held,
+            None => {
+                computed = self.control(tl, x, &y);
+                &computed
+            }
         };
         let rotors: &[F<N>; 4] = x[ROT..ROT + 4].try_into().unwrap();
         let act = self.actuators.actuate(&c.command, &c.w2, rotors);
@@ -399,20 +395,11 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
             }
         }
 
-        // the metrics' error is the true one, against the reference at t
-        let error = if inp.held.is_some() {
-            let r = self.reference.sample(tl);
-            Self::errors(&r, &y_true, &c.xi, &c.xi).0
-        } else if inp.sensor_error.is_some() {
-            Self::errors(&c.r, &y_true, &c.xi, &c.xi).0
-        } else {
-            c.e
-        };
         let signals = Signals {
             output: y_true,
             position_ref: c.r.position,
             attitude_ref: [c.xi[0], c.xi[1], c.r.yaw[0]],
-            error,
+            error: c.e,
             virtual_control: c.up,
             applied: act.applied,
             omega_sq: act.omega_sq,
@@ -421,6 +408,19 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
             sliding: c.s,
         };
         (dx, signals)
+    }
+
+    /// At a recorded step with sensor errors or a held control, the error of the
+    /// true output against the reference at `t` (the controller's own differs),
+    /// and in sampled mode the reference at `t` rather than the held one.
+    fn true_error(&self, t: f64, sig: &mut Signals<N>) {
+        if self.sampled.is_some() {
+            let r = self.reference.sample(F::splat(t));
+            sig.position_ref = r.position;
+            sig.attitude_ref[2] = r.yaw[0];
+        }
+        let (y, rp, ra) = (&sig.output, &sig.position_ref, &sig.attitude_ref);
+        sig.error = [y[0] - rp[0], y[1] - rp[1], y[2] - rp[2], y[3] - ra[0], y[4] - ra[1], y[5] - ra[2]];
     }
 
     /// Sampled mode, at an update instant: evaluates the controller on the
@@ -476,26 +476,25 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         let mut k: u64 = 0;
         loop {
             let t = k as f64 * dt; // multiplied, not accumulated (SPEC §9)
-            let mut inp = StepInputs { exo: exo_on.then(|| exogenous.step(k)), sensor_error: None, held: None };
+            let mut sensor_error = None;
             match &self.sampled {
-                None => {
-                    if !ideal {
-                        inp.sensor_error = Some(self.sensors.errors(k));
-                    }
+                None if !ideal => sensor_error = Some(self.sensors.errors(k)),
+                None => {}
+                Some(sampled) if k % sampled.every == 0 => {
+                    let error = (!ideal).then(|| self.sensors.errors(k / sampled.every));
+                    held = Some(self.update(sampled, t, &mut x, error.as_ref()));
                 }
-                Some(sampled) => {
-                    if k % sampled.every == 0 {
-                        let error = (!ideal).then(|| self.sensors.errors(k / sampled.every));
-                        held = Some(self.update(sampled, t, &mut x, error.as_ref()));
-                    }
-                    inp.held = held;
-                }
+                Some(_) => {}
             }
-            let (k1, sig) = self.stage(t, &x, &inp);
+            let inp = StepInputs { exo: exo_on.then(|| exogenous.step(k)), sensor_error, held: held.as_ref() };
+            let (k1, mut sig) = self.stage(t, &x, &inp);
             // all lanes, failed ones too (their metrics were taken when they failed)
             let u = sig.controls();
             metrics.step_control(&u);
             if k % record_every == 0 {
+                if !ideal || self.sampled.is_some() {
+                    self.true_error(t, &mut sig);
+                }
                 metrics.sample(t, &sig.error, &u);
                 if record {
                     for lane in 0..N {
@@ -562,7 +561,7 @@ fn sensed_trig<const N: usize>(y: &[F<N>; 12]) -> AttitudeTrig<N> {
 /// The right-hand side of one RK4 step: the closed loop with that step's inputs.
 struct Step<'a, const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> {
     cl: &'a ClosedLoop<N, X, P, R, L>,
-    inp: &'a StepInputs<N>,
+    inp: &'a StepInputs<'a, N>,
 }
 
 impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> System<F<N>, X> for Step<'_, N, X, P, R, L> {

@@ -97,11 +97,6 @@ fn mismatch() -> ! {
 }
 
 impl<const N: usize> Trajectory<N> {
-    /// A set-point held from t = 0 (what [`Constant`] is).
-    pub fn constant(position: [F<N>; 3], yaw: F<N>) -> Self {
-        Self { kind: Kind::Fixed(Constant::new(position, yaw).sample) }
-    }
-
     /// The engine of `spec` (validated, one structure across lanes).
     pub fn from_spec(spec: &[ReferenceSpec; N]) -> Self {
         let kind = match &spec[0] {
@@ -719,7 +714,7 @@ mod tests {
         }
         assert_eq!(tr.step_target().unwrap().map(|x| x.0[0]), [1.0, 2.0, 3.0, 0.7]);
         assert!(matches!(tr.kind, Kind::Fixed(_)));
-        assert_eq!(format!("{:?}", Trajectory::<1>::constant([F([1.0]), F([2.0]), F([3.0])], F([0.7])).sample(F([4.0]))), format!("{:?}", at(&tr, 0.0)));
+        assert_eq!(format!("{:?}", Constant::<1>::new([F([1.0]), F([2.0]), F([3.0])], F([0.7])).sample(F([4.0]))), format!("{:?}", at(&tr, 0.0)));
     }
 
     #[test]

@@ -1113,13 +1113,6 @@ impl Scenario {
         }
     }
 
-    /// Whether the run uses the random number generator.
-    pub fn is_stochastic(&self) -> bool {
-        self.wind.turbulence.intensity != Intensity::None
-            || !self.random_disturbance.is_off()
-            || self.sensors.noise.flat() != [0.0; 12]
-    }
-
     /// The parts beyond the paper: rigid body, motor lag, wind, sensors, sampled control.
     fn validate_extensions(&self) -> Result<()> {
         let s = &self.simulation;

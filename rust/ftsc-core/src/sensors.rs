@@ -23,6 +23,8 @@ pub struct Sensors<const N: usize> {
     noisy: [bool; 12],
     streams: [Stream; N],
     ideal: bool,
+    /// Bias or noise on φ, θ or ψ on some lane.
+    attitude: bool,
 }
 
 impl<const N: usize> Sensors<N> {
@@ -36,6 +38,7 @@ impl<const N: usize> Sensors<N> {
             noisy,
             streams: seeds.map(|s| Stream::new(s, 0, SENSOR_STREAM)),
             ideal: specs.iter().all(SensorSpec::is_ideal),
+            attitude: (3..6).any(|c| noisy[c] || bias.iter().any(|b| b[c] != 0.0)),
         }
     }
 
@@ -46,6 +49,12 @@ impl<const N: usize> Sensors<N> {
 
     pub fn is_ideal(&self) -> bool {
         self.ideal
+    }
+
+    /// Whether the measured attitude differs from the true one (then the
+    /// controller's trigonometry is of the measured angles).
+    pub fn perturbs_attitude(&self) -> bool {
+        self.attitude
     }
 
     /// `b + n` for update `j`.
