@@ -440,9 +440,15 @@ def monte_carlo(
             )
 
     if chunk_size is None:
-        # about 20 chunks (progress, Ctrl-C, load balance) of whole blocks of 8 runs
-        # (the vector path)
-        chunk_size = 8 * max(1, min(256, math.ceil(n / 160)))
+        # whole blocks of 8 runs (the vector path). Locally a chunk costs ~0.2 ms
+        # against ~25 ms per block, and the workers finish up to a chunk apart, so
+        # chunks are small: about 64 per worker, at most 32 blocks. An executor's
+        # tasks cost more to ship: about 20 chunks in all, as many as 256 blocks.
+        if executor is None:
+            workers = threads or os.cpu_count() or 1
+            chunk_size = 8 * max(1, min(32, math.ceil(n / (8 * 64 * workers))))
+        else:
+            chunk_size = 8 * max(1, min(256, math.ceil(n / 160)))
     if chunk_size < 1:
         raise ConfigError(f"chunk_size = {chunk_size}: must be >= 1")
     chunks = [(s, min(s + chunk_size, n)) for s in range(0, n, chunk_size)]

@@ -131,7 +131,9 @@ pub struct Run {
 /// The controller's outputs at one evaluation (held between updates in sampled mode).
 #[derive(Clone, Copy, Debug, Default)]
 struct Control<const N: usize> {
-    r: RefSample<N>,
+    /// The reference's position and `ψ_d` the evaluation used.
+    position_ref: [F<N>; 3],
+    yaw_ref: F<N>,
     /// `ξ_φ, ξ_θ` the evaluation used.
     xi: [F<N>; 2],
     e: [F<N>; 6],
@@ -152,9 +154,9 @@ struct Control<const N: usize> {
 /// Inputs of one RK4 step besides the state.
 #[derive(Clone, Copy, Debug)]
 struct StepInputs<'a, const N: usize> {
-    exo: Option<ExoStep<N>>,
+    exo: Option<&'a ExoStep<N>>,
     /// Sensor bias + noise of this step (continuous mode).
-    sensor_error: Option<[F<N>; 12]>,
+    sensor_error: Option<&'a [F<N>; 12]>,
     /// The held control (sampled mode).
     held: Option<&'a Control<N>>,
 }
@@ -260,10 +262,18 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
     /// they are computed together first.
     #[inline(always)]
     fn control(&self, t: F<N>, x: &[F<N>; X], y: &[F<N>; 12]) -> Control<N> {
-        let r = self.reference.sample(t);
+        // a set-point is read in place (a copy of it per stage was measurable)
+        let moving;
+        let r = match self.reference.fixed() {
+            Some(r) => r,
+            None => {
+                moving = self.reference.sample(t);
+                &moving
+            }
+        };
         let xi = [x[XI], x[XI + 1]];
         let xi_dot = [x[XI_DOT], x[XI_DOT + 1]];
-        let (e, e_dot) = Self::errors(&r, y, &xi, &xi_dot);
+        let (e, e_dot) = Self::errors(r, y, &xi, &xi_dot);
         let e_int: [F<N>; 6] = if L::INTEGRAL { x[E_INT..E_INT + 6].try_into().unwrap() } else { [F::splat(0.0); 6] };
         let (feedback, s) = self.law.feedback(&e, &e_dot, &e_int);
 
@@ -294,7 +304,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         ];
         let command = Wrench { thrust: cmd.thrust, torque };
         let w2 = self.actuators.command(&command);
-        Control { r, xi, e, s, d_hat_p, d_hat_a, up, cmd: [cmd.phi, cmd.theta], xi_ddot, drift, command, w2 }
+        Control { position_ref: r.position, yaw_ref: r.yaw[0], xi, e, s, d_hat_p, d_hat_a, up, cmd: [cmd.phi, cmd.theta], xi_ddot, drift, command, w2 }
     }
 
     /// [`Self::control`] as a call, for the paths that run once per run or per
@@ -351,7 +361,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
     fn stage(&self, t: f64, x: &[F<N>; X], inp: &StepInputs<N>) -> ([F<N>; X], Signals<N>) {
         let tl = F::splat(t);
         let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
-        let (trig, y_true, y, trig_c) = self.measure(q, inp.sensor_error.as_ref());
+        let (trig, y_true, y, trig_c) = self.measure(q, inp.sensor_error);
         let computed;
         let c = match inp.held {
             Some(held) => held,
@@ -365,7 +375,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
 
         let mut d = self.disturbance.at(tl);
         let mut wind = [F::splat(0.0); 3];
-        if let Some(exo) = &inp.exo {
+        if let Some(exo) = inp.exo {
             let random = exo.random_disturbance(t);
             for i in 0..6 {
                 d[i] = d[i] + random[i];
@@ -397,8 +407,8 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
 
         let signals = Signals {
             output: y_true,
-            position_ref: c.r.position,
-            attitude_ref: [c.xi[0], c.xi[1], c.r.yaw[0]],
+            position_ref: c.position_ref,
+            attitude_ref: [c.xi[0], c.xi[1], c.yaw_ref],
             error: c.e,
             virtual_control: c.up,
             applied: act.applied,
@@ -486,7 +496,14 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
                 }
                 Some(_) => {}
             }
-            let inp = StepInputs { exo: exo_on.then(|| exogenous.step(k)), sensor_error, held: held.as_ref() };
+            let exo_step;
+            let exo = if exo_on {
+                exo_step = exogenous.step(k);
+                Some(&exo_step)
+            } else {
+                None
+            };
+            let inp = StepInputs { exo, sensor_error: sensor_error.as_ref(), held: held.as_ref() };
             let (k1, mut sig) = self.stage(t, &x, &inp);
             // all lanes, failed ones too (their metrics were taken when they failed)
             let u = sig.controls();
@@ -683,16 +700,18 @@ fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>
 
 /// `run_lanes` compiled for the CPU at hand: the same source instantiated with the
 /// vector extensions enabled (AVX-512 for blocks, AVX2 for both; a single run is
-/// fastest with AVX2) or for the baseline. No FMA is ever enabled, and IEEE
-/// operations give the same bits at every vector width.
+/// fastest with AVX2) or for the baseline. Only IEEE operations are used (the
+/// explicit fused multiply-adds of `math` are single correctly rounded operations,
+/// instructions here and a software routine on the baseline), so every path gives
+/// the same bits at every vector width.
 fn dispatch_one(sc: &Scenario, record: bool) -> Result<Run> {
     #[cfg(target_arch = "x86_64")]
     {
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         fn avx2(scs: &[&Scenario; 1], record: bool) -> [Result<Run>; 1] {
             run_lanes(scs, record)
         }
-        if std::is_x86_feature_detected!("avx2") {
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             // SAFETY: the feature was just detected on this CPU
             let [out] = unsafe { avx2(&[sc], record) };
             return out;
@@ -706,11 +725,11 @@ fn dispatch_one(sc: &Scenario, record: bool) -> Result<Run> {
 fn dispatch_block(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
     #[cfg(target_arch = "x86_64")]
     {
-        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
+        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
         fn avx512(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
             run_lanes(scs, false)
         }
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         fn avx2(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
             run_lanes(scs, false)
         }
@@ -721,7 +740,7 @@ fn dispatch_block(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
             // SAFETY: the features were just detected on this CPU
             return unsafe { avx512(scs) };
         }
-        if std::is_x86_feature_detected!("avx2") {
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             // SAFETY: as above
             return unsafe { avx2(scs) };
         }

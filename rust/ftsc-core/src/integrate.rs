@@ -61,19 +61,32 @@ where
     S: System<F<N>, M> + ?Sized,
 {
     let h2 = 0.5 * dt;
-    let mut k = [*k1; 4];
+    // `mid` sums k2 + k3 as they come (from −0, the identity of +), `k` is the
+    // newest stage: no stage is copied whole (26 × 8 numbers each, a tenth of the
+    // block loop when they were)
+    let mut mid: [F<N>; M] = [F::splat(-0.0); M];
+    let mut k: [F<N>; M] = [F::splat(0.0); M];
     // an opaque trip count: unrolled, the loop would inline `f` three times
     for s in 1..std::hint::black_box(4usize) {
         let (ts, a) = if s < 3 { (t + h2, h2) } else { (t + dt, dt) };
-        k[s] = f.rhs(ts, &axpy_lanes(x, a, &k[s - 1]));
+        let from = if s == 1 { k1 } else { &k };
+        k = f.rhs(ts, &axpy_lanes(x, a, from));
+        // opaque too: a test on `s` the compiler can relate to the one above would
+        // let it copy the whole stage once per value of `s`
+        if std::hint::black_box(s) < 3 {
+            let (m, b) = (flat_mut(&mut mid), flat(&k));
+            for i in 0..m.len() {
+                m[i] = m[i] + b[i];
+            }
+        }
     }
     let h6 = dt / 6.0;
-    let mut out = *x;
+    let mut out = [F::splat(0.0); M];
     {
-        let (xs, a, b, c, d) = (flat(x), flat(&k[0]), flat(&k[1]), flat(&k[2]), flat(&k[3]));
+        let (xs, a, bc, d) = (flat(x), flat(k1), flat(&mid), flat(&k));
         let o = flat_mut(&mut out);
         for i in 0..o.len() {
-            o[i] = xs[i] + (a[i] + (b[i] + c[i]) * 2.0 + d[i]) * h6;
+            o[i] = xs[i] + (a[i] + bc[i] * 2.0 + d[i]) * h6;
         }
     }
     out
@@ -81,7 +94,7 @@ where
 
 #[inline(always)]
 fn axpy_lanes<const N: usize, const M: usize>(x: &[F<N>; M], a: f64, k: &[F<N>; M]) -> [F<N>; M] {
-    let mut out = *x;
+    let mut out = [F::splat(0.0); M];
     {
         let (xs, ks) = (flat(x), flat(k));
         let o = flat_mut(&mut out);

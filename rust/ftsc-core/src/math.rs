@@ -5,13 +5,23 @@
 //! rounded or within 1 ulp), never the platform C library: the same inputs give the
 //! same bits on every machine, and the batch engine reuses exactly these functions.
 //! `exp` and `ln`, which the fractional powers call 96 times per RK4 step, are
-//! fdlibm's algorithms written out here so that they inline and vectorise; the
+//! fdlibm's algorithms written out here so that they inline and vectorise, their
+//! polynomials in explicit fused multiply-adds ([`fma`]: the vector loop is bound
+//! by its multiplies and adds, and a fused one is both fewer and more accurate); the
 //! trigonometric functions are the `libm` crate's for one lane and their
 //! branch-free ports in [`crate::math_lanes`] (the same bits) for several.
 //! `sqrt` is IEEE-754 correctly rounded in hardware and needs no replacement.
 
 use crate::lanes::{flat, flat_mut, F};
 use crate::math_lanes;
+
+/// `a b + c` with one rounding (IEEE-754 fusedMultiplyAdd): one instruction where the
+/// CPU has FMA (every vector path enables it), a correctly rounded software routine
+/// elsewhere, so the same bits either way.
+#[inline(always)]
+pub fn fma(a: f64, b: f64, c: f64) -> f64 {
+    a.mul_add(b, c)
+}
 
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
@@ -65,20 +75,19 @@ fn exp_core(x: f64) -> f64 {
     const C12: f64 = 1.0 / 479001600.0;
     const C13: f64 = 1.0 / 6227020800.0;
     // x = k ln2 + r, |r| <= ln2/2 (k from the shift trick)
-    let shifted = x * INV_LN2 + ROUND_SHIFT;
+    let shifted = fma(x, INV_LN2, ROUND_SHIFT);
     let k = shifted - ROUND_SHIFT;
-    let hi = x - k * LN2_HI;
-    let lo = k * LN2_LO;
-    let r = hi - lo;
+    let hi = fma(-k, LN2_HI, x);
+    let r = fma(-k, LN2_LO, hi);
     // e^r − 1 − r = r² q(r), q by Estrin's scheme (short dependency chains)
     let r2 = r * r;
     let r4 = r2 * r2;
     let r8 = r4 * r4;
-    let q01 = (C2 + C3 * r) + (C4 + C5 * r) * r2;
-    let q23 = (C6 + C7 * r) + (C8 + C9 * r) * r2;
-    let q45 = (C10 + C11 * r) + (C12 + C13 * r) * r2;
-    let q = q01 + q23 * r4 + q45 * r8;
-    let y = 1.0 + (r + r2 * q);
+    let q01 = fma(fma(C5, r, C4), r2, fma(C3, r, C2));
+    let q23 = fma(fma(C9, r, C8), r2, fma(C7, r, C6));
+    let q45 = fma(fma(C13, r, C12), r2, fma(C11, r, C10));
+    let q = fma(q45, r8, fma(q23, r4, q01));
+    let y = 1.0 + fma(r2, q, r);
     // 2^k: the low bits of `shifted` hold k (two's complement); |k| <= 1022 here
     let scale = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
     y * scale
@@ -111,9 +120,9 @@ fn ln_core(x: f64) -> f64 {
     let s = f / (2.0 + f);
     let z = s * s;
     let w = z * z;
-    let t1 = w * (LG2 + w * (LG4 + w * LG6));
-    let t2 = z * (LG1 + w * (LG3 + w * (LG5 + w * LG7)));
-    s * (hfsq + (t2 + t1)) + dk * LN2_LO - hfsq + f + dk * LN2_HI
+    let t1 = w * fma(w, fma(w, LG6, LG4), LG2);
+    let t2 = z * fma(w, fma(w, fma(w, LG7, LG5), LG3), LG1);
+    fma(s, hfsq + (t2 + t1), dk * LN2_LO) - hfsq + f + dk * LN2_HI
 }
 
 /// `true` where [`ln_core`] applies: positive, normal, finite.
@@ -215,6 +224,19 @@ pub fn sin_cos_f<const N: usize>(x: F<N>) -> (F<N>, F<N>) {
     }
     let (s, c) = math_lanes::sin_cos_lanes(&x.0);
     (F(s), F(c))
+}
+
+/// [`sin_cos_f`] of three angles, bit-identical to it; across lanes, one test
+/// skips the argument reduction of all three when they are all below π/4.
+#[inline(always)]
+pub fn sin_cos_angles<const N: usize>(eta: &[F<N>; 3]) -> [(F<N>, F<N>); 3] {
+    if N > 1 {
+        let (mut s, mut c) = ([F([0.0; N]); 3], [F([0.0; N]); 3]);
+        if math_lanes::sin_cos_unreduced(flat(eta), flat_mut(&mut s), flat_mut(&mut c)) {
+            return [(s[0], c[0]), (s[1], c[1]), (s[2], c[2])];
+        }
+    }
+    [sin_cos_f(eta[0]), sin_cos_f(eta[1]), sin_cos_f(eta[2])]
 }
 
 #[inline(always)]
@@ -341,6 +363,22 @@ mod tests {
         let lanes = sig_channels(&typical.map(|x| F([x])), &g.map(|x| F([x])));
         for i in 0..6 {
             assert_eq!(lanes[i].0[0].to_bits(), sig(typical[i], g[i]).to_bits());
+        }
+    }
+
+    #[test]
+    fn three_angles_at_once_are_bit_identical_to_each() {
+        let small = [F([0.0, -0.0, 1e-310, -1e-9, 0.3, -0.78, 0.785, 1e-5]), F([0.1; 8]), F([-0.2; 8])];
+        let mut mixed = small;
+        mixed[2].0[5] = 2.5; // one lane needs the reduction: all take the general path
+        for eta in [small, mixed] {
+            let got = sin_cos_angles(&eta);
+            for a in 0..3 {
+                for k in 0..8 {
+                    let (s, c) = sin_cos(eta[a].0[k]);
+                    assert_eq!((got[a].0 .0[k].to_bits(), got[a].1 .0[k].to_bits()), (s.to_bits(), c.to_bits()), "angle {a} lane {k}");
+                }
+            }
         }
     }
 

@@ -128,7 +128,33 @@ fn sin_cos_core(x: f64) -> (f64, f64) {
     let ytail = (r - y0) - w;
     // quadrant: n mod 4 from the low bits of n + 1.5·2^52 (two's complement)
     let q = (n + ROUND_SHIFT).to_bits();
+    sin_cos_kernel(x, y0, ytail, unreduced, q)
+}
 
+/// `(sin, cos)` of every element of `x` into `s`, `c` if every `|x| ≲ π/4`
+/// (returns `false` and leaves them otherwise): [`sin_cos_core`] where it reduces
+/// nothing (`y0 = x`, `ytail = 0`, quadrant 0), the same operations on what the
+/// reduction gives there, so the same bits, without the reduction. For attitude
+/// angles, which are nearly always that small.
+#[inline(always)]
+pub fn sin_cos_unreduced(x: &[f64], s: &mut [f64], c: &mut [f64]) -> bool {
+    let mut small = true;
+    for xi in x {
+        small &= xi.abs() < from_hi(0x3fe9_21fc);
+    }
+    if small {
+        for i in 0..x.len() {
+            (s[i], c[i]) = sin_cos_kernel(x[i], x[i], 0.0, true, ROUND_SHIFT.to_bits());
+        }
+    }
+    small
+}
+
+/// fdlibm's `__sin`/`__cos` kernels on the reduced argument `y0 + ytail` of `x`,
+/// and the quadrant `q` (low bits of `n + 1.5·2^52`).
+#[inline(always)]
+fn sin_cos_kernel(x: f64, y0: f64, ytail: f64, unreduced: bool, q: u64) -> (f64, f64) {
+    let ax = x.abs();
     // __sin(y0, ytail, iy) for both iy and __cos(y0, ytail), sharing z
     let z = y0 * y0;
     let zz = z * z;
@@ -518,6 +544,12 @@ mod tests {
             same(s, ls) && same(c, lc),
             "sin_cos({x:e}) = ({s:e}, {c:e}), libm ({ls:e}, {lc:e})"
         );
+        let (mut us, mut uc) = ([0.0], [0.0]);
+        if sin_cos_unreduced(&[x], &mut us, &mut uc) {
+            assert!(same(us[0], ls) && same(uc[0], lc), "sin_cos_unreduced({x:e})");
+        } else {
+            assert!(x.abs() >= from_hi(0x3fe9_21fc) || x.is_nan());
+        }
         if x.abs() < 1e5 {
             *worst_std = (*worst_std).max(ulps(s, x.sin())).max(ulps(c, x.cos()));
         }

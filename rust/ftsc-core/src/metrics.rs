@@ -140,7 +140,9 @@ impl<const N: usize> MetricsAccumulator<N> {
             }
         }
         self.has_prev_step = true;
-        self.prev_step_u = *u;
+        for c in 0..6 {
+            self.prev_step_u[c] = u[c];
+        }
     }
 
     /// The metrics of lane `k`.

@@ -33,9 +33,7 @@ pub struct AttitudeTrig<const N: usize> {
 impl<const N: usize> AttitudeTrig<N> {
     #[inline(always)]
     pub fn new(eta: &[F<N>]) -> Self {
-        let (sphi, cphi) = math::sin_cos_f(eta[0]);
-        let (stheta, ctheta) = math::sin_cos_f(eta[1]);
-        let (spsi, cpsi) = math::sin_cos_f(eta[2]);
+        let [(sphi, cphi), (stheta, ctheta), (spsi, cpsi)] = math::sin_cos_angles(&[eta[0], eta[1], eta[2]]);
         Self { sphi, cphi, stheta, ctheta, spsi, cpsi }
     }
 

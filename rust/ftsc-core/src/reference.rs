@@ -18,6 +18,10 @@ pub struct RefSample<const N: usize> {
 
 pub trait Reference<const N: usize>: Copy + Send + Sync {
     fn sample(&self, t: F<N>) -> RefSample<N>;
+    /// The sample of a reference that does not move, to be read in place.
+    fn fixed(&self) -> Option<&RefSample<N>> {
+        None
+    }
     /// Set-point of `x, y, z, ψ` when the reference is a step (used for overshoot
     /// and settling time), else `None`.
     fn step_target(&self) -> Option<[F<N>; 4]>;
@@ -63,6 +67,10 @@ impl<const N: usize> Reference<N> for Constant<N> {
     #[inline(always)]
     fn sample(&self, _t: F<N>) -> RefSample<N> {
         self.sample
+    }
+
+    fn fixed(&self) -> Option<&RefSample<N>> {
+        Some(&self.sample)
     }
 
     fn step_target(&self) -> Option<[F<N>; 4]> {
@@ -132,6 +140,14 @@ impl<const N: usize> Reference<N> for Trajectory<N> {
         match &self.kind {
             Kind::Fixed(s) => *s,
             _ => self.sample_moving(t),
+        }
+    }
+
+    #[inline(always)]
+    fn fixed(&self) -> Option<&RefSample<N>> {
+        match &self.kind {
+            Kind::Fixed(s) => Some(s),
+            _ => None,
         }
     }
 
