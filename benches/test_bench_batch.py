@@ -7,9 +7,17 @@ version of the same loop, timed side by side in one run.
 The numba loop sets the plant's and the controller's mass together, so ftsc here
 varies ``vehicle.m`` (both) to do the same work; varying ``plant.m`` (model
 mismatch) costs the same.
+
+The first three tests time each contender in its own rounds. On a shared machine
+whose speed drifts over minutes that compares different moments, so the last test
+also alternates them round by round (ftsc first in even rounds, numba first in odd
+ones) and reports the median of the per-round speed-ups (``extra_info``).
 """
 
 from __future__ import annotations
+
+import statistics
+import time
 
 import numpy as np
 import pytest
@@ -46,3 +54,27 @@ def test_numba_prange_batch(benchmark, numba_loop):
     out = benchmark.pedantic(numba_loop.run_batch_mass, args=(masses,), rounds=5, iterations=1)
     assert out.shape == (N, 6)
     benchmark.extra_info["runs_per_s"] = N / benchmark.stats.stats.median
+
+
+def test_paired_speedup_over_numba(benchmark, numba_loop):
+    benchmark.group = GROUP + ", ftsc (2 threads) and numba alternating"
+    masses = 0.625 * np.random.default_rng(0).uniform(0.8, 1.2, N)
+    speedups: list[float] = []
+
+    def timed(f) -> float:
+        t0 = time.perf_counter()
+        f()
+        return time.perf_counter() - t0
+
+    def pair() -> None:
+        first_ftsc = len(speedups) % 2 == 0
+        a = timed(lambda: _ftsc(2) if first_ftsc else numba_loop.run_batch_mass(masses))
+        b = timed(lambda: numba_loop.run_batch_mass(masses) if first_ftsc else _ftsc(2))
+        ftsc_s, numba_s = (a, b) if first_ftsc else (b, a)
+        speedups.append(numba_s / ftsc_s)
+
+    benchmark.pedantic(pair, rounds=7, iterations=1, warmup_rounds=0)
+    benchmark.extra_info["speedup_median"] = statistics.median(speedups)
+    benchmark.extra_info["speedups"] = [round(x, 3) for x in speedups]
+    print(f"\nftsc / numba runs/s, paired rounds: median {statistics.median(speedups):.2f}x, "
+          f"each {', '.join(f'{x:.2f}' for x in speedups)}")

@@ -122,7 +122,8 @@ fn ln_core(x: f64) -> f64 {
     let w = z * z;
     let t1 = w * fma(w, fma(w, LG6, LG4), LG2);
     let t2 = z * fma(w, fma(w, fma(w, LG7, LG5), LG3), LG1);
-    fma(s, hfsq + (t2 + t1), dk * LN2_LO) - hfsq + f + dk * LN2_HI
+    // dk·LN2_HI is exact (LN2_HI has trailing zeros), so fusing it rounds as before
+    fma(dk, LN2_HI, fma(s, hfsq + (t2 + t1), dk * LN2_LO) - hfsq + f)
 }
 
 /// `true` where [`ln_core`] applies: positive, normal, finite.
@@ -195,10 +196,12 @@ pub fn sig_channels<const N: usize, const C: usize>(x: &[F<N>; C], a: &[F<N>; C]
         for i in 0..xs.len() {
             let xi = xs[i];
             let ax = xi.abs();
+            // out of range the cores return garbage (never a trap), which only lanes
+            // that are redone below, or are zero, can hold
             let ok_ln = ln_in_range(ax);
-            let y = as_[i] * ln_core(if ok_ln { ax } else { 1.0 });
+            let y = as_[i] * ln_core(ax);
             let ok_exp = exp_in_range(y);
-            let p = exp_core(if ok_exp { y } else { 0.0 });
+            let p = exp_core(y);
             redo |= !(ok_ln & ok_exp) & (xi != 0.0);
             os[i] = if xi == 0.0 { 0.0 } else { p.copysign(xi) };
         }

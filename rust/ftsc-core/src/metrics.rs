@@ -60,6 +60,8 @@ pub struct MetricsAccumulator<const N: usize> {
     step: [F<N>; 6],
     /// 2 % of |step|.
     band: [F<N>; 6],
+    /// `signum(step)` (NaN where there is no step).
+    step_sign: [F<N>; 6],
     has_prev: bool,
     prev_t: f64,
     prev_e: [F<N>; 6],
@@ -84,6 +86,7 @@ impl<const N: usize> MetricsAccumulator<N> {
         let zero = [F::splat(0.0); 6];
         Self {
             band: step.map(|s| s.abs() * 0.02),
+            step_sign: step.map(|s| s.map(f64::signum)),
             step,
             has_prev: false,
             prev_t: 0.0,
@@ -119,7 +122,7 @@ impl<const N: usize> MetricsAccumulator<N> {
         let tt = F::splat(t);
         for c in 0..6 {
             // NaN steps give NaN products, which `max` and the compare ignore
-            let signed = e[c] * self.step[c].map(f64::signum);
+            let signed = e[c] * self.step_sign[c];
             self.peak[c] = self.peak[c].max(signed);
             let outside = e[c].abs().cmp(self.band[c], |a, b| a > b);
             self.last_outside[c] = outside.select(tt, self.last_outside[c]);
