@@ -242,8 +242,21 @@ pub fn sin_cos_angles<const N: usize>(eta: &[F<N>; 3]) -> [(F<N>, F<N>); 3] {
     [sin_cos_f(eta[0]), sin_cos_f(eta[1]), sin_cos_f(eta[2])]
 }
 
+/// `sin` per lane. A sinusoid whose parameters every lane shares (a Monte Carlo
+/// that varies the vehicle, not the disturbance) has one argument in all lanes: it
+/// is evaluated once, by the same `libm` function the lanes port reproduces.
 #[inline(always)]
 pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
+    if N > 1 {
+        let x0 = x.0[0].to_bits();
+        let mut same = true;
+        for v in x.0 {
+            same &= v.to_bits() == x0;
+        }
+        if same {
+            return F::splat(libm::sincos(x.0[0]).0);
+        }
+    }
     sin_cos_f(x).0
 }
 
@@ -381,6 +394,17 @@ mod tests {
                     let (s, c) = sin_cos(eta[a].0[k]);
                     assert_eq!((got[a].0 .0[k].to_bits(), got[a].1 .0[k].to_bits()), (s.to_bits(), c.to_bits()), "angle {a} lane {k}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn sin_of_one_shared_argument_is_the_lanes_sin() {
+        for x in [0.0, -0.0, 0.3, -2.5, 50.0, 1e7, 1e300, f64::NAN] {
+            let shared = sin_f(F([x; 8]));
+            let apart = sin_cos_f(F([x, x, x, x, x, x, x, -1.0])).0;
+            for k in 0..7 {
+                assert_eq!(shared.0[k].to_bits(), apart.0[k].to_bits(), "sin({x:e})");
             }
         }
     }
