@@ -67,11 +67,11 @@ def test_paired_speedup_over_numba(benchmark, numba_loop):
         return time.perf_counter() - t0
 
     def pair() -> None:
-        first_ftsc = len(speedups) % 2 == 0
-        a = timed(lambda: _ftsc(2) if first_ftsc else numba_loop.run_batch_mass(masses))
-        b = timed(lambda: numba_loop.run_batch_mass(masses) if first_ftsc else _ftsc(2))
-        ftsc_s, numba_s = (a, b) if first_ftsc else (b, a)
-        speedups.append(numba_s / ftsc_s)
+        order = [("ftsc", lambda: _ftsc(2)), ("numba", lambda: numba_loop.run_batch_mass(masses))]
+        if len(speedups) % 2:
+            order.reverse()
+        took = {name: timed(f) for name, f in order}
+        speedups.append(took["numba"] / took["ftsc"])
 
     benchmark.pedantic(pair, rounds=7, iterations=1, warmup_rounds=0)
     benchmark.extra_info["speedup_median"] = statistics.median(speedups)

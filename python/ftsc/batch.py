@@ -439,13 +439,13 @@ def monte_carlo(
                 "or use metrics_only=True"
             )
 
+    workers = threads or os.cpu_count() or 1  # local worker threads (without an executor)
     if chunk_size is None:
         # whole blocks of 8 runs (the vector path). Locally a chunk costs ~0.2 ms
         # against ~25 ms per block, and the workers finish up to a chunk apart, so
         # chunks are small: about 64 per worker, at most 32 blocks. An executor's
         # tasks cost more to ship: about 20 chunks in all, as many as 256 blocks.
         if executor is None:
-            workers = threads or os.cpu_count() or 1
             chunk_size = 8 * max(1, min(32, math.ceil(n / (8 * 64 * workers))))
         else:
             chunk_size = 8 * max(1, min(256, math.ceil(n / 160)))
@@ -461,7 +461,6 @@ def monte_carlo(
         if executor is None:
             # `threads` workers, each running whole chunks on one Rust thread: no
             # chunk ends in a barrier that idles the other cores
-            workers = threads or os.cpu_count() or 1
             own = cf.ThreadPoolExecutor(max_workers=workers, thread_name_prefix="ftsc-batch")
             try:
                 futures = [own.submit(run_chunk, base_json, vary_json, seed, a, b, 1, every) for a, b in chunks]

@@ -16,8 +16,9 @@ use crate::lanes::{flat, flat_mut, F};
 use crate::math_lanes;
 
 /// `a b + c` with one rounding (IEEE-754 fusedMultiplyAdd): one instruction where the
-/// CPU has FMA (every vector path enables it), a correctly rounded software routine
-/// elsewhere, so the same bits either way.
+/// CPU has FMA (every vector path enables it), elsewhere the C library's `fma` (the
+/// one exception to "never the C library" above: the operation is exactly specified,
+/// so any conforming `fma` gives the same bits).
 #[inline(always)]
 pub fn fma(a: f64, b: f64, c: f64) -> f64 {
     a.mul_add(b, c)

@@ -81,7 +81,7 @@ fn sin_cos_core(x: f64) -> (f64, f64) {
     // become float compares (64-bit integer compares would not vectorise on SSE2)
     let ax_hi = f64::from_bits(ax.to_bits() & 0xffff_ffff_0000_0000);
     // |x| ≲ π/4: no reduction, and the kernel for an exact argument (iy = 0)
-    let unreduced = ax < from_hi(0x3fe9_21fc);
+    let unreduced = is_unreduced(x);
     // __rem_pio2 uses n = ±1…±4 up to 9π/4 with one Cody–Waite round, except
     // near π/2, π, 3π/2, 2π where cancellation sends it to the general path
     let near_multiple = (ax_hi == from_hi(0x3ff9_21fb))
@@ -140,7 +140,7 @@ fn sin_cos_core(x: f64) -> (f64, f64) {
 pub fn sin_cos_unreduced(x: &[f64], s: &mut [f64], c: &mut [f64]) -> bool {
     let mut small = true;
     for xi in x {
-        small &= xi.abs() < from_hi(0x3fe9_21fc);
+        small &= is_unreduced(*xi);
     }
     if small {
         for i in 0..x.len() {
@@ -148,6 +148,12 @@ pub fn sin_cos_unreduced(x: &[f64], s: &mut [f64], c: &mut [f64]) -> bool {
         }
     }
     small
+}
+
+/// fdlibm's `|x| ≲ π/4` (high word below 0x3fe921fc), where `__rem_pio2` is skipped.
+#[inline(always)]
+fn is_unreduced(x: f64) -> bool {
+    x.abs() < from_hi(0x3fe9_21fc)
 }
 
 /// fdlibm's `__sin`/`__cos` kernels on the reduced argument `y0 + ytail` of `x`,
@@ -548,7 +554,7 @@ mod tests {
         if sin_cos_unreduced(&[x], &mut us, &mut uc) {
             assert!(same(us[0], ls) && same(uc[0], lc), "sin_cos_unreduced({x:e})");
         } else {
-            assert!(x.abs() >= from_hi(0x3fe9_21fc) || x.is_nan());
+            assert!(!is_unreduced(x));
         }
         if x.abs() < 1e5 {
             *worst_std = (*worst_std).max(ulps(s, x.sin())).max(ulps(c, x.cos()));

@@ -143,9 +143,7 @@ impl<const N: usize> MetricsAccumulator<N> {
             }
         }
         self.has_prev_step = true;
-        for c in 0..6 {
-            self.prev_step_u[c] = u[c];
-        }
+        self.prev_step_u = *u;
     }
 
     /// The metrics of lane `k`.
