@@ -373,7 +373,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         let rotors: &[F<N>; 4] = x[ROT..ROT + 4].try_into().unwrap();
         let act = self.actuators.actuate(&c.command, &c.w2, rotors);
 
-        let mut d = self.disturbance.at(tl);
+        let mut d = self.disturbance.at(t);
         let mut wind = [F::splat(0.0); 3];
         if let Some(exo) = inp.exo {
             let random = exo.random_disturbance(t);

@@ -1,6 +1,8 @@
 //! External disturbances `d(t)` (SPEC §3, §9): a sum of switched constant and
 //! sinusoid terms per channel, in absolute time.
 
+use std::cell::Cell;
+
 use crate::lanes::{gather, F};
 use crate::math;
 use crate::scenario::{Channel, DisturbanceKind, DisturbanceTerm};
@@ -15,9 +17,18 @@ struct Term<const N: usize> {
     t_on: F<N>,
 }
 
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Disturbance<const N: usize> {
     terms: Vec<Term<N>>,
+    /// The last `(t, d(t))`: RK4's stages 2 and 3 share their time, so each step
+    /// evaluates the sinusoids at three times, not four.
+    last: Cell<(f64, [F<N>; 6])>,
+}
+
+impl<const N: usize> Default for Disturbance<N> {
+    fn default() -> Self {
+        Self::from_terms(Vec::new())
+    }
 }
 
 impl<const N: usize> Disturbance<N> {
@@ -38,7 +49,12 @@ impl<const N: usize> Disturbance<N> {
                 }
             })
             .collect();
-        Self { terms }
+        Self::from_terms(terms)
+    }
+
+    fn from_terms(terms: Vec<Term<N>>) -> Self {
+        // NaN equals no time, so the first call computes
+        Self { terms, last: Cell::new((f64::NAN, [F::splat(0.0); 6])) }
     }
 
     /// Whether two runs' term lists can share a block.
@@ -46,9 +62,23 @@ impl<const N: usize> Disturbance<N> {
         a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.channel == y.channel && x.kind == y.kind)
     }
 
-    /// `d(t)`: a term is 0 for `t < t_on` and on for `t ≥ t_on`.
+    /// `d(t)`: a term is 0 for `t < t_on` and on for `t ≥ t_on` (one time for all lanes).
     #[inline(always)]
-    pub fn at(&self, t: F<N>) -> [F<N>; 6] {
+    pub fn at(&self, t: f64) -> [F<N>; 6] {
+        if self.terms.is_empty() {
+            return [F::splat(0.0); 6];
+        }
+        let (t_last, d_last) = self.last.get();
+        if t == t_last {
+            return d_last;
+        }
+        let d = self.compute(F::splat(t));
+        self.last.set((t, d));
+        d
+    }
+
+    #[inline(always)]
+    fn compute(&self, t: F<N>) -> [F<N>; 6] {
         let mut d = [F::splat(0.0); 6];
         for term in &self.terms {
             let on = t.cmp(term.t_on, |t, on| t >= on);
@@ -72,7 +102,7 @@ mod tests {
     use crate::scenario::Scenario;
 
     fn at(d: &Disturbance<1>, t: f64) -> [f64; 6] {
-        d.at(F([t])).map(|x| x.0[0])
+        d.at(t).map(|x| x.0[0])
     }
 
     #[test]

@@ -30,6 +30,7 @@ pub mod math_lanes;
 pub mod metrics;
 pub mod observer;
 pub mod plant;
+mod pow_tables;
 pub mod reference;
 pub mod rigid_body;
 pub mod rng;

@@ -4,16 +4,21 @@
 //! comes from one pure-Rust implementation (`libm`, a port of musl's, correctly
 //! rounded or within 1 ulp), never the platform C library: the same inputs give the
 //! same bits on every machine, and the batch engine reuses exactly these functions.
-//! `exp` and `ln`, which the fractional powers call 96 times per RK4 step, are
-//! fdlibm's algorithms written out here so that they inline and vectorise, their
-//! polynomials in explicit fused multiply-adds ([`fma`]: the vector loop is bound
-//! by its multiplies and adds, and a fused one is both fewer and more accurate); the
-//! trigonometric functions are the `libm` crate's for one lane and their
-//! branch-free ports in [`crate::math_lanes`] (the same bits) for several.
+//! The fractional powers `sig(x, a)` (96 per RK4 step, most of a step's time) are
+//! `e^(a ln|x|)` by branch-free table cores written here so that they inline and
+//! vectorise: ARM optimized-routines' reductions, 128-entry tables
+//! (`pow_tables.rs`, generated in exact decimal arithmetic by
+//! `tools/gen_pow_tables.py`), short polynomials, no division. `exp` and `ln`
+//! themselves (set-up code, sampling) are fdlibm's algorithms, also written out.
+//! All polynomials use explicit fused multiply-adds ([`fma`]: the vector loop is
+//! bound by its multiplies and adds, and a fused one is both fewer and more
+//! accurate). The trigonometric functions are the `libm` crate's for one lane and
+//! their branch-free ports in [`crate::math_lanes`] (the same bits) for several.
 //! `sqrt` is IEEE-754 correctly rounded in hardware and needs no replacement.
 
 use crate::lanes::{flat, flat_mut, F};
 use crate::math_lanes;
+use crate::pow_tables;
 
 /// `a b + c` with one rounding (IEEE-754 fusedMultiplyAdd): one instruction where the
 /// CPU has FMA (every vector path enables it), elsewhere the C library's `fma` (the
@@ -164,12 +169,86 @@ pub fn sqrt(x: f64) -> f64 {
     x.sqrt()
 }
 
-/// `|x|^a` for `x != 0` as `exp(a ln|x|)`: cheaper than a general `pow`, and the
-/// exponents here are fixed fractions in (0, 2), for which the relative error stays
-/// within a few ulp over the range the controllers see.
+const LN2_HI_N: f64 = LN2_HI / 128.0; // exact: a power-of-two scaling
+const LN2_LO_N: f64 = LN2_LO / 128.0;
+const INV_LN2_N: f64 = INV_LN2 * 128.0;
+
+/// `ln x` for positive normal `x` by a 128-entry table (ARM optimized-routines'
+/// reduction): no division, a degree-6 polynomial. Its absolute error is below
+/// 2^-53·max(1, |ln x|) everywhere, all a power needs; near `x = 1` its relative
+/// error is larger than [`ln`]'s, which is why it is private to [`pow_core`].
+#[inline(always)]
+fn ln_table(x: f64) -> f64 {
+    // Taylor coefficients of log1p(r) − r, r² … r⁶: |r| < 0.0039, truncation < 2^-59
+    const A0: f64 = -1.0 / 2.0;
+    const A1: f64 = 1.0 / 3.0;
+    const A2: f64 = -1.0 / 4.0;
+    const A3: f64 = 1.0 / 5.0;
+    const A4: f64 = -1.0 / 6.0;
+    const OFF: u64 = 0x3fe6 << 48;
+    // x − OFF with the exponent bias added back: bits 52… hold k + 1023, the
+    // mantissa bits those of x − OFF (x = 2^k z, z in [0.6875, 1.375))
+    let tmp = x.to_bits().wrapping_add((0x3ff0 - 0x3fe6) << 48);
+    let i = ((tmp >> 45) & 127) as usize;
+    let z = f64::from_bits((tmp & 0x000f_ffff_ffff_ffff) + OFF);
+    let dk = f64::from_bits(0x4330_0000_0000_0000 | (tmp >> 52)) - (4_503_599_627_370_496.0 + 1023.0);
+    let (invc, logc) = (pow_tables::LN_INVC[i], pow_tables::LN_LOGC[i]);
+    // z invc − 1 with one rounding: |r| < 0.0039, so its error is below 2^-61
+    let r = fma(z, invc, -1.0);
+    // k ln2 + logc + r as hi + lo: dk·LN2_HI is exact, and each sum's rounding error
+    // is recovered by Fast2Sum (|k ln2| >= 0.69 > |logc| unless k = 0, when w = logc)
+    let kl = dk * LN2_HI;
+    let w = kl + logc;
+    let w_err = kl - w + logc;
+    let hi = w + r;
+    let lo = fma(dk, LN2_LO, w - hi + r + w_err);
+    let r2 = r * r;
+    let p = fma(r2, fma(r, A4, A3), fma(r, A2, A1));
+    fma(r * r2, p, fma(r2, A0, lo)) + hi
+}
+
+/// `e^y` for `|y| < 708` by a 128-entry table of `2^(i/128)` (ARM optimized-routines'
+/// `exp`): `|r| <= ln2/256`, a degree-5 polynomial, no branch, no float→int conversion.
+#[inline(always)]
+fn exp_table(y: f64) -> f64 {
+    const C2: f64 = 1.0 / 2.0;
+    const C3: f64 = 1.0 / 6.0;
+    const C4: f64 = 1.0 / 24.0;
+    const C5: f64 = 1.0 / 120.0;
+    // y = (128 k + i) ln2/128 + r; the low bits of `shifted` hold 128 k + i
+    let shifted = fma(y, INV_LN2_N, ROUND_SHIFT);
+    let kd = shifted - ROUND_SHIFT;
+    let r = fma(-kd, LN2_LO_N, fma(-kd, LN2_HI_N, y));
+    let ki = shifted.to_bits();
+    let i = (ki & 127) as usize;
+    // 2^(k + i/128): k lands in the exponent field by an integer add (|k| <= 1022)
+    let scale = f64::from_bits(pow_tables::EXP_SBITS[i].wrapping_add(ki << 45));
+    let tail = pow_tables::EXP_TAIL[i];
+    // 2^(i/128) e^r = scale (1 + tail/scale' + r + r²/2 + …), the tail folded in
+    let r2 = r * r;
+    let q = fma(r2 * r2, fma(r, C5, C4), fma(r2, fma(r, C3, C2), tail + r));
+    fma(scale, q, scale)
+}
+
+/// `|x|^a = e^(a ln|x|)` by the table cores, for `|x|` positive normal and
+/// `|a ln|x|| < 708`; `None` elsewhere. No division, two short polynomials and four
+/// table reads: the fractional powers are most of a closed-loop step.
+#[inline(always)]
+fn pow_core(ax: f64, a: f64) -> (f64, bool) {
+    let y = a * ln_table(ax);
+    (exp_table(y), ln_in_range(ax) & exp_in_range(y))
+}
+
+/// `|x|^a` for `x != 0`: the exponents here are fixed fractions in (0, 2), and the
+/// relative error is within `(1 + |a ln|x||)` ulp, that of rounding `a ln|x|` (the
+/// tests sweep it against the platform's `pow`). Out of the cores' range, `libm`.
 #[inline(always)]
 pub fn abs_pow(x: f64, a: f64) -> f64 {
-    exp(a * ln(x.abs()))
+    let ax = x.abs();
+    match pow_core(ax, a) {
+        (p, true) => p,
+        _ => libm::pow(ax, a),
+    }
 }
 
 /// `sig(x, a) = sign(x) |x|^a`, with `sig(0, a) = 0` (SPEC §1).
@@ -196,14 +275,11 @@ pub fn sig_channels<const N: usize, const C: usize>(x: &[F<N>; C], a: &[F<N>; C]
         let mut redo = false;
         for i in 0..xs.len() {
             let xi = xs[i];
-            let ax = xi.abs();
-            // out of range the cores return garbage (never a trap), which only lanes
-            // that are redone below, or are zero, can hold
-            let ok_ln = ln_in_range(ax);
-            let y = as_[i] * ln_core(ax);
-            let ok_exp = exp_in_range(y);
-            let p = exp_core(y);
-            redo |= !(ok_ln & ok_exp) & (xi != 0.0);
+            // out of range the cores return garbage (never a trap, every table
+            // index is masked), which only lanes that are redone below, or are
+            // zero, can hold
+            let (p, ok) = pow_core(xi.abs(), as_[i]);
+            redo |= !ok & (xi != 0.0);
             os[i] = if xi == 0.0 { 0.0 } else { p.copysign(xi) };
         }
         if redo {
@@ -255,7 +331,8 @@ pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
             same &= v.to_bits() == x0;
         }
         if same {
-            return F::splat(libm::sincos(x.0[0]).0);
+            // `libm::sin` runs `sincos`'s reduction and sine kernel alone: the same bits
+            return F::splat(libm::sin(x.0[0]));
         }
     }
     sin_cos_f(x).0
@@ -341,6 +418,61 @@ mod tests {
             worst_ln = worst_ln.max(ulps(ln(y), libm::log(y)));
         }
         assert!(worst_exp <= 1.0 && worst_ln <= 1.0, "exp {worst_exp} ulp, ln {worst_ln} ulp");
+    }
+
+    #[test]
+    fn table_cores_are_within_an_ulp() {
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut worst_exp, mut worst_ln) = (0.0f64, 0.0f64);
+        for _ in 0..200_000 {
+            let y = (next() - 0.5) * 1415.0;
+            worst_exp = worst_exp.max(ulps(exp_table(y), libm::exp(y)));
+        }
+        // every interval of the ln table, in binades from 2^-1000 to 2^1000
+        for i in 0..128u64 {
+            for _ in 0..400 {
+                let z_bits = (0x3fe6u64 << 48) + (i << 45) + ((next() * (1u64 << 45) as f64) as u64);
+                let k = ((next() - 0.5) * 2000.0) as i64;
+                let x = f64::from_bits(z_bits) * 2f64.powi(k as i32);
+                let want = libm::log(x);
+                // absolute error, in ulps of max(1, |ln x|): what e^(a ln x) depends on
+                worst_ln = worst_ln.max((ln_table(x) - want).abs() / (f64::EPSILON * want.abs().max(1.0)));
+            }
+        }
+        assert!(worst_exp <= 1.0 && worst_ln <= 1.0, "exp {worst_exp} ulp, ln {worst_ln}");
+    }
+
+    #[test]
+    fn powers_are_within_the_rounding_of_a_ln_x() {
+        // against the platform's pow, an independent implementation
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let exponents = [0.8, 5.0 / 7.0, 0.5, 1.9, 0.2, 3.0 / 5.0, 7.0 / 9.0 - 1.0];
+        let mut worst = 0.0f64;
+        for _ in 0..300_000 {
+            let a = exponents[(next() * exponents.len() as f64) as usize];
+            let x = 10f64.powf((next() - 0.5) * 24.0);
+            let want = x.powf(a);
+            let got = abs_pow(if next() < 0.5 { x } else { -x }, a);
+            // the rounding of a ln x, amplified by e^(·): (1 + |a ln x|) ulp
+            worst = worst.max((got - want).abs() / (want * f64::EPSILON * (1.0 + (a * x.ln()).abs())));
+        }
+        assert!(worst <= 1.5, "{worst} × (1 + |a ln x|) ulp");
+        // out of the cores' range: the platform's answers
+        for (x, a) in [(1e-310, 0.8), (1e300, 1.9), (1e-300, 5.0 / 7.0 - 3.0), (f64::INFINITY, 0.5)] {
+            assert_eq!(abs_pow(x, a), x.powf(a), "{x:e}^{a}");
+        }
     }
 
     #[test]
