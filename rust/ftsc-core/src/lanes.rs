@@ -4,8 +4,9 @@
 //! side by side (struct of arrays), and the loops over lanes vectorise.
 //!
 //! Each operation is the same IEEE-754 operation on every lane, so lane `k` of a
-//! block is bit-identical to the single run of the same scenario. There is no
-//! fused multiply–add anywhere (Rust never contracts `a * b + c`).
+//! block is bit-identical to the single run of the same scenario. No multiply–add
+//! is fused implicitly (Rust never contracts `a * b + c`); `math` fuses some
+//! explicitly, an exactly specified IEEE-754 operation on every path.
 
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 

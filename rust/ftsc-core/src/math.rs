@@ -175,7 +175,7 @@ const INV_LN2_N: f64 = INV_LN2 * 128.0;
 
 /// `ln x` for positive normal `x` by a 128-entry table (ARM optimized-routines'
 /// reduction): no division, a degree-6 polynomial. Its absolute error is below
-/// 2^-53·max(1, |ln x|) everywhere, all a power needs; near `x = 1` its relative
+/// 2^-52·max(1, |ln x|) everywhere, all a power needs; near `x = 1` its relative
 /// error is larger than [`ln`]'s, which is why it is private to [`pow_core`].
 #[inline(always)]
 fn ln_table(x: f64) -> f64 {
@@ -196,7 +196,8 @@ fn ln_table(x: f64) -> f64 {
     // z invc − 1 with one rounding: |r| < 0.0039, so its error is below 2^-61
     let r = fma(z, invc, -1.0);
     // k ln2 + logc + r as hi + lo: dk·LN2_HI is exact, and each sum's rounding error
-    // is recovered by Fast2Sum (|k ln2| >= 0.69 > |logc| unless k = 0, when w = logc)
+    // is recovered by Fast2Sum, the larger term first (|k ln2| >= 0.69 > |logc|
+    // unless k = 0, when w = logc; |r| is at most about |logc| when k = 0)
     let kl = dk * LN2_HI;
     let w = kl + logc;
     let w_err = kl - w + logc;
@@ -224,15 +225,17 @@ fn exp_table(y: f64) -> f64 {
     // 2^(k + i/128): k lands in the exponent field by an integer add (|k| <= 1022)
     let scale = f64::from_bits(pow_tables::EXP_SBITS[i].wrapping_add(ki << 45));
     let tail = pow_tables::EXP_TAIL[i];
-    // 2^(i/128) e^r = scale (1 + tail/scale' + r + r²/2 + …), the tail folded in
+    // 2^(i/128) e^r = scale (1 + tail)(1 + r + r²/2 + …): the tail added to r
+    // (tail·r is below 2^-61)
     let r2 = r * r;
     let q = fma(r2 * r2, fma(r, C5, C4), fma(r2, fma(r, C3, C2), tail + r));
     fma(scale, q, scale)
 }
 
-/// `|x|^a = e^(a ln|x|)` by the table cores, for `|x|` positive normal and
-/// `|a ln|x|| < 708`; `None` elsewhere. No division, two short polynomials and four
-/// table reads: the fractional powers are most of a closed-loop step.
+/// `(|x|^a, ok)`: `e^(a ln|x|)` by the table cores, `ok` where they apply (`|x|`
+/// positive normal, `|a ln|x|| < 708`; elsewhere the value is garbage). No
+/// division, two short polynomials and four table reads: the fractional powers are
+/// most of a closed-loop step.
 #[inline(always)]
 fn pow_core(ax: f64, a: f64) -> (f64, bool) {
     let y = a * ln_table(ax);
