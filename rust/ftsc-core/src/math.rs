@@ -105,6 +105,13 @@ fn exp_in_range(x: f64) -> bool {
     x.abs() < 708.0
 }
 
+/// `(bits >> 52) − 1023` as a double, exactly, through the exponent field (no
+/// float→int conversion, which would keep the loop from vectorising).
+#[inline(always)]
+fn unbiased_exponent(bits: u64) -> f64 {
+    f64::from_bits(0x4330_0000_0000_0000 | (bits >> 52)) - (4_503_599_627_370_496.0 + 1023.0)
+}
+
 /// `ln x` for positive normal `x` (musl/fdlibm's algorithm, error < 1 ulp), written
 /// on the 64-bit pattern with no branch and no float→int conversion.
 #[inline(always)]
@@ -119,8 +126,7 @@ fn ln_core(x: f64) -> f64 {
     // x = 2^k (1 + f), 1 + f in [sqrt(2)/2, sqrt(2)): musl's reduction on the high word
     let bits = x.to_bits().wrapping_add((0x3ff0_0000 - 0x3fe6_a09e) << 32);
     let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) + (0x3fe6_a09e << 32));
-    // k = (bits >> 52) − 1023, converted exactly through the exponent field
-    let dk = f64::from_bits(0x4330_0000_0000_0000 | (bits >> 52)) - (4_503_599_627_370_496.0 + 1023.0);
+    let dk = unbiased_exponent(bits);
     let f = m - 1.0;
     let hfsq = 0.5 * f * f;
     let s = f / (2.0 + f);
@@ -191,7 +197,7 @@ fn ln_table(x: f64) -> f64 {
     let tmp = x.to_bits().wrapping_add((0x3ff0 - 0x3fe6) << 48);
     let i = ((tmp >> 45) & 127) as usize;
     let z = f64::from_bits((tmp & 0x000f_ffff_ffff_ffff) + OFF);
-    let dk = f64::from_bits(0x4330_0000_0000_0000 | (tmp >> 52)) - (4_503_599_627_370_496.0 + 1023.0);
+    let dk = unbiased_exponent(tmp);
     let (invc, logc) = (pow_tables::LN_INVC[i], pow_tables::LN_LOGC[i]);
     // z invc − 1 with one rounding: |r| < 0.0039, so its error is below 2^-61
     let r = fma(z, invc, -1.0);
@@ -395,6 +401,16 @@ mod tests {
         assert!((root.powi(7) - x.powi(5)).abs() < 1e-15);
     }
 
+    /// Uniforms in [0, 1) from the project's counter-based generator, one stream
+    /// per test: fixed inputs, the same on every run.
+    fn sweep(stream: u64) -> impl FnMut() -> f64 {
+        let mut k = 0;
+        move || {
+            k += 1;
+            crate::rng::uniform(0x5eed, 0, stream, k)
+        }
+    }
+
     /// Distance in units in the last place.
     fn ulps(a: f64, b: f64) -> f64 {
         if a == b {
@@ -405,14 +421,8 @@ mod tests {
 
     #[test]
     fn exp_and_ln_are_within_an_ulp() {
-        // a fixed pseudo-random sweep (xorshift) over the ranges the loop uses
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        // a fixed pseudo-random sweep over the ranges the loop uses
+        let mut next = sweep(1);
         let (mut worst_exp, mut worst_ln) = (0.0f64, 0.0f64);
         for _ in 0..200_000 {
             let x = (next() - 0.5) * 1400.0;
@@ -425,13 +435,7 @@ mod tests {
 
     #[test]
     fn table_cores_are_within_an_ulp() {
-        let mut state = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = sweep(2);
         let (mut worst_exp, mut worst_ln) = (0.0f64, 0.0f64);
         for _ in 0..200_000 {
             let y = (next() - 0.5) * 1415.0;
@@ -454,13 +458,7 @@ mod tests {
     #[test]
     fn powers_are_within_the_rounding_of_a_ln_x() {
         // against the platform's pow, an independent implementation
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = sweep(3);
         let exponents = [0.8, 5.0 / 7.0, 0.5, 1.9, 0.2, 3.0 / 5.0, 7.0 / 9.0 - 1.0];
         let mut worst = 0.0f64;
         for _ in 0..300_000 {

@@ -60,7 +60,7 @@ def exp_table() -> tuple[list[float], list[int]]:
 
 
 def rust_floats(name: str, doc: str, xs: list[float]) -> str:
-    rows = "\n".join(f"    {x!r}," if x != 0.0 else "    0.0," for x in xs)
+    rows = "\n".join(f"    {x!r}," for x in xs)
     return f"/// {doc}\npub static {name}: [f64; {N}] = [\n{rows}\n];\n"
 
 
