@@ -112,13 +112,19 @@ def test_per_channel_arrays_and_steps():
         M.iae(t[:-1], e)
 
 
-def test_step_sizes():
-    sc = ftsc.Scenario.builtin("case1")
-    np.testing.assert_array_equal(np.isnan(M.step_sizes(sc)), [False, False, False, True, True, False])
-    np.testing.assert_allclose(M.step_sizes(sc)[[0, 1, 2, 5]], [2.0, 2.0, 2.0, 0.5])
-    moved = sc.replace({"initial.position": [2.0, 1.0, 0.0]})
+def test_step_sizes_are_the_runs():
+    r = ftsc.simulate("case1", simulation__duration=0.5)
+    np.testing.assert_array_equal(np.isnan(M.step_sizes(r)), [False, False, False, True, True, False])
+    np.testing.assert_allclose(M.step_sizes(r)[[0, 1, 2, 5]], [2.0, 2.0, 2.0, 0.5])
+    moved = ftsc.simulate("case1", {"initial.position": [2.0, 1.0, 0.0], "simulation.duration": 0.5})
     s = M.step_sizes(moved)
     assert math.isnan(s[0]) and s[1] == 1.0 and s[2] == 2.0
+    # a smoothed step asks for its target, a moving reference for nothing
+    step = ftsc.simulate("case1", {"reference": {"kind": "step", "start": [1.0, 0, 0], "position": [3.0, -1.0, 0.5], "yaw": 0.2},
+                                   "simulation.duration": 0.5})
+    np.testing.assert_allclose(M.step_sizes(step)[[0, 1, 2, 5]], [3.0, -1.0, 0.5, 0.2])
+    helix = ftsc.simulate("case1", {"reference": {"kind": "helix"}, "simulation.duration": 0.5})
+    assert np.all(np.isnan(M.step_sizes(helix)))
 
 
 # --- real runs ---------------------------------------------------------------------------------
@@ -146,6 +152,54 @@ def test_numpy_metrics_reproduce_the_core(paper_runs, name):
 def test_pid_metrics_reproduce_the_core():
     r = ftsc.simulate("case1-pid")
     _assert_same(r.metrics, M.metrics(r, recompute=True))
+
+
+_REFERENCES = {
+    "constant": {"kind": "constant", "position": [1.0, -1.0, 2.0], "yaw": 0.3},
+    "step": {"kind": "step", "position": [1.0, -1.0, 2.0], "yaw": 0.3, "t0": 0.5, "smoothing": 0.4},
+    "raw-step": {"kind": "step", "start": [0.5, 0.0, 0.0], "position": [1.0, -1.0, 2.0], "t0": 1.0, "smoothing": 0.0},
+    "helix": {"kind": "helix", "center": [0.0, 0.0, 1.0], "radius": 0.5},
+    "lissajous": {"kind": "lissajous"},
+    "figure8": {"kind": "figure8", "size": 0.5},
+    "waypoints": {"kind": "waypoints"},
+}
+
+
+@pytest.fixture(scope="module")
+def reference_runs():
+    return {k: ftsc.simulate("case1", {"reference": ref, "simulation.duration": 6.0}) for k, ref in _REFERENCES.items()}
+
+
+@pytest.mark.parametrize("kind", list(_REFERENCES))
+def test_numpy_metrics_reproduce_the_core_for_every_reference_kind(reference_runs, kind):
+    r = reference_runs[kind]
+    _assert_same(r.metrics, M.metrics(r, recompute=True))
+    # a window: the tracking integrals by numpy's own trapezoid on the samples inside
+    w = M.metrics(r, t_from=2.0, t_to=5.0)
+    inside = (r.t >= 2.0 - 1e-9) & (r.t <= 5.0 + 1e-9)
+    np.testing.assert_allclose(w["IAE"], np.trapezoid(np.abs(r.error[inside]), r.t[inside], axis=0), rtol=1e-13)
+    np.testing.assert_array_equal(w["final_error"], r.error[inside][-1])
+
+
+def test_step_response_metrics_are_against_the_final_set_point(reference_runs):
+    # computed here from the recorded position and the scenario's target alone
+    for kind in ("step", "raw-step"):
+        r = reference_runs[kind]
+        target = np.array(r.scenario["reference.position"])
+        step = target - np.array(r.scenario["initial.position"])
+        offset = r.position - target
+        outside = np.abs(offset) > 0.02 * np.abs(step)
+        for k in range(3):
+            assert r.metrics["settling_time"][k] == r.t[np.flatnonzero(outside[:, k])[-1]], (kind, k)
+            assert r.metrics["overshoot"][k] == max(0.0, np.max(np.sign(step[k]) * offset[:, k])), (kind, k)
+        # the vehicle takes seconds to get there, whatever the reference did meanwhile
+        assert np.all(r.metrics["settling_time"][:3] > 1.5), (kind, r.metrics["settling_time"])
+        # tracking error stays against the moving reference
+        np.testing.assert_array_equal(r.metrics["final_error"][:3], r.position[-1] - r.position_ref[-1])
+    # moving references have no step response
+    for kind in ("helix", "lissajous", "figure8", "waypoints"):
+        r = reference_runs[kind]
+        assert np.all(np.isnan(r.metrics["settling_time"])) and np.all(np.isnan(r.metrics["overshoot"]))
 
 
 def test_sparse_recording_integrals_match_and_chattering_is_a_lower_bound():

@@ -149,10 +149,10 @@ def test_unknown_keys_suggest_the_closest(data, message):
 
 
 @pytest.mark.parametrize("data,message", [
-    ({"controller": {"kind": "fsmc"}}, "controller.kind = 'fsmc': must be one of 'ftsc', 'pid', 'tsmc' (did you mean 'tsmc'?)"),
+    ({"controller": {"kind": "fsmc"}}, "controller.kind = 'fsmc': must be one of 'ftsc', 'tsmc', 'pid' (did you mean 'tsmc'?)"),
     ({"disturbance": [{"channel": "w"}]}, "disturbance.0.channel = 'w': must be one of"),
     ({"disturbance": [{"kind": "cosine"}]}, "disturbance.0.kind = 'cosine': must be one of 'constant', 'sine'"),
-    ({"reference": {"kind": "helx"}}, "reference.kind = 'helx': must be one of 'constant', 'figure8', 'helix'"),
+    ({"reference": {"kind": "helx"}}, "reference.kind = 'helx': must be one of 'constant', 'step', 'helix', 'lissajous', 'figure8', 'waypoints', 'circle'"),
     ({"plant": {"model": "rigid"}}, "plant.model = 'rigid': must be one of 'paper'"),
     ({"simulation": {"dt": "0.001"}}, "simulation.dt = '0.001': must be a number"),
     ({"simulation": {"dt": True}}, "simulation.dt = True: must be a number"),

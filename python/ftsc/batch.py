@@ -22,10 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import _core, schema
 from .errors import ConfigError
 from .result import COLUMNS, SIGNALS
-from .scenario import PLANT_OVERRIDES, Scenario, ScenarioLike, as_scenario
+from .scenario import Scenario, ScenarioLike, as_scenario
+from .schema import PLANT_OVERRIDES
 
 __all__ = [
     "Distribution",
@@ -39,21 +40,8 @@ __all__ = [
     "load_montecarlo",
 ]
 
-METRICS: tuple[str, ...] = tuple(_core.METRICS)
-STATUS: tuple[str, ...] = tuple(_core.STATUS)
-_TRACKING = ("x", "y", "z", "phi", "theta", "psi")
-_CONTROLS = tuple(_core.CONTROLS)
-
-
-def _metric_columns() -> list[str]:
-    cols = []
-    for m in METRICS:
-        chans = _CONTROLS if m in ("effort", "chattering") else _TRACKING
-        cols.extend(f"{m}.{c}" for c in chans)
-    return cols
-
-
-METRIC_COLUMNS: tuple[str, ...] = tuple(_metric_columns())
+METRICS, STATUS = schema.METRICS, schema.STATUS
+METRIC_COLUMNS: tuple[str, ...] = schema.metric_columns()
 
 
 # --- distributions -------------------------------------------------------------------
@@ -234,7 +222,7 @@ class MonteCarloResult:
 
     def metric(self, name: str) -> np.ndarray:
         """``(runs, 6)`` array of one metric over its channels."""
-        chans = _CONTROLS if name in ("effort", "chattering") else _TRACKING
+        chans = schema.metric_channels(name)
         return np.column_stack([self.table[f"{name}.{c}"] for c in chans])
 
     def scenario_of(self, run: int) -> Scenario:

@@ -15,13 +15,19 @@ Conventions (the same as the core's, SPEC §12):
   rule on the recorded samples. In a window, the integral runs over the recorded
   samples with ``t >= t_from``, and ITAE keeps the absolute time ``t`` as weight.
 - ``final_error`` is the signed error at the last sample.
-- ``overshoot`` is ``max(0, max sign(step)·e)``: how far past the reference the
-  channel went, in the channel's units (m or rad), not a percentage. ``NaN`` for
-  channels without a step reference (φ and θ, whose references come from the
-  attitude command filter, and any channel whose step is zero).
-- ``settling_time`` is the time of the last sample with ``|e| > 0.02 |step|``; the
-  window's start (0 for the full run) if there is none; ``NaN`` if the last sample
-  is outside the band or the channel has no step.
+- ``overshoot`` and ``settling_time`` are step-response metrics, measured against
+  the final set-point ``y_set`` of a set-point reference (kinds ``constant`` and
+  ``step``: for a smoothed step, its target, not the smoothed reference), as
+  python-control's ``step_info`` does; the other tracking metrics use the error
+  ``e`` against the reference itself.
+- ``overshoot`` is ``max(0, max sign(step)·(y − y_set))``: how far past the
+  set-point the channel went, in the channel's units (m or rad), not a
+  percentage. ``NaN`` for channels without a step (φ and θ, whose references come
+  from the attitude command filter, references that are not set-points, and any
+  channel whose step is zero).
+- ``settling_time`` is the time of the last sample with ``|y − y_set| > 0.02
+  |step|``; the window's start (0 for the full run) if there is none; ``NaN`` if
+  the last sample is outside the band or the channel has no step.
 - ``chattering`` is the total variation ``Σ |U_{k+1} − U_k|`` of each control. The
   core sums it over every integration step; recomputed here it is over the
   recorded samples, which is the same thing when ``record_every = 1`` (the
@@ -37,6 +43,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+
+from . import schema
 
 __all__ = [
     "METRICS",
@@ -56,14 +64,10 @@ __all__ = [
     "run_labels",
 ]
 
-#: Metric names, in the core's order.
-METRICS: tuple[str, ...] = ("IAE", "ISE", "ITAE", "final_error", "overshoot", "settling_time", "effort", "chattering")
-#: Metrics over the control channels (Ux, Uy, Uz, τx, τy, τz); the others are over
-#: the tracking channels (x, y, z, φ, θ, ψ).
-CONTROL_METRICS: frozenset[str] = frozenset({"effort", "chattering"})
-
-#: Width of the settling band, as a fraction of the step (SPEC §12).
-SETTLING_BAND = 0.02
+#: Metric names, in the core's order; those over the control channels (Ux, Uy, Uz,
+#: τx, τy, τz) — the others are over the tracking channels (x, y, z, φ, θ, ψ); the
+#: width of the settling band as a fraction of the step.
+METRICS, CONTROL_METRICS, SETTLING_BAND = schema.METRICS, schema.CONTROL_METRICS, schema.SETTLING_BAND
 
 
 # --- signal-level functions ---------------------------------------------------------
@@ -171,20 +175,14 @@ def total_variation(u: Any) -> np.ndarray | float:
 
 
 # --- per run -------------------------------------------------------------------------
-def step_sizes(scenario: Any) -> np.ndarray:
-    """The step ``reference − initial`` asked of x, y, z, ψ by a set-point
-    reference, as 6 values over x, y, z, φ, θ, ψ (NaN for φ, θ, for zero steps and
-    for references that are not set-points). Takes a :class:`ftsc.Scenario` or a
+def step_sizes(result: Any) -> np.ndarray:
+    """The step ``set-point − initial`` each channel x, y, z, φ, θ, ψ of a run was
+    asked to make, as the core used it (NaN for φ, θ, for zero steps and for
+    references that are not set-points: kinds other than ``constant`` and
+    ``step``). Takes a
     :class:`ftsc.SimResult`."""
-    sc = getattr(scenario, "scenario", scenario)
-    out = np.full(6, np.nan)
-    if sc["reference.kind"] != "constant":
-        return out
-    pd_, p0 = sc["reference.position"], sc["initial.position"]
-    for k in range(3):
-        out[k] = float(pd_[k]) - float(p0[k])
-    out[5] = float(sc["reference.yaw"]) - float(sc["initial.attitude"][2])
-    out[out == 0.0] = np.nan
+    out = np.array(result.step, dtype=np.float64)
+    out[out == 0.0] = np.nan  # nothing to settle
     return out
 
 
@@ -219,14 +217,16 @@ def metrics(result: Any, t_from: float | None = None, t_to: float | None = None,
     t = result.t[mask]
     e = result.error[mask]
     u = np.hstack([result.virtual_control, result.torque])[mask]
-    step = step_sizes(result.scenario)
+    step = step_sizes(result)
+    # overshoot and settling: the step response against the final set-point
+    offset = np.hstack([result.position, result.attitude])[mask] - result.set_point
     return {
         "IAE": iae(t, e),
         "ISE": ise(t, e),
         "ITAE": itae(t, e),
         "final_error": final_error(e),
-        "overshoot": overshoot(e, step),
-        "settling_time": settling_time(t, e, step),
+        "overshoot": overshoot(offset, step),
+        "settling_time": settling_time(t, offset, step),
         "effort": effort(t, u),
         "chattering": total_variation(u),
     }

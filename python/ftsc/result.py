@@ -10,52 +10,13 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import schema
 from .scenario import Scenario
 
 __all__ = ["SimResult", "load", "SIGNALS", "LABELS"]
 
-#: Recorded signals and their widths, in the core's column order (SPEC §12).
-SIGNALS: tuple[tuple[str, int], ...] = tuple((str(n), int(w)) for n, w in _core.SIGNALS)
-
-#: Channel labels (with units) of each signal.
-LABELS: dict[str, tuple[str, ...]] = {
-    "t": ("t [s]",),
-    "position": ("x [m]", "y [m]", "z [m]"),
-    "attitude": ("φ [rad]", "θ [rad]", "ψ [rad]"),
-    "velocity": ("ẋ [m/s]", "ẏ [m/s]", "ż [m/s]"),
-    "attitude_rate": ("φ̇ [rad/s]", "θ̇ [rad/s]", "ψ̇ [rad/s]"),
-    "position_ref": ("x_d [m]", "y_d [m]", "z_d [m]"),
-    "attitude_ref": ("φ_d [rad]", "θ_d [rad]", "ψ_d [rad]"),
-    "virtual_control": ("Ux [m/s²]", "Uy [m/s²]", "Uz [m/s²]"),
-    "thrust": ("U_F [N]",),
-    "torque": ("τx [N·m]", "τy [N·m]", "τz [N·m]"),
-    "rotor_speed": ("ω1 [rad/s]", "ω2 [rad/s]", "ω3 [rad/s]", "ω4 [rad/s]"),
-    "disturbance": ("dx [m/s²]", "dy [m/s²]", "dz [m/s²]", "dφ [rad/s²]", "dθ [rad/s²]", "dψ [rad/s²]"),
-    "disturbance_estimate": ("D̂x [m/s²]", "D̂y [m/s²]", "D̂z [m/s²]", "D̂φ [rad/s²]", "D̂θ [rad/s²]", "D̂ψ [rad/s²]"),
-    "sliding": ("s_x", "s_y", "s_z", "s_φ", "s_θ", "s_ψ"),
-}
-_COLUMN_SUFFIX: dict[str, tuple[str, ...]] = {
-    3: ("x", "y", "z"),
-    4: ("1", "2", "3", "4"),
-    6: ("x", "y", "z", "phi", "theta", "psi"),
-}
-_ATTITUDE_SUFFIX = ("phi", "theta", "psi")
-_TORQUE_SUFFIX = ("x", "y", "z")
-
-
-def _column_names() -> list[str]:
-    names = []
-    for name, width in SIGNALS:
-        if width == 1:
-            names.append(name)
-            continue
-        suffix = _ATTITUDE_SUFFIX if name.startswith("attitude") else _COLUMN_SUFFIX[width]
-        names.extend(f"{name}.{s}" for s in suffix)
-    return names
-
-
-COLUMNS: tuple[str, ...] = tuple(_column_names())
+#: Recorded signals and their widths, labels and flat column names (from the core).
+SIGNALS, LABELS, COLUMNS = schema.SIGNALS, schema.LABELS, schema.COLUMNS
 
 
 class SimResult:
@@ -85,8 +46,8 @@ class SimResult:
     sliding: np.ndarray
 
     labels = LABELS
-    channels: tuple[str, ...] = tuple(_core.CHANNELS)
-    controls: tuple[str, ...] = tuple(_core.CONTROLS)
+    channels: tuple[str, ...] = schema.CHANNELS
+    controls: tuple[str, ...] = schema.CONTROLS
 
     def __init__(
         self,
@@ -95,6 +56,8 @@ class SimResult:
         scenario: Scenario,
         *,
         steps: int,
+        step: Any = None,
+        set_point: Any = None,
         success: bool = True,
         message: str = "",
     ):
@@ -111,12 +74,17 @@ class SimResult:
         self.metrics = {k: np.asarray(v, dtype=np.float64) for k, v in metrics.items()}
         self.scenario = scenario
         self.steps = int(steps)
+        #: The step ``set-point − initial`` per tracking channel and the final
+        #: set-point (NaN where the reference has none), as the core used them.
+        self.step = np.full(6, np.nan) if step is None else np.asarray(step, dtype=np.float64).reshape(6)
+        self.set_point = np.full(6, np.nan) if set_point is None else np.asarray(set_point, dtype=np.float64).reshape(6)
         self.success = bool(success)
         self.message = message or ("ok" if success else "failed")
 
     @classmethod
     def _from_core(cls, raw: dict[str, Any], scenario: Scenario, success: bool = True, message: str = "") -> "SimResult":
-        return cls(raw["data"], raw["metrics"], scenario, steps=raw["steps"], success=success, message=message)
+        return cls(raw["data"], raw["metrics"], scenario, steps=raw["steps"], step=raw["step"], set_point=raw["set_point"],
+                   success=success, message=message)
 
     # --- derived signals ----------------------------------------------------------
     @property
@@ -166,6 +134,8 @@ class SimResult:
             columns=np.array(COLUMNS),
             scenario=np.array(self.scenario.to_json()),
             status=np.array(json.dumps({"success": self.success, "message": self.message, "steps": self.steps})),
+            step=self.step,
+            set_point=self.set_point,
             **{f"metric.{k}": v for k, v in self.metrics.items()},
         )
         return p
@@ -186,4 +156,7 @@ def load(path: str | os.PathLike[str]) -> SimResult:
         scenario = Scenario(json.loads(str(z["scenario"])))
         status = json.loads(str(z["status"]))
         metrics = {k[len("metric.") :]: z[k] for k in z.files if k.startswith("metric.")}
-        return SimResult(z["data"], metrics, scenario, steps=status["steps"], success=status["success"], message=status["message"])
+        step = z["step"] if "step" in z.files else None
+        set_point = z["set_point"] if "set_point" in z.files else None
+        return SimResult(z["data"], metrics, scenario, steps=status["steps"], step=step, set_point=set_point,
+                         success=status["success"], message=status["message"])

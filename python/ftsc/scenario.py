@@ -21,7 +21,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Union
 
-from . import _core
+from . import _core, schema
 from ._toml import dumps as _toml_dumps
 from ._toml import tomllib
 from .errors import ConfigError
@@ -30,19 +30,11 @@ __all__ = ["Scenario", "scenarios", "as_scenario", "ScenarioLike"]
 
 _DEFAULTS: dict[str, Any] = json.loads(_core.defaults())
 
-#: Allowed values of the string-valued keys ("*" stands for a list index).
+#: Allowed values of the string-valued keys ("*" stands for a list index), with aliases.
 CHOICES: dict[str, tuple[str, ...]] = {
-    "controller.kind": tuple(_DEFAULTS["controller"]),
-    "reference.kind": tuple(_DEFAULTS["reference"]) + ("circle",),
-    "reference.yaw_mode": ("constant", "tangent"),
-    "reference.order": ("min-jerk", "min-snap"),
-    "plant.model": ("paper", "rigid-body"),
-    "wind.turbulence.intensity": ("none", "light", "moderate", "severe"),
-    "disturbance.*.kind": ("constant", "sine"),
-    "disturbance.*.channel": ("x", "y", "z", "phi", "theta", "psi"),
+    path: values + tuple(schema.ALIASES.get(path, {})) for path, values in schema.CHOICES.items()
 }
-#: Vehicle parameters that ``[plant]`` may override (model mismatch).
-PLANT_OVERRIDES = ("m", "L", "kF", "kM", "Ix", "Iy", "Iz")
+PLANT_OVERRIDES = schema.PLANT_OVERRIDES
 
 
 def _fail(path: str, value: Any, allowed: str) -> ConfigError:
@@ -91,7 +83,7 @@ def _coerce(path: str, default: Any, value: Any) -> Any:
 
 
 #: Arrays whose length is the user's (waypoints): element shape from the default.
-_FREE_LENGTH = ("reference.points", "reference.times")
+_FREE_LENGTH = schema.FREE_LENGTH_LISTS
 
 
 def _free_list(path: str, default: list[Any], value: Any) -> list[Any]:
@@ -174,7 +166,8 @@ def resolve(user: Mapping[str, Any]) -> dict[str, Any]:
     ref = user.get("reference", {})
     if isinstance(ref, Mapping) and "kind" in ref:
         kind = _coerce("reference.kind", "", ref["kind"])
-        base["reference"] = copy.deepcopy(_DEFAULTS["reference"]["helix" if kind == "circle" else kind])
+        kind = schema.ALIASES["reference.kind"].get(kind, kind)
+        base["reference"] = copy.deepcopy(_DEFAULTS["reference"][kind])
     _merge("", base, user)
     return base
 

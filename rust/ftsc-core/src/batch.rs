@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::math;
 use crate::metrics::Metrics;
 use crate::rng;
-use crate::scenario::Scenario;
+use crate::scenario::{PlantSpec, Scenario};
 
 /// How one scenario field is drawn.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -118,8 +118,6 @@ fn lookup_mut<'a>(v: &'a mut Value, path: &[String]) -> Option<&'a mut Value> {
     }
 }
 
-const PLANT_OVERRIDES: [&str; 7] = ["m", "L", "kF", "kM", "Ix", "Iy", "Iz"];
-
 fn check_dist(path: &str, d: &Distribution) -> Result<()> {
     let field = format!("montecarlo.vary.{path}");
     let bad = |what: String| Err(Error::Config { path: field.clone(), value: format!("{d:?}"), allowed: what });
@@ -163,7 +161,7 @@ impl Sampler {
             let found = lookup(&value, &path).cloned().or_else(|| {
                 // an absent plant override: its nominal value is the model's
                 match path.as_slice() {
-                    [plant, key] if plant == "plant" && PLANT_OVERRIDES.contains(&key.as_str()) => {
+                    [plant, key] if plant == "plant" && PlantSpec::OVERRIDES.contains(&key.as_str()) => {
                         lookup(&value, &["vehicle".to_string(), key.clone()]).cloned()
                     }
                     _ => None,

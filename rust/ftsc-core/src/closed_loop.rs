@@ -43,25 +43,77 @@ const Z_P: usize = 20; // position DO ẑ
 const Z_A: usize = 23; // attitude DO ẑ
 const E_INT: usize = 26; // ∫e (PID only)
 
-/// Recorded signals and their widths, in column order (SPEC §12).
-pub const SIGNALS: [(&str, usize); 14] = [
-    ("t", 1),
-    ("position", 3),
-    ("attitude", 3),
-    ("velocity", 3),
-    ("attitude_rate", 3),
-    ("position_ref", 3),
-    ("attitude_ref", 3),
-    ("virtual_control", 3),
-    ("thrust", 1),
-    ("torque", 3),
-    ("rotor_speed", 4),
-    ("disturbance", 6),
-    ("disturbance_estimate", 6),
-    ("sliding", 6),
+/// One recorded signal: its name and, per channel, the column key, the symbol and
+/// the unit (SPEC §12).
+#[derive(Clone, Copy, Debug)]
+pub struct Signal {
+    pub name: &'static str,
+    /// `(key, symbol, unit)` per channel; the column is `name.key` (`name` alone
+    /// for a one-channel signal).
+    pub channels: &'static [(&'static str, &'static str, &'static str)],
+}
+
+impl Signal {
+    pub const fn width(&self) -> usize {
+        self.channels.len()
+    }
+}
+
+const XYZ_M: [(&str, &str, &str); 3] = [("x", "x", "m"), ("y", "y", "m"), ("z", "z", "m")];
+const D6: [(&str, &str, &str); 6] =
+    [("x", "dx", "m/s²"), ("y", "dy", "m/s²"), ("z", "dz", "m/s²"), ("phi", "dφ", "rad/s²"), ("theta", "dθ", "rad/s²"), ("psi", "dψ", "rad/s²")];
+
+/// Recorded signals, in column order (SPEC §12).
+pub const SIGNALS: [Signal; 14] = [
+    Signal { name: "t", channels: &[("", "t", "s")] },
+    Signal { name: "position", channels: &XYZ_M },
+    Signal { name: "attitude", channels: &[("phi", "φ", "rad"), ("theta", "θ", "rad"), ("psi", "ψ", "rad")] },
+    Signal { name: "velocity", channels: &[("x", "ẋ", "m/s"), ("y", "ẏ", "m/s"), ("z", "ż", "m/s")] },
+    Signal { name: "attitude_rate", channels: &[("phi", "φ̇", "rad/s"), ("theta", "θ̇", "rad/s"), ("psi", "ψ̇", "rad/s")] },
+    Signal { name: "position_ref", channels: &[("x", "x_d", "m"), ("y", "y_d", "m"), ("z", "z_d", "m")] },
+    Signal { name: "attitude_ref", channels: &[("phi", "φ_d", "rad"), ("theta", "θ_d", "rad"), ("psi", "ψ_d", "rad")] },
+    Signal { name: "virtual_control", channels: &[("x", "Ux", "m/s²"), ("y", "Uy", "m/s²"), ("z", "Uz", "m/s²")] },
+    Signal { name: "thrust", channels: &[("", "U_F", "N")] },
+    Signal { name: "torque", channels: &[("x", "τx", "N·m"), ("y", "τy", "N·m"), ("z", "τz", "N·m")] },
+    Signal {
+        name: "rotor_speed",
+        channels: &[("1", "ω1", "rad/s"), ("2", "ω2", "rad/s"), ("3", "ω3", "rad/s"), ("4", "ω4", "rad/s")],
+    },
+    Signal { name: "disturbance", channels: &D6 },
+    Signal {
+        name: "disturbance_estimate",
+        channels: &[
+            ("x", "D̂x", "m/s²"),
+            ("y", "D̂y", "m/s²"),
+            ("z", "D̂z", "m/s²"),
+            ("phi", "D̂φ", "rad/s²"),
+            ("theta", "D̂θ", "rad/s²"),
+            ("psi", "D̂ψ", "rad/s²"),
+        ],
+    },
+    Signal {
+        name: "sliding",
+        channels: &[
+            ("x", "s_x", "m/s"),
+            ("y", "s_y", "m/s"),
+            ("z", "s_z", "m/s"),
+            ("phi", "s_φ", "rad/s"),
+            ("theta", "s_θ", "rad/s"),
+            ("psi", "s_ψ", "rad/s"),
+        ],
+    },
 ];
+
 /// Number of recorded columns.
-pub const N_COLUMNS: usize = 48;
+pub const N_COLUMNS: usize = {
+    let mut n = 0;
+    let mut k = 0;
+    while k < SIGNALS.len() {
+        n += SIGNALS[k].width();
+        k += 1;
+    }
+    n
+};
 
 /// A run has diverged when any augmented-state component is non-finite or larger
 /// than this in magnitude (SPEC is silent; with the default units 1e12 m, rad/s, …
@@ -90,7 +142,7 @@ pub struct Signals<const N: usize> {
     pub sliding: [F<N>; 6],
 }
 
-fn lane<const N: usize, const M: usize>(x: &[F<N>; M], k: usize) -> [f64; M] {
+fn of_lane<const N: usize, const M: usize>(x: &[F<N>; M], k: usize) -> [f64; M] {
     x.map(|v| v.0[k])
 }
 
@@ -104,16 +156,16 @@ impl<const N: usize> Signals<N> {
 
     fn write_row(&self, t: f64, k: usize, out: &mut Vec<f64>) {
         out.push(t);
-        out.extend_from_slice(&lane(&self.output, k));
-        out.extend_from_slice(&lane(&self.position_ref, k));
-        out.extend_from_slice(&lane(&self.attitude_ref, k));
-        out.extend_from_slice(&lane(&self.virtual_control, k));
+        out.extend_from_slice(&of_lane(&self.output, k));
+        out.extend_from_slice(&of_lane(&self.position_ref, k));
+        out.extend_from_slice(&of_lane(&self.attitude_ref, k));
+        out.extend_from_slice(&of_lane(&self.virtual_control, k));
         out.push(self.applied.thrust.0[k]);
-        out.extend_from_slice(&lane(&self.applied.torque, k));
-        out.extend_from_slice(&rotor_speed(&lane(&self.omega_sq, k)));
-        out.extend_from_slice(&lane(&self.disturbance, k));
-        out.extend_from_slice(&lane(&self.disturbance_estimate, k));
-        out.extend_from_slice(&lane(&self.sliding, k));
+        out.extend_from_slice(&of_lane(&self.applied.torque, k));
+        out.extend_from_slice(&rotor_speed(&of_lane(&self.omega_sq, k)));
+        out.extend_from_slice(&of_lane(&self.disturbance, k));
+        out.extend_from_slice(&of_lane(&self.disturbance_estimate, k));
+        out.extend_from_slice(&of_lane(&self.sliding, k));
     }
 }
 
@@ -126,6 +178,11 @@ pub struct Run {
     pub metrics: Metrics,
     /// RK4 steps completed.
     pub steps: u64,
+    /// The step `set-point − initial` each channel x, y, z, φ, θ, ψ was asked to
+    /// make (NaN where there is none: φ, θ, references that are not set-points).
+    pub step: [f64; 6],
+    /// The final set-point of each channel (NaN where there is none).
+    pub set_point: [f64; 6],
 }
 
 /// The controller's outputs at one evaluation (held between updates in sampled mode).
@@ -475,7 +532,9 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         let rows_total = (n_steps / record_every + 1) as usize;
         let mut data: [Vec<f64>; N] =
             std::array::from_fn(|_| Vec::with_capacity(if record { rows_total * N_COLUMNS } else { 0 }));
-        let mut metrics = MetricsAccumulator::new(step_sizes(&self.reference.step_target(), q0));
+        let target = self.reference.step_target();
+        let (step, set_point) = (step_sizes(&target, q0), set_points(&target));
+        let mut metrics = MetricsAccumulator::new(step, set_point);
         let mut failed: [Option<Box<Divergence>>; N] = std::array::from_fn(|_| None);
         let x0 = self.initial_state(q0);
         let mut x = x0;
@@ -512,7 +571,8 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
                 if !ideal || self.sampled.is_some() {
                     self.true_error(t, &mut sig);
                 }
-                metrics.sample(t, &sig.error, &u);
+                let y: &[F<N>; 6] = sig.output[..6].try_into().unwrap();
+                metrics.sample(t, &sig.error, y, &u);
                 if record {
                     for lane in 0..N {
                         if failed[lane].is_none() {
@@ -545,7 +605,14 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
                 failed[lane] = Some(Box::new(Divergence {
                     t: k as f64 * dt,
                     state: std::array::from_fn(|i| x[i].0[lane]),
-                    partial: Run { data: lane_data, rows, metrics: metrics.finish(lane), steps: k },
+                    partial: Run {
+                        data: lane_data,
+                        rows,
+                        metrics: metrics.finish(lane),
+                        steps: k,
+                        step: of_lane(&step, lane),
+                        set_point: of_lane(&set_point, lane),
+                    },
                 }));
                 for i in 0..X {
                     x[i].0[lane] = x0[i].0[lane];
@@ -562,7 +629,14 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
                 Some(div) => Err(Error::Diverged(div)),
                 None => {
                     let rows = d.len() / N_COLUMNS;
-                    Ok(Run { data: d, rows, metrics: metrics.finish(lane), steps: n_steps })
+                    Ok(Run {
+                        data: d,
+                        rows,
+                        metrics: metrics.finish(lane),
+                        steps: n_steps,
+                        step: of_lane(&step, lane),
+                        set_point: of_lane(&set_point, lane),
+                    })
                 }
             }
         })
@@ -598,6 +672,15 @@ fn step_sizes<const N: usize>(target: &Option<[F<N>; 4]>, q0: &[F<N>; NQ]) -> [F
     }
 }
 
+/// The set-points of x, y, z, ψ of a set-point reference (NaN for φ, θ).
+fn set_points<const N: usize>(target: &Option<[F<N>; 4]>) -> [F<N>; 6] {
+    let none = F::splat(f64::NAN);
+    match target {
+        Some(p) => [p[0], p[1], p[2], none, none, p[3]],
+        None => [none; 6],
+    }
+}
+
 /// Initial plant state of a scenario: `P, η, Ṗ` and `η̇` (model (4)) or the body
 /// rates that give it (rigid body).
 pub fn initial_plant_state(sc: &Scenario) -> [f64; NQ] {
@@ -629,7 +712,7 @@ pub const MAX_RECORD_BYTES: u64 = 4 << 30;
 
 /// Bytes the recording of a scenario takes.
 pub fn record_bytes(sc: &Scenario) -> u64 {
-    (sc.n_steps() / sc.simulation.record_every + 1) * (N_COLUMNS as u64) * 8
+    sc.record_rows() * (N_COLUMNS as u64) * 8
 }
 
 /// Whether scenarios can share a block: the same controller kind, plant model,

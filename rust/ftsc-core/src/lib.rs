@@ -35,6 +35,7 @@ pub mod reference;
 pub mod rigid_body;
 pub mod rng;
 pub mod scenario;
+pub mod schema;
 pub mod sensors;
 pub mod wind;
 

@@ -109,6 +109,9 @@ pub struct PlantSpec {
 }
 
 impl PlantSpec {
+    /// The vehicle parameters `[plant]` may override (model mismatch).
+    pub const OVERRIDES: [&'static str; 7] = ["m", "L", "kF", "kM", "Ix", "Iy", "Iz"];
+
     /// The plant's parameters: `nominal` with this table's overrides applied.
     pub fn vehicle(&self, nominal: &Vehicle) -> Vehicle {
         Vehicle {
@@ -677,6 +680,25 @@ fn pid_attitude() -> PidGains {
 }
 
 impl ControllerSpec {
+    /// The default controller of every kind.
+    pub fn defaults() -> [ControllerSpec; 3] {
+        let filter = FilterSpec::default();
+        [
+            ControllerSpec::Ftsc { position: ftsc_position(), attitude: ftsc_attitude(), filter },
+            ControllerSpec::Tsmc { position: tsmc_position(), attitude: tsmc_attitude(), filter },
+            ControllerSpec::Pid { position: pid_position(), attitude: pid_attitude(), filter },
+        ]
+    }
+
+    /// The `kind` name (as serialised).
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            ControllerSpec::Ftsc { .. } => "ftsc",
+            ControllerSpec::Tsmc { .. } => "tsmc",
+            ControllerSpec::Pid { .. } => "pid",
+        }
+    }
+
     pub fn filter(&self) -> &FilterSpec {
         match self {
             ControllerSpec::Ftsc { filter, .. } | ControllerSpec::Tsmc { filter, .. } | ControllerSpec::Pid { filter, .. } => filter,
@@ -1027,6 +1049,11 @@ impl Scenario {
     /// Number of RK4 steps: `round(T / dt)`.
     pub fn n_steps(&self) -> u64 {
         (self.simulation.duration / self.simulation.dt).round() as u64
+    }
+
+    /// Number of recorded rows: every `record_every` steps and at t = 0.
+    pub fn record_rows(&self) -> u64 {
+        self.n_steps() / self.simulation.record_every + 1
     }
 
     /// Checks every value against what SPEC.md allows; the error names the field,
@@ -1382,12 +1409,12 @@ mod tests {
 /// the default gain tables of each controller kind, the default reference of each
 /// reference kind, and a default disturbance term.
 pub fn defaults_json() -> String {
-    let ftsc = ControllerSpec::default();
-    let tsmc = ControllerSpec::Tsmc { position: tsmc_position(), attitude: tsmc_attitude(), filter: FilterSpec::default() };
-    let pid = ControllerSpec::Pid { position: pid_position(), attitude: pid_attitude(), filter: FilterSpec::default() };
     serde_json::json!({
         "scenario": Scenario::default(),
-        "controller": { "ftsc": ftsc, "tsmc": tsmc, "pid": pid },
+        "controller": ControllerSpec::defaults()
+            .iter()
+            .map(|c| (c.kind_name().to_string(), serde_json::to_value(c).expect("a controller always serialises")))
+            .collect::<serde_json::Map<_, _>>(),
         "reference": ReferenceSpec::defaults()
             .iter()
             .map(|r| (r.kind_name().to_string(), serde_json::to_value(r).expect("a reference always serialises")))

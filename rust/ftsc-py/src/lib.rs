@@ -4,9 +4,9 @@
 //! core validates values); results come back as numpy arrays. Every core error maps
 //! to an exception defined in `ftsc.errors`; long runs release the GIL.
 
-use ftsc_core::batch::{self, Sampler, Status, TrajectorySpec, Variation};
-use ftsc_core::closed_loop::{Run, N_COLUMNS, SIGNALS};
-use ftsc_core::metrics::{CHANNELS, CONTROLS};
+use ftsc_core::batch::{self, Sampler, TrajectorySpec, Variation};
+use ftsc_core::metrics::Metrics;
+use ftsc_core::closed_loop::{Run, N_COLUMNS};
 use ftsc_core::{Error, Scenario};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1};
@@ -28,6 +28,8 @@ fn run_to_dict<'py>(py: Python<'py>, run: Run) -> PyResult<Bound<'py, PyDict>> {
     }
     out.set_item("metrics", metrics)?;
     out.set_item("steps", run.steps)?;
+    out.set_item("step", PyArray1::from_slice(py, &run.step))?;
+    out.set_item("set_point", PyArray1::from_slice(py, &run.set_point))?;
     Ok(out)
 }
 
@@ -72,6 +74,19 @@ fn validate(scenario_json: &str) -> PyResult<String> {
 #[pyfunction]
 fn defaults() -> String {
     ftsc_core::scenario::defaults_json()
+}
+
+/// What the front end needs to know about the format and the results, as JSON
+/// (signals, columns, channels, metrics, statuses, choices, constants).
+#[pyfunction]
+fn schema() -> String {
+    ftsc_core::schema::schema_json()
+}
+
+/// Number of rows the recording of a scenario has.
+#[pyfunction]
+fn record_rows(scenario_json: &str) -> PyResult<u64> {
+    Ok(parse(scenario_json)?.record_rows())
 }
 
 /// One of the paper's runs as built in Rust (`case1`, `case1-tsmc`, `case2`, `case2-do`).
@@ -119,7 +134,8 @@ fn monte_carlo_chunk<'py>(
     let mut values = Vec::with_capacity(m * nv);
     let mut status = Vec::with_capacity(m);
     let mut messages = Vec::with_capacity(m);
-    let mut metrics = Vec::with_capacity(m * 48);
+    let n_metrics = Metrics::NAMES.len();
+    let mut metrics = Vec::with_capacity(m * n_metrics * 6);
     for o in &outcomes {
         values.extend_from_slice(&o.values);
         status.push(o.status as u8);
@@ -132,7 +148,7 @@ fn monte_carlo_chunk<'py>(
     out.set_item("values", Array2::from_shape_vec((m, nv), values).expect("m × n_vary").into_pyarray(py))?;
     out.set_item("status", PyArray1::from_vec(py, status))?;
     out.set_item("messages", messages)?;
-    out.set_item("metrics", Array3::from_shape_vec((m, 8, 6), metrics).expect("m × 8 × 6").into_pyarray(py))?;
+    out.set_item("metrics", Array3::from_shape_vec((m, n_metrics, 6), metrics).expect("m × metrics × 6").into_pyarray(py))?;
     if traj.is_some() {
         let rows = outcomes.iter().find_map(|o| o.trajectory.as_ref().map(|t| t.len() / N_COLUMNS));
         let rows = rows.unwrap_or(0);
@@ -149,7 +165,7 @@ fn monte_carlo_chunk<'py>(
                 None => data.extend(std::iter::repeat_n(f64::NAN, rows * N_COLUMNS)),
             }
         }
-        out.set_item("trajectories", Array3::from_shape_vec((m, rows, N_COLUMNS), data).expect("m × rows × 48").into_pyarray(py))?;
+        out.set_item("trajectories", Array3::from_shape_vec((m, rows, N_COLUMNS), data).expect("m × rows × columns").into_pyarray(py))?;
     } else {
         out.set_item("trajectories", py.None())?;
     }
@@ -175,12 +191,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(paper_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo_chunk, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo_sample, m)?)?;
-    m.add("STATUS", Status::NAMES.to_vec())?;
-    m.add("METRICS", ftsc_core::metrics::Metrics::NAMES.to_vec())?;
-    m.add("SIGNALS", SIGNALS.to_vec())?;
-    m.add("N_COLUMNS", N_COLUMNS)?;
-    m.add("CHANNELS", CHANNELS.to_vec())?;
-    m.add("CONTROLS", CONTROLS.to_vec())?;
+    m.add_function(wrap_pyfunction!(schema, m)?)?;
+    m.add_function(wrap_pyfunction!(record_rows, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
