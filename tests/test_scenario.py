@@ -25,8 +25,9 @@ def test_shipped_toml_equals_the_core_definition(name):
     assert Scenario.builtin(name).to_dict() == Scenario(json.loads(_core.paper_scenario(name))).to_dict()
 
 
-def test_defaults_are_case1():
-    assert Scenario() == Scenario.builtin("case1").replace({"description": Scenario()["description"]})
+def test_defaults_are_case1_but_for_the_name():
+    assert Scenario().name == "scenario" and Scenario()["description"] == ""
+    assert Scenario() == Scenario.builtin("case1").replace({"name": "scenario", "description": ""})
     d = Scenario().to_dict()
     assert d["controller"]["position"] == {"alpha": 1.5, "beta": 0.1, "gamma": 0.8, "p": 7.0, "r": 5.0, "tau": 0.2, "kn": 1.0}
     assert d["simulation"] == {"dt": 1e-3, "duration": 10.0, "record_every": 1, "seed": 0, "control_rate": 0.0}

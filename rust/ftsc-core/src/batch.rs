@@ -40,6 +40,31 @@ pub enum Distribution {
     Choice { values: Vec<f64> },
 }
 
+impl std::fmt::Display for Distribution {
+    /// The form the scenario files use: `uniform(1, 2)`, `normal(0, 1, low=0)`,
+    /// `relative(0.2)`, `choice([5, 7, 9])`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Distribution::Uniform { low, high } => write!(f, "uniform({low}, {high})"),
+            Distribution::Normal { mean, sd, low, high } => {
+                write!(f, "normal({mean}, {sd}")?;
+                if let Some(lo) = low {
+                    write!(f, ", low={lo}")?;
+                }
+                if let Some(hi) = high {
+                    write!(f, ", high={hi}")?;
+                }
+                write!(f, ")")
+            }
+            Distribution::Relative { fraction } => write!(f, "relative({fraction})"),
+            Distribution::Choice { values } => {
+                let items: Vec<String> = values.iter().map(f64::to_string).collect();
+                write!(f, "choice([{}])", items.join(", "))
+            }
+        }
+    }
+}
+
 /// A field path (`"plant.m"`, `"disturbance.0.amplitude"`, `"initial.position.2"`)
 /// and its distribution.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -120,7 +145,7 @@ fn lookup_mut<'a>(v: &'a mut Value, path: &[String]) -> Option<&'a mut Value> {
 
 fn check_dist(path: &str, d: &Distribution) -> Result<()> {
     let field = format!("montecarlo.vary.{path}");
-    let bad = |what: String| Err(Error::Config { path: field.clone(), value: format!("{d:?}"), allowed: what });
+    let bad = |what: String| Err(Error::Config { path: field.clone(), value: d.to_string(), allowed: what });
     match d {
         Distribution::Uniform { low, high } => {
             if !(low.is_finite() && high.is_finite() && low < high) {

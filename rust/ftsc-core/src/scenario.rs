@@ -958,8 +958,8 @@ impl Default for ControllerSpec {
 impl Default for Scenario {
     fn default() -> Self {
         Scenario {
-            name: "case1".into(),
-            description: "Case I: FTSC, no disturbance".into(),
+            name: "scenario".into(),
+            description: String::new(),
             simulation: Simulation::default(),
             vehicle: Vehicle::default(),
             plant: PlantSpec::default(),
@@ -982,7 +982,7 @@ impl Scenario {
     pub fn paper(name: &str) -> Option<Scenario> {
         let mut sc = Scenario { name: name.to_string(), ..Scenario::default() };
         match name {
-            "case1" => {}
+            "case1" => sc.description = "Case I: FTSC, no disturbance".into(),
             "case1-tsmc" => {
                 sc.description = "Case I: TSMC baseline, no disturbance".into();
                 sc.controller = ControllerSpec::Tsmc {

@@ -172,6 +172,13 @@ fn monte_carlo_chunk<'py>(
     Ok(out)
 }
 
+/// Checks a list of variations against a scenario (paths, distribution
+/// parameters); raises `ConfigError` naming the first bad one.
+#[pyfunction]
+fn check_vary(scenario_json: &str, vary_json: &str) -> PyResult<()> {
+    sampler(scenario_json, vary_json).map(|_| ())
+}
+
 /// Run `run`'s sampled values and its scenario as JSON (or the reason it is invalid).
 #[pyfunction]
 fn monte_carlo_sample(scenario_json: &str, vary_json: &str, seed: u64, run: u64) -> PyResult<(Vec<f64>, Option<String>, String)> {
@@ -191,6 +198,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(paper_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo_chunk, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo_sample, m)?)?;
+    m.add_function(wrap_pyfunction!(check_vary, m)?)?;
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(record_rows, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
