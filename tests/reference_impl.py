@@ -1,8 +1,8 @@
 """Independent, slow reference implementation of the ftsc closed loop (test oracle).
 
-Written from ``shared/SPEC.md`` (the contract) and ``docs/scenario.md`` (the
+Written from ``docs/semantics.md`` (the contract) and ``docs/scenario.md`` (the
 scenario schema) only -- deliberately without looking at the production code.
-Every function cites the SPEC section (§N) or paper equation ((N)) it implements.
+Every function cites the section of docs/semantics.md (§N) or paper equation ((N)) it implements.
 
 Public API
 ----------
@@ -21,7 +21,7 @@ Implementation notes
   inverter (7), FTSC/TSMC, observers) and ``plant`` (= vehicle overridden by the
   optional plant.m/L/kF/kM/Ix/Iy/Iz: plant dynamics (4) and the forward rotor map (6)).
   g is vehicle.g for both.
-* Augmented state layout (22 floats, SPEC §9):
+* Augmented state layout (22 floats, docs/semantics.md §9):
       0..2   P = [x, y, z]          3..5   eta = [phi, theta, psi]
       6..8   P_dot                  9..11  eta_dot
       12,13  xi  (phi, theta)       14,15  xi_dot (phi, theta)      -- filter §7
@@ -44,14 +44,14 @@ _CHANNELS = {"x": 0, "y": 1, "z": 2, "phi": 3, "theta": 4, "psi": 5}
 # §1 notation
 # ----------------------------------------------------------------------------
 def sig(x: float, a: float) -> float:
-    """sig(x, a) = sign(x) |x|^a, sig(0, a) = 0 (SPEC §1). NaN propagates."""
+    """sig(x, a) = sign(x) |x|^a, sig(0, a) = 0 (docs/semantics.md §1). NaN propagates."""
     if x == 0.0:
         return 0.0
     return math.copysign(abs(x) ** a, x)
 
 
 def _sign(x: float) -> float:
-    """sign(x) with sign(0) = 0 (TSMC switching term, SPEC §11)."""
+    """sign(x) with sign(0) = 0 (TSMC switching term, docs/semantics.md §11)."""
     if x > 0.0:
         return 1.0
     if x < 0.0:
@@ -101,7 +101,7 @@ class _Model:
         # Only when the rotor map differs (or rotors saturate) do the applied
         # (U_F, tau) differ from the commanded ones.  With identical kF, kM, L and
         # no saturation (6)∘(7) is the identity, so we pass the command through
-        # unchanged (exactly, not up to round-off): SPEC §4 "applied = commanded".
+        # unchanged (exactly, not up to round-off): docs/semantics.md §4 "applied = commanded".
         self.rotor_mismatch = (self.pkF, self.pkM, self.pL) != (self.kF, self.kM, self.L)
 
         # --- reference (constant set-point) --------------------------------------
@@ -342,11 +342,11 @@ def do_deriv(f, BU, zh, x2, kd, enabled):
 
 
 # ----------------------------------------------------------------------------
-# One evaluation of the closed loop at (t, state), in SPEC §9 order
+# One evaluation of the closed loop at (t, state), in docs/semantics.md §9 order
 # ----------------------------------------------------------------------------
 def closed_loop(t: float, x, M: _Model, record: bool = False):
     """Derivative of the 22-state (tuple).  With record=True also returns the
-    recorded controller signals (SPEC §12) as a dict of tuples."""
+    recorded controller signals (docs/semantics.md §12) as a dict of tuples."""
     P, eta, Pd_, etad_ = x[0:3], x[3:6], x[6:9], x[9:12]
     xi, xid = x[12:14], x[14:16]
     zp, za = x[16:19], x[19:22]
@@ -448,7 +448,7 @@ _VEC_KEYS = ("position_ref", "attitude_ref", "virtual_control", "torque", "rotor
 
 
 def simulate_reference(sc: dict) -> dict:
-    """Run the scenario; returns recorded signals (SPEC §12), time first."""
+    """Run the scenario; returns recorded signals (docs/semantics.md §12), time first."""
     M = _Model(sc)
     dt, n, R = M.dt, M.n, M.record_every
     x = initial_state(M)
@@ -517,7 +517,7 @@ def _trapezoid(y: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def reference_metrics(sc: dict) -> dict:
-    """SPEC §12 metrics.  Integrals, final error, overshoot and settling time on the
+    """docs/semantics.md §12 metrics.  Integrals, final error, overshoot and settling time on the
     grid of the requested record_every; chattering over every integration step."""
     R = int(sc["simulation"]["record_every"])
     sc1 = copy.deepcopy(sc)
@@ -570,7 +570,7 @@ def reference_metrics(sc: dict) -> dict:
 
 
 # ----------------------------------------------------------------------------
-# The paper's scenarios (docs/scenario.md defaults, SPEC §10)
+# The paper's scenarios (docs/scenario.md defaults, docs/semantics.md §10)
 # ----------------------------------------------------------------------------
 def _default_scenario() -> dict:
     """docs/scenario.md defaults (= Case I), fully resolved."""
@@ -600,7 +600,7 @@ def _default_scenario() -> dict:
 
 
 def _case2_disturbance() -> list:
-    """[dx, dy, dz] = [2, 4 sin 5t, 3 sin 4t] for t >= 3 s (SPEC §10)."""
+    """[dx, dy, dz] = [2, 4 sin 5t, 3 sin 4t] for t >= 3 s (docs/semantics.md §10)."""
     def term(ch, kind, A, w):
         return {"channel": ch, "kind": kind, "amplitude": A, "frequency": w,
                 "phase": 0.0, "t_on": 3.0}

@@ -1,5 +1,5 @@
 """The Rust path against the slow, independent pure-NumPy implementation of
-SPEC.md in ``reference_impl.py``: the paper's runs and randomized scenarios."""
+docs/semantics.md in ``reference_impl.py``: the paper's runs and randomized scenarios."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def _compare(sc: dict, position_tol: float = 1e-9) -> None:
 def test_paper_runs_match_the_reference(name):
     sc = _paper_case(name)
     sc["description"] = ftsc.Scenario.builtin(name)["description"]
-    # the shipped TOML file is the paper's run as SPEC §10 describes it
+    # the shipped TOML file is the paper's run as docs/semantics.md §10 describes it
     assert ftsc.Scenario(sc) == ftsc.Scenario.builtin(name)
     _compare(sc)
 

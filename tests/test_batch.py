@@ -14,7 +14,7 @@ import pytest
 
 import ftsc
 from ftsc import ConfigError
-from ftsc.batch import METRIC_COLUMNS
+from ftsc.montecarlo_result import METRIC_COLUMNS
 
 SHORT = ftsc.Scenario.builtin("case2-do").replace({"simulation.duration": 0.5})
 VARY = {"plant.m": ftsc.relative(0.2), "controller.position.alpha": "uniform(1.0, 2.0)", "disturbance.0.amplitude": "normal(2, 0.5, low=0)"}
@@ -176,7 +176,7 @@ def test_montecarlo_table_in_toml(tmp_path):
 @pytest.mark.parametrize("vary,message", [
     ({"plant.mass": "relative(0.1)"}, "montecarlo.vary.plant.mass: plant.mass: unknown key"),
     ({"controller.position.alpah": "relative(0.1)"}, "did you mean 'alpha'?"),
-    ({"vehicle.m": "uniform(2, 1)"}, "montecarlo.vary.vehicle.m = uniform(2.0, 1.0): uniform(low, high) needs finite low < high"),
+    ({"vehicle.m": "uniform(2, 1)"}, "montecarlo.vary.vehicle.m = uniform(2, 1): uniform(low, high) needs finite low < high"),
     ({"vehicle.m": "gauss(1, 2)"}, "unknown distribution 'gauss'"),
     ({"vehicle.m": "relative(1.5)"}, "relative(fraction) needs 0 <= fraction < 1"),
     ({"vehicle.m": "normal(1, 0)"}, "needs a finite mean and sd > 0"),

@@ -1,4 +1,4 @@
-"""The paper's closed-loop behaviour (SPEC §10) and the observer's theory."""
+"""The paper's closed-loop behaviour (docs/semantics.md §10) and the observer's theory."""
 
 from __future__ import annotations
 
@@ -40,7 +40,7 @@ def test_case2_with_do_rejects_the_disturbance(paper_runs):
 
 
 def test_do_estimate_tracks_the_disturbance_with_first_order_lag(paper_runs):
-    # D̂ obeys dD̂/dt = k_d (D − D̂) exactly (SPEC §8): a sinusoid A sin ωt is tracked
+    # D̂ obeys dD̂/dt = k_d (D − D̂) exactly (docs/semantics.md §8): a sinusoid A sin ωt is tracked
     # with an error of amplitude ωA/√(k_d² + ω²), a constant with no error.
     r = paper_runs["case2-do"]
     kd = 50.0

@@ -160,8 +160,8 @@ def test_report_numbers_come_from_the_runs(reproduced, paper_runs):
     v = _read_csv(reproduced / "metrics.csv")
     for name, r in paper_runs.items():
         assert v[(name, "IAE", "x", 0.0)] == r.metrics["IAE"][0]
-        assert v[(name, "IAE", "y", 3.0)] == ftsc.metrics(r, t_from=3.0)["IAE"][1]
-        assert v[(name, "chattering", "tau_x", 5.0)] == ftsc.metrics(r, t_from=5.0)["chattering"][3]
+        assert v[(name, "IAE", "y", 3.0)] == r.compute_metrics(t_from=3.0)["IAE"][1]
+        assert v[(name, "chattering", "tau_x", 5.0)] == r.compute_metrics(t_from=5.0)["chattering"][3]
 
 
 def test_pid_baseline_is_a_third_case1_column(reproduced):
@@ -210,6 +210,32 @@ def test_run_a_toml_file_without_output(tmp_path, capsys):
     out = capsys.readouterr().out
     assert out.startswith("short") and "1001 samples" in out
     assert list(tmp_path.iterdir()) == [path]
+
+
+def test_two_files_without_names_do_not_collide(tmp_path, capsys):
+    out = tmp_path / "out"
+    for stem, duration in (("calm", 0.2), ("gusty", 0.3)):
+        (tmp_path / f"{stem}.toml").write_text(f"[simulation]\nduration = {duration}\n", encoding="utf-8")
+        assert cli.main(["run", str(tmp_path / f"{stem}.toml"), "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert {p.name for p in out.iterdir()} == {f"{s}{x}" for s in ("calm", "gusty") for x in (".npz", ".toml", "-metrics.csv")}
+    assert len(ftsc.load(out / "calm.npz")) == 201 and len(ftsc.load(out / "gusty.npz")) == 301
+    assert ftsc.load(out / "gusty.npz").name == "gusty"
+
+
+def test_run_set_changes_a_kind_as_everywhere(tmp_path, capsys):
+    # a built-in's reference is "constant": a new kind takes the helix's own keys
+    args = ["run", "case1", "--out", str(tmp_path), "--set", "name=h", "--set", "simulation.duration=0.2"]
+    assert cli.main([*args, "--set", "reference.kind=helix", "--set", "reference.radius=1.5"]) == 0
+    ref = ftsc.Scenario.from_toml(tmp_path / "h.toml")["reference"]
+    assert ref["kind"] == "helix" and ref["radius"] == 1.5 and ref["center"] == [0.0, 0.0, 2.0] and "position" not in ref
+    # the controller table is replaced whole; the other --set fields of the call apply on top, in any order
+    tuned = ["--set", "controller.filter.omega=30", "--set", "name=t"]
+    assert cli.main([*args, *tuned, "--set", "controller.attitude.k2=3", "--set", "controller.kind=tsmc"]) == 0
+    ctrl = ftsc.Scenario.from_toml(tmp_path / "t.toml")["controller"]
+    assert ctrl["kind"] == "tsmc" and ctrl["filter"] == {"omega": 30.0, "zeta": 1.0}
+    assert ctrl["attitude"] == {"alpha": 2.0, "beta": 0.1, "q_over_p": 0.8, "k1": 1.0, "k2": 3.0, "e_min": 1e-6}
+    capsys.readouterr()
 
 
 def test_run_rejects_bad_input(capsys):

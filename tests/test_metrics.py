@@ -74,7 +74,7 @@ def test_step_response_with_known_overshoot():
 
 
 def test_overshoot_and_settling_on_hand_samples():
-    # the core's own unit test, SPEC §12: step 2, e = −2, 0.3, −0.01, 0.01
+    # the core's own unit test, docs/semantics.md §12: step 2, e = −2, 0.3, −0.01, 0.01
     t = np.array([0.0, 1.0, 2.0, 3.0])
     e = np.array([-2.0, 0.3, -0.01, 0.01])
     assert M.overshoot(e, 2.0) == 0.3
@@ -140,10 +140,10 @@ def _assert_same(a: dict, b: dict, rtol: float = 1e-12) -> None:
 def test_numpy_metrics_reproduce_the_core(paper_runs, name):
     r = paper_runs[name]
     assert r.scenario["simulation.record_every"] == 1
-    _assert_same(r.metrics, M.metrics(r, recompute=True))
-    _assert_same(r.metrics, M.metrics(r, t_from=0.0))
+    _assert_same(r.metrics, M.compute(r, recompute=True))
+    _assert_same(r.metrics, M.compute(r, t_from=0.0))
     # without a window and recompute: the core's numbers, as copies
-    m = ftsc.metrics(r)
+    m = r.compute_metrics()
     _assert_same(r.metrics, m, rtol=0.0)
     m["IAE"][0] = -1.0
     assert r.metrics["IAE"][0] != -1.0
@@ -151,7 +151,7 @@ def test_numpy_metrics_reproduce_the_core(paper_runs, name):
 
 def test_pid_metrics_reproduce_the_core():
     r = ftsc.simulate("case1-pid")
-    _assert_same(r.metrics, M.metrics(r, recompute=True))
+    _assert_same(r.metrics, M.compute(r, recompute=True))
 
 
 _REFERENCES = {
@@ -173,9 +173,9 @@ def reference_runs():
 @pytest.mark.parametrize("kind", list(_REFERENCES))
 def test_numpy_metrics_reproduce_the_core_for_every_reference_kind(reference_runs, kind):
     r = reference_runs[kind]
-    _assert_same(r.metrics, M.metrics(r, recompute=True))
+    _assert_same(r.metrics, M.compute(r, recompute=True))
     # a window: the tracking integrals by numpy's own trapezoid on the samples inside
-    w = M.metrics(r, t_from=2.0, t_to=5.0)
+    w = M.compute(r, t_from=2.0, t_to=5.0)
     inside = (r.t >= 2.0 - 1e-9) & (r.t <= 5.0 + 1e-9)
     np.testing.assert_allclose(w["IAE"], np.trapezoid(np.abs(r.error[inside]), r.t[inside], axis=0), rtol=1e-13)
     np.testing.assert_array_equal(w["final_error"], r.error[inside][-1])
@@ -204,7 +204,7 @@ def test_step_response_metrics_are_against_the_final_set_point(reference_runs):
 
 def test_sparse_recording_integrals_match_and_chattering_is_a_lower_bound():
     r = ftsc.simulate("case1-tsmc", simulation__record_every=10)
-    m = M.metrics(r, recompute=True)
+    m = M.compute(r, recompute=True)
     for k in ("IAE", "ISE", "ITAE", "effort", "final_error"):
         np.testing.assert_allclose(m[k], r.metrics[k], rtol=1e-12, atol=1e-15, err_msg=k)
     assert np.all(m["chattering"] <= r.metrics["chattering"] * (1 + 1e-12))
@@ -214,7 +214,7 @@ def test_sparse_recording_integrals_match_and_chattering_is_a_lower_bound():
 
 def test_windowed_metrics(paper_runs):
     r = paper_runs["case2"]
-    w = ftsc.metrics(r, t_from=3.0)
+    w = r.compute_metrics(t_from=3.0)
     keep = r.t >= 3.0 - 1e-9
     assert keep.sum() == 7001
     e = r.error[keep]
@@ -227,37 +227,50 @@ def test_windowed_metrics(paper_runs):
     # windowed settling: x is still outside the band at the end
     assert math.isnan(w["settling_time"][0])
     # a closed window [3, 4]
-    w34 = ftsc.metrics(r, t_from=3.0, t_to=4.0)
+    w34 = ftsc.metrics.compute(r, t_from=3.0, t_to=4.0)
     inside = (r.t >= 3.0 - 1e-9) & (r.t <= 4.0 + 1e-9)
     np.testing.assert_allclose(w34["IAE"], np.trapezoid(np.abs(r.error[inside]), r.t[inside], axis=0), rtol=1e-13)
     with pytest.raises(ValueError, match="no recorded sample"):
-        ftsc.metrics(r, t_from=11.0)
+        r.compute_metrics(t_from=11.0)
 
 
 def test_compare_tabulates_runs_side_by_side(paper_runs):
-    pd = pytest.importorskip("pandas")
     runs = [paper_runs["case1"], paper_runs["case1-tsmc"]]
-    df = ftsc.compare(runs)
-    assert isinstance(df, pd.DataFrame)
-    assert list(df.columns) == ["case1", "case1-tsmc"]
-    assert df.index.names == ["metric", "channel"]
-    assert len(df) == 8 * 6
-    assert df.loc[("IAE", "x"), "case1-tsmc"] == paper_runs["case1-tsmc"].metrics["IAE"][0]
-    assert df.loc[("chattering", "tau_x"), "case1"] == paper_runs["case1"].metrics["chattering"][3]
-    assert ("chattering", "x") not in df.index and ("IAE", "Ux") not in df.index
+    tab = ftsc.compare(runs)
+    assert isinstance(tab, ftsc.Table)
+    assert tab.columns == ("case1", "case1-tsmc")
+    assert tab.index_name == ("metric", "channel")
+    assert len(tab) == 8 * 6
+    assert tab[("IAE", "x"), "case1-tsmc"] == paper_runs["case1-tsmc"].metrics["IAE"][0]
+    assert tab[("chattering", "tau_x"), "case1"] == paper_runs["case1"].metrics["chattering"][3]
+    assert ("chattering", "x") not in tab.index and ("IAE", "Ux") not in tab.index
+    # a column is every metric of one run, in the core's order
+    np.testing.assert_array_equal(tab["case1"], np.concatenate([runs[0].metrics[m] for m in M.METRICS]))
     # a subset, a window and a dict with own column names
     sub = ftsc.compare({"a": runs[0], "b": runs[1]}, metrics=["IAE", "chattering"], t_from=5.0)
-    assert list(sub.columns) == ["a", "b"] and len(sub) == 12
-    assert sub.loc[("IAE", "y"), "a"] == pytest.approx(ftsc.metrics(runs[0], t_from=5.0)["IAE"][1])
+    assert sub.columns == ("a", "b") and len(sub) == 12
+    keep = runs[0].t >= 5.0 - 1e-9
+    want = np.trapezoid(np.abs(runs[0].error[keep, 1]), runs[0].t[keep])
+    assert sub[("IAE", "y"), "a"] == pytest.approx(want, rel=1e-13)
     # repeated names are made unique
-    assert list(ftsc.compare([runs[0], runs[0]]).columns) == ["case1", "case1#2"]
+    assert ftsc.compare([runs[0], runs[0]]).columns == ("case1", "case1#2")
     with pytest.raises(ValueError, match="unknown metric"):
         ftsc.compare(runs, metrics=["IAE", "RMS"])
 
 
+def test_compare_to_pandas(paper_runs):
+    pd = pytest.importorskip("pandas")
+    runs = [paper_runs["case1"], paper_runs["case1-tsmc"]]
+    df = ftsc.compare(runs).to_pandas()
+    assert isinstance(df, pd.DataFrame) and df.index.names == ["metric", "channel"]
+    assert list(df.columns) == ["case1", "case1-tsmc"]
+    assert df.loc[("ITAE", "z"), "case1"] == runs[0].metrics["ITAE"][2]
+
+
 def test_run_labels(paper_runs):
-    assert M.run_labels([paper_runs["case1"], paper_runs["case1-tsmc"]]) == ["FTSC", "TSMC"]
-    assert M.run_labels([paper_runs["case2"], paper_runs["case2-do"]]) == ["FTSC", "FTSC + DO"]
+    run_labels = ftsc.labels.run_labels
+    assert run_labels([paper_runs["case1"], paper_runs["case1-tsmc"]]) == ["FTSC", "TSMC"]
+    assert run_labels([paper_runs["case2"], paper_runs["case2-do"]]) == ["FTSC", "FTSC + DO"]
     # same controller twice: the run names
-    assert M.run_labels([paper_runs["case1"], paper_runs["case2"]]) == ["case1", "case2"]
-    assert M.run_labels([paper_runs["case1"], paper_runs["case1"]]) == ["case1", "case1 #2"]
+    assert run_labels([paper_runs["case1"], paper_runs["case2"]]) == ["case1", "case2"]
+    assert run_labels([paper_runs["case1"], paper_runs["case1"]]) == ["case1", "case1 #2"]

@@ -150,7 +150,7 @@ def test_disturbance_figure(case2):
 
 def test_convergence_figure(paper_runs):
     r = paper_runs["case1"]
-    fig = plot.convergence(r)
+    fig = plot.convergence(r, ftsc.theory.settling_time_bound(r))
     assert len(fig.axes) == 4
     assert all(ax.get_yscale() == "log" for ax in fig.axes)
     assert fig.axes[0].get_title() == "position group" and fig.axes[1].get_title() == "attitude group"
@@ -161,6 +161,13 @@ def test_convergence_figure(paper_runs):
     # T_r of x, y, z lies past the run: written as text instead
     texts = [t.get_text() for t in fig.axes[2].texts]
     assert any("beyond the run" in t and "10.95" in t for t in texts)
+    # the rows of bound_rows draw the same figure
+    same = plot.convergence(r, rows)
+    assert [ln.get_xdata()[0] for ln in same.axes[1].get_lines() if ln.get_linestyle() not in ("-", "None")] == [
+        ln.get_xdata()[0] for ln in fig.axes[1].get_lines() if ln.get_linestyle() not in ("-", "None")
+    ]
+    with pytest.raises(ValueError, match="one row per channel"):
+        plot.convergence(r, rows[:3])
 
 
 def test_overview_and_simresult_plot(paper_runs):

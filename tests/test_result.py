@@ -33,8 +33,17 @@ def test_to_pandas(paper_runs):
     np.testing.assert_array_equal(df["rotor_speed.4"].to_numpy(), r.rotor_speed[:, 3])
     np.testing.assert_array_equal(df["sliding.theta"].to_numpy(), r.sliding[:, 4])
     assert df.shape[1] == 47
-    m = r.metrics_frame()
+    m = r.metrics_table().to_pandas()
     assert m.loc["IAE"].iloc[0] == r.metrics["IAE"][0]
+
+
+def test_metrics_table(paper_runs):
+    r = paper_runs["case2"]
+    tab = r.metrics_table()
+    assert tab.index == ("IAE", "ISE", "ITAE", "final_error", "overshoot", "settling_time", "effort", "chattering")
+    assert tab.columns == ("x/Ux", "y/Uy", "z/Uz", "phi/tau_x", "theta/tau_y", "psi/tau_z")
+    assert tab["ITAE", "y/Uy"] == r.metrics["ITAE"][1]
+    assert tab["chattering", "psi/tau_z"] == r.metrics["chattering"][5]
 
 
 def test_save_load_round_trip_and_rerun(tmp_path, paper_runs):

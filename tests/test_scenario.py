@@ -217,3 +217,86 @@ def test_random_garbage_never_escapes_as_anything_but_config_error():
         except ConfigError:
             continue
         ftsc.simulate(sc.replace({"simulation.duration": min(sc["simulation.duration"], 0.05), "simulation.dt": 1e-3}))
+
+
+# --- names (docs/semantics.md §24) ----------------------------------------------------------
+def test_a_toml_file_without_a_name_is_named_after_its_stem(tmp_path):
+    path = tmp_path / "gusty.toml"
+    path.write_text("[simulation]\nduration = 0.2\n", encoding="utf-8")
+    for sc in (Scenario.from_toml(path), ftsc.scenario.as_scenario(path), ftsc.scenario.as_scenario(str(path))):
+        assert sc.name == "gusty" and sc["description"] == ""
+    assert ftsc.simulate(path).name == "gusty"
+    # a name in the file wins; a description is kept
+    named = tmp_path / "other.toml"
+    named.write_text('name = "mine"\ndescription = "my run"\n', encoding="utf-8")
+    assert Scenario.from_toml(named).name == "mine" and Scenario.from_toml(named)["description"] == "my run"
+
+
+def test_a_dict_or_text_without_a_name_is_named_scenario():
+    for sc in (Scenario({}), Scenario.from_dict({"simulation": {"duration": 1.0}}), Scenario.from_toml_string("")):
+        assert sc.name == "scenario" and sc["description"] == ""
+
+
+# --- kind changes (docs/semantics.md §24) ---------------------------------------------------
+# the defaults as docs/semantics.md §7, §11, §14 and docs/references.md list them
+FILTER = {"omega": 50.0, "zeta": 1.0}
+TSMC_POSITION = {"alpha": 1.5, "beta": 0.1, "q_over_p": 0.8, "k1": 1.0, "k2": 0.5, "e_min": 1e-6}
+PID_ATTITUDE = {"kp": 100.0, "ki": 0.0, "kd": 20.0}
+HELIX = {"kind": "helix", "center": [0.0, 0.0, 2.0], "radius": 1.0, "omega": 0.5, "phase": 0.0, "climb_rate": 0.0,
+         "yaw": 0.0, "yaw_rate": 0.0, "yaw_mode": "constant"}  # fmt: skip
+# a Case I with its own filter and reference: what a kind change must not keep
+TUNED = Scenario.builtin("case1").replace({"controller.filter.omega": 30.0, "controller.position.alpha": 1.2,
+                                           "reference.position": [1.0, 1.0, 1.0], "simulation.duration": 0.2})  # fmt: skip
+
+
+def _same_table(got: dict, want: dict) -> None:
+    assert set(got) == set(want)
+    for k, v in want.items():
+        assert got[k] == (v if isinstance(v, str) else pytest.approx(v)), k
+
+
+def test_kind_in_a_dict_or_toml_takes_that_kinds_defaults():
+    sc = Scenario({"controller": {"kind": "tsmc", "position": {"k2": 0.7}}, "reference": {"kind": "helix", "radius": 2.0}})
+    _same_table(sc["controller.position"], {**TSMC_POSITION, "k2": 0.7})
+    _same_table(sc["controller.filter"], FILTER)
+    _same_table(sc["reference"], {**HELIX, "radius": 2.0})
+    text = '[controller]\nkind = "pid"\n[controller.filter]\nzeta = 0.8\n[reference]\nkind = "circle"\n'
+    toml = Scenario.from_toml_string(text)
+    _same_table(toml["controller.attitude"], PID_ATTITUDE)
+    _same_table(toml["controller.filter"], {**FILTER, "zeta": 0.8})
+    assert {k: v for k, v in toml["reference"].items() if k != "kind"} == {k: v for k, v in HELIX.items() if k != "kind"}
+
+
+def test_replace_with_a_new_kind_replaces_the_whole_table():
+    tsmc = TUNED.replace({"controller.kind": "tsmc"})
+    _same_table(tsmc["controller.position"], TSMC_POSITION)
+    _same_table(tsmc["controller.filter"], FILTER)  # the filter too: the tuned 30 rad/s is gone
+    helix = TUNED.replace({"reference.kind": "helix"})
+    _same_table(helix["reference"], HELIX)
+    # the other fields of the same call land on the new table, in any order
+    for changes in ({"controller.kind": "pid", "controller.filter.omega": 40.0, "controller.attitude.kd": 25.0},
+                    {"controller.attitude.kd": 25.0, "controller.filter.omega": 40.0, "controller.kind": "pid"}):  # fmt: skip
+        pid = TUNED.replace(changes)
+        _same_table(pid["controller.attitude"], {**PID_ATTITUDE, "kd": 25.0})
+        _same_table(pid["controller.filter"], {**FILTER, "omega": 40.0})
+    both = TUNED.replace(reference__radius=3.0, reference__kind="helix")
+    _same_table(both["reference"], {**HELIX, "radius": 3.0})
+
+
+def test_setting_the_current_kind_changes_nothing():
+    assert TUNED.replace({"controller.kind": "ftsc", "reference.kind": "constant"}) == TUNED
+    helix = TUNED.replace({"reference.kind": "helix", "reference.radius": 2.5})
+    # "circle" is "helix": the same kind, so the radius stays
+    assert helix.replace({"reference.kind": "circle"})["reference.radius"] == 2.5
+    with pytest.raises(ConfigError, match=r"^controller.kind = 'fsmc': must be one of"):
+        TUNED.replace({"controller.kind": "fsmc"})
+
+
+def test_simulate_overrides_change_kinds_the_same_way():
+    res = ftsc.simulate(TUNED, {"reference.kind": "helix", "reference.climb_rate": 0.2})
+    _same_table(res.scenario["reference"], {**HELIX, "climb_rate": 0.2})
+    # the run flew the helix: P_d(0) = center + radius [1, 0, 0]
+    np.testing.assert_allclose(res.position_ref[0], [1.0, 0.0, 2.0], atol=1e-12)
+    pid = ftsc.simulate(TUNED, controller__kind="pid")
+    _same_table(pid.scenario["controller.filter"], FILTER)
+    assert pid.scenario["controller.kind"] == "pid"

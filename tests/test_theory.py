@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from ftsc import theory
+from ftsc import Table, theory
 
 
 def _sig(x: float, a: float) -> float:
@@ -56,7 +56,7 @@ def test_lemma_is_tight_for_the_equality():
 @pytest.mark.parametrize("gains", [(0.2, 5, 7, 1.0), (0.5, 5, 7, 1.0), (0.3, 3, 5, 2.0)])
 def test_reaching_bound_is_the_ideal_reaching_time(s0, gains):
     """In the ideal design ṡ = −sig(s/τ, r/p) − k_n s, for which V = s²/2 obeys (30)
-    with equality — so T_r1 (with the 2^((r+p)/(2p)) of SPEC §13, not the paper's
+    with equality — so T_r1 (with the 2^((r+p)/(2p)) of docs/semantics.md §13, not the paper's
     2^(r/p)) is exactly when s reaches 0."""
     tau, r, p, kn = gains
     t_hit = _zero_time(lambda s: -_sig(s / tau, r / p) - kn * s, s0)
@@ -93,46 +93,53 @@ def test_entry_time():
 
 
 def test_table_for_case1(paper_runs):
-    pd = pytest.importorskip("pandas")
     r = paper_runs["case1"]
-    df = theory.settling_time_bound(r)
-    assert isinstance(df, pd.DataFrame)
-    assert list(df.index) == ["x", "y", "z", "phi", "theta", "psi"]
-    np.testing.assert_allclose(df["s0"], r.sliding[0])
-    np.testing.assert_allclose(df["e0"], r.error[0])
-    np.testing.assert_allclose(df["T_r"], df["T_r1"] + df["T_r2"])
+    tab = theory.settling_time_bound(r)
+    assert isinstance(tab, Table)
+    assert tab.index == ("x", "y", "z", "phi", "theta", "psi") and tab.index_name == "channel"
+    np.testing.assert_allclose(tab["s0"], r.sliding[0])
+    np.testing.assert_allclose(tab["e0"], r.error[0])
+    np.testing.assert_allclose(tab["T_r"], tab["T_r1"] + tab["T_r2"])
     # position channels use the position gains: x from its own formula
-    g = theory.ftsc_gains(r)["position"]
-    assert df.loc["x", "T_r1"] == pytest.approx(theory.reaching_time_bound(r.sliding[0, 0], g["tau"], g["r"], g["p"], g["kn"]))
-    assert df.loc["x", "T_r2"] == pytest.approx(theory.manifold_time_bound(r.error[0, 0], g["alpha"], g["beta"], g["gamma"]))
+    g = r.scenario["controller.position"]
+    assert tab["x", "T_r1"] == pytest.approx(theory.reaching_time_bound(r.sliding[0, 0], g["tau"], g["r"], g["p"], g["kn"]))
+    assert tab["x", "T_r2"] == pytest.approx(theory.manifold_time_bound(r.error[0, 0], g["alpha"], g["beta"], g["gamma"]))
     # simulated entry: inside the band from t_e on, outside just before
-    for k, ch in enumerate(df.index):
-        te, band = df.loc[ch, "t_e"], df.loc[ch, "e_band"]
+    for k, ch in enumerate(tab.index):
+        te, band = tab[ch, "t_e"], tab[ch, "e_band"]
         assert band == pytest.approx(1e-3 * abs(r.error[0, k]))
         after = r.t >= te
         assert np.all(np.abs(r.error[after, k]) <= band)
         assert abs(r.error[np.flatnonzero(after)[0] - 1, k]) > band
         # the status says which way it goes, nothing clipped
-        assert df.loc[ch, "s_status"] == ("within bound" if df.loc[ch, "t_s"] <= df.loc[ch, "T_r1"] else "exceeds bound")
-        assert df.loc[ch, "e_status"] == ("within bound" if df.loc[ch, "t_e"] <= df.loc[ch, "T_r"] else "exceeds bound")
+        assert tab[ch, "s_status"] == ("within bound" if tab[ch, "t_s"] <= tab[ch, "T_r1"] else "exceeds bound")
+        assert tab[ch, "e_status"] == ("within bound" if tab[ch, "t_e"] <= tab[ch, "T_r"] else "exceeds bound")
     # the finding the report states: (25) as printed does not reach s = 0 within T_r1
-    assert (df["s_status"] == "exceeds bound").all()
-    # the same from a scenario name (simulated inside), wider band
-    wide = theory.settling_time_bound("case1", rel_band=1e-2)
-    np.testing.assert_allclose(wide["T_r1"], df["T_r1"])
-    assert np.all(wide["t_e"] <= df["t_e"])
+    assert np.all(tab["s_status"] == "exceeds bound")
+    # a wider band: same bounds, earlier entries
+    wide = theory.settling_time_bound(r, rel_band=1e-2)
+    np.testing.assert_allclose(wide["T_r1"], tab["T_r1"])
+    assert np.all(wide["t_e"] <= tab["t_e"])
+    assert wide.attrs == {"epsilon": [0.0] * 6, "rel_band": 1e-2, "abs_band": 1e-6}
+
+
+def test_takes_a_result_only():
+    with pytest.raises(TypeError, match=r"takes a SimResult, not str: simulate first"):
+        theory.settling_time_bound("case1")
+    with pytest.raises(TypeError, match=r"bound_rows\(\) takes a SimResult"):
+        theory.bound_rows({"controller": {"kind": "ftsc"}})
 
 
 def test_disturbed_run_needs_until(paper_runs):
     r = paper_runs["case2"]
     full = theory.settling_time_bound(r)
-    assert (full.loc[["x", "y", "z"], "e_status"] == "not settled").all()
+    assert np.all(full["e_status"][:3] == "not settled")
     before = theory.settling_time_bound(r, until=3.0)
-    assert before.loc["x", "t_e"] == pytest.approx(theory.settling_time_bound(paper_runs["case1"]).loc["x", "t_e"])
+    assert before["x", "t_e"] == pytest.approx(theory.settling_time_bound(paper_runs["case1"])["x", "t_e"])
     # an observer error bound per group
     eps = theory.settling_time_bound(paper_runs["case2-do"], epsilon={"position": 1.0}, until=3.0)
-    assert np.all(eps["T_r1"].iloc[:3] > before["T_r1"].iloc[:3])
-    np.testing.assert_allclose(eps["T_r1"].iloc[3:], before["T_r1"].iloc[3:])
+    assert np.all(eps["T_r1"][:3] > before["T_r1"][:3])
+    np.testing.assert_allclose(eps["T_r1"][3:], before["T_r1"][3:])
     with pytest.raises(ValueError):
         theory.settling_time_bound(r, epsilon={"pos": 1.0})
 
@@ -142,7 +149,15 @@ def test_not_for_other_controllers(paper_runs):
         theory.settling_time_bound(paper_runs["case1-tsmc"])
 
 
-def test_plain_rows_need_no_pandas(paper_runs):
+def test_plain_rows_are_the_tables_rows(paper_runs):
     rows = theory.bound_rows(paper_runs["case1"])
-    assert [r["channel"] for r in rows] == list(theory.CHANNELS)
-    assert theory.as_rows(theory.settling_time_bound(paper_runs["case1"])) == rows
+    assert [r["channel"] for r in rows] == ["x", "y", "z", "phi", "theta", "psi"]
+    assert theory.settling_time_bound(paper_runs["case1"]).rows() == rows
+
+
+def test_table_to_pandas(paper_runs):
+    pd = pytest.importorskip("pandas")
+    df = theory.settling_time_bound(paper_runs["case1"]).to_pandas()
+    assert isinstance(df, pd.DataFrame) and df.index.name == "channel"
+    assert df.loc["z", "e0"] == paper_runs["case1"].error[0, 2]
+    assert df.attrs["rel_band"] == 1e-3

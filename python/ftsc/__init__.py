@@ -8,19 +8,26 @@ A Rust core (plant, controllers, observers, RK4) behind a small Python front:
 array([2.001, 1.973, 2.008])
 >>> res.metrics["IAE"]                    # doctest: +SKIP
 
-See ``docs/scenario.md`` for the scenario format and SPEC.md for the semantics.
+See ``docs/scenario.md`` for the scenario format and ``docs/semantics.md`` for the
+semantics. The modules, from the bottom up (none imports one above it):
+``schema`` (what the core says about formats and results), ``errors``, ``table``,
+``labels``, ``distributions``, ``scenario``, ``metrics``, ``plot``, ``result``,
+``simulation``, ``theory``, ``montecarlo_result``, ``montecarlo``, ``report``,
+``cli``.
 """
 
 from __future__ import annotations
 
-from . import _core
+from . import _core, labels, metrics, plot, report, schema, theory
+from .distributions import Distribution, choice, normal, relative, uniform
 from .errors import ConfigError, DivergenceError, FtscError
+from .metrics import compare
+from .montecarlo import monte_carlo
+from .montecarlo_result import MonteCarloResult, load_montecarlo
 from .result import LABELS, SIGNALS, SimResult, load
 from .scenario import Scenario, scenarios
 from .simulation import simulate
-from .batch import MonteCarloResult, choice, load_montecarlo, monte_carlo, normal, relative, uniform
-from . import metrics, plot, report, theory
-from .metrics import compare
+from .table import Table
 
 __version__ = _core.__version__
 
@@ -29,6 +36,7 @@ __all__ = [
     "monte_carlo",
     "MonteCarloResult",
     "load_montecarlo",
+    "Distribution",
     "uniform",
     "normal",
     "relative",
@@ -38,10 +46,13 @@ __all__ = [
     "plot",
     "theory",
     "report",
+    "labels",
+    "schema",
     "Scenario",
     "scenarios",
     "SimResult",
     "load",
+    "Table",
     "SIGNALS",
     "LABELS",
     "ConfigError",

@@ -1,26 +1,53 @@
-"""Type stubs of the Rust extension module ``ftsc._core``."""
+"""Type stubs of the Rust extension module ``ftsc._core`` (rust/ftsc-py/src/lib.rs).
+
+Scenarios and variation lists cross as JSON text; results come back as numpy
+arrays. Errors are ``ftsc.errors.ConfigError`` and ``ftsc.errors.DivergenceError``.
+"""
 
 from typing import Any
 
-import numpy as np
-import numpy.typing as npt
-
-SIGNALS: list[tuple[str, int]]
-N_COLUMNS: int
-CHANNELS: list[str]
-CONTROLS: list[str]
 __version__: str
 
 def simulate(scenario_json: str, record: bool = True) -> dict[str, Any]:
-    """Runs one scenario; returns ``{"data": (rows, N_COLUMNS) float64 array,
-    "metrics": {name: (6,) float64 array}, "steps": int}``. Raises
-    ``ftsc.errors.ConfigError`` or ``ftsc.errors.DivergenceError``."""
+    """Runs one scenario; with `record` false only the metrics are computed.
+    Returns ``{"data": (rows, 48) float64 array, "metrics": {name: (6,) float64
+    array}, "steps": int, "step": (6,) float64 array, "set_point": (6,) float64
+    array}``. Raises ``ConfigError`` or ``DivergenceError``."""
 
 def validate(scenario_json: str) -> str:
-    """Validates a scenario and returns its canonical JSON."""
+    """Validates a scenario; returns it as canonical JSON (every field present)."""
 
 def defaults() -> str:
-    """Default values as JSON: ``{"scenario", "controller": {"ftsc", "tsmc"}, "disturbance"}``."""
+    """Default values as JSON: ``{"scenario", "controller": {kind: table},
+    "reference": {kind: table}, "disturbance", "gust"}``."""
 
 def paper_scenario(name: str) -> str:
-    """One of the paper's runs as built in Rust, as JSON."""
+    """One of the paper's runs as built in Rust, as JSON; ``ConfigError`` for an unknown name."""
+
+def monte_carlo_chunk(
+    scenario_json: str,
+    vary_json: str,
+    seed: int,
+    start: int,
+    stop: int,
+    threads: int = 0,
+    trajectory_every: int = 0,
+) -> dict[str, Any]:
+    """Runs ``start..stop`` of a batch on `threads` threads (0: all cores), the GIL
+    released. Returns ``{"values": (m, n_vary) float64, "status": (m,) uint8,
+    "messages": list[str], "metrics": (m, 8, 6) float64, "trajectories":
+    (m, rows, 48) float64 or None}``."""
+
+def monte_carlo_sample(scenario_json: str, vary_json: str, seed: int, run: int) -> tuple[list[float], str | None, str]:
+    """Run `run`'s sampled values, its scenario as JSON (None if invalid) and the
+    reason it is invalid (empty otherwise)."""
+
+def check_vary(scenario_json: str, vary_json: str) -> None:
+    """Checks a list of variations against a scenario (paths, distribution
+    parameters); raises ``ConfigError`` naming the first bad one."""
+
+def schema() -> str:
+    """What the front needs to know about the format and the results, as JSON."""
+
+def record_rows(scenario_json: str) -> int:
+    """Number of rows the recording of a scenario has."""

@@ -67,7 +67,7 @@ def _vary(text: str) -> tuple[str, str]:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from ._core import __version__
 
     p = argparse.ArgumentParser(prog="ftsc", description="Finite-time synergetic control of quadrotors: simulate, compare, reproduce the paper.")
     p.add_argument("--version", action="version", version=f"ftsc {__version__}")
@@ -182,7 +182,7 @@ def _write_run(result: Any, out: Path) -> list[Path]:
 def _plot_run(result: Any, out: Path, formats: Sequence[str], dpi: int) -> list[Path]:
     import matplotlib.pyplot as plt
 
-    from . import plot
+    from . import plot, theory
 
     out.mkdir(parents=True, exist_ok=True)
     stem = _slug(result.name)
@@ -208,9 +208,9 @@ def _plot_run(result: Any, out: Path, formats: Sequence[str], dpi: int) -> list[
                               else "$\\hat D$ lumps the rigid-body and parameter model error; $d$ is the explicit disturbance only")
         figures.append(("disturbance", lambda: plot.disturbance(result, title=dtitle)))
     if sc["controller.kind"] == "ftsc" and result.success and sc["plant.model"] == "paper" and not plot._moving_reference(result):
-        # the SPEC §13 bounds are for model (4) and a set-point; on the rigid body,
-        # in wind or along a trajectory they do not apply, so they are not drawn
-        figures.append(("convergence", lambda: plot.convergence(result)))
+        # the bounds of docs/semantics.md §13 are for model (4) and a set-point; on the
+        # rigid body, in wind or along a trajectory they do not apply, so they are not drawn
+        figures.append(("convergence", lambda: plot.convergence(result, theory.settling_time_bound(result))))
     files: list[Path] = []
     for kind, make in figures:
         fig = make()
@@ -260,7 +260,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_montecarlo(args: argparse.Namespace) -> int:
     import contextlib
 
-    from .batch import monte_carlo
+    from .montecarlo import monte_carlo
 
     vary = dict(args.vary) if args.vary else None
     with contextlib.ExitStack() as stack:

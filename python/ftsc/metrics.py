@@ -1,15 +1,13 @@
-"""Run metrics (SPEC §12): signal-level functions, per-run metrics, and a
-side-by-side comparison of several runs.
-
-``ftsc.metrics(result)`` is :func:`metrics` (the module is callable);
-``ftsc.compare(results)`` is :func:`compare`.
+"""Run metrics (docs/semantics.md §12): signal-level functions, per-run metrics,
+and a side-by-side comparison of several runs.
 
 The core computes the full-run metrics online (``SimResult.metrics``);
-:func:`metrics` returns those, or recomputes them in NumPy from the recorded
-signals — over the whole run or over a window ``t >= t_from`` (for example the
-IAE after a disturbance switches on at t = 3 s).
+:func:`compute` (also :meth:`ftsc.SimResult.compute_metrics`) returns those, or
+recomputes them in NumPy from the recorded signals — over the whole run or over a
+window ``t >= t_from`` (for example the IAE after a disturbance switches on at
+t = 3 s). :func:`compare` (``ftsc.compare``) tabulates several runs.
 
-Conventions (the same as the core's, SPEC §12):
+Conventions (the same as the core's, docs/semantics.md §12):
 
 - Integrals (IAE = ∫|e|, ISE = ∫e², ITAE = ∫t|e|, effort = ∫U²) use the trapezoid
   rule on the recorded samples. In a window, the integral runs over the recorded
@@ -25,8 +23,8 @@ Conventions (the same as the core's, SPEC §12):
   percentage. ``NaN`` for channels without a step (φ and θ, whose references come
   from the attitude command filter, references that are not set-points, and any
   channel whose step is zero).
-- ``settling_time`` is the time of the last sample with ``|y − y_set| > 0.02
-  |step|``; the window's start (0 for the full run) if there is none; ``NaN`` if
+- ``settling_time`` is the time of the last sample with ``|y − y_set| > band·|step|``
+  (the settling band, :data:`SETTLING_BAND`); the window's start (0 for the full run) if there is none; ``NaN`` if
   the last sample is outside the band or the channel has no step.
 - ``chattering`` is the total variation ``Σ |U_{k+1} − U_k|`` of each control. The
   core sums it over every integration step; recomputed here it is over the
@@ -37,14 +35,13 @@ Conventions (the same as the core's, SPEC §12):
 from __future__ import annotations
 
 import math
-import sys
-import types
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
 from . import schema
+from .table import Table
 
 __all__ = [
     "METRICS",
@@ -59,9 +56,8 @@ __all__ = [
     "settling_time",
     "total_variation",
     "step_sizes",
-    "metrics",
+    "compute",
     "compare",
-    "run_labels",
 ]
 
 #: Metric names, in the core's order; those over the control channels (Ux, Uy, Uz,
@@ -168,7 +164,7 @@ def settling_time(t: Any, e: Any, step: Any, band: float = SETTLING_BAND) -> np.
 
 def total_variation(u: Any) -> np.ndarray | float:
     """Total variation ``Σ_k |u_{k+1} − u_k|`` along the first axis: the
-    chattering index of SPEC §12 when `u` is sampled at every integration step."""
+    chattering index of docs/semantics.md §12 when `u` is sampled at every integration step."""
     _, u = _signal(None, u)
     out = np.sum(np.abs(np.diff(u, axis=0)), axis=0)
     return float(out) if u.ndim == 1 else out
@@ -199,15 +195,36 @@ def _window(t: np.ndarray, t_from: float | None, t_to: float | None) -> np.ndarr
     return mask
 
 
-def metrics(result: Any, t_from: float | None = None, t_to: float | None = None, *, recompute: bool = False) -> dict[str, np.ndarray]:
-    """The SPEC §12 metrics of a run, as ``{name: array(6)}`` (see :data:`METRICS`).
+def compute(
+    result: Any, t_from: float | None = None, t_to: float | None = None, *, recompute: bool = False
+) -> dict[str, np.ndarray]:
+    """The metrics of a run (docs/semantics.md §12), whole or over a window.
 
-    Without a window (and with ``recompute=False``) these are the core's full-run
-    metrics (``result.metrics``). With ``t_from`` and/or ``t_to`` — or with
-    ``recompute=True`` — they are computed in NumPy from the recorded samples in
-    ``t_from <= t <= t_to`` (module docstring: the conventions; the chattering
-    index then sums over the recorded samples, identical to the core's when
-    ``record_every = 1``).
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    t_from, t_to : float, optional
+        The window ``t_from <= t <= t_to`` of recorded samples; either end may be
+        left open.
+    recompute : bool
+        Without a window, recompute the full-run metrics in NumPy instead of
+        returning the core's.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``{name: array(6)}`` for every name of :data:`METRICS`, over the tracking
+        or the control channels. Without a window (and with ``recompute=False``)
+        copies of the core's full-run metrics (``result.metrics``); otherwise
+        computed from the recorded samples (module docstring: the conventions; the
+        chattering index then sums over the recorded samples, identical to the
+        core's when ``record_every = 1``).
+
+    Raises
+    ------
+    ValueError
+        When no recorded sample lies in the window.
     """
     if t_from is None and t_to is None and not recompute:
         return {k: np.array(v, dtype=np.float64) for k, v in result.metrics.items()}
@@ -233,27 +250,6 @@ def metrics(result: Any, t_from: float | None = None, t_to: float | None = None,
 
 
 # --- several runs --------------------------------------------------------------------
-def _short_label(result: Any) -> str:
-    sc = result.scenario
-    kind = str(sc["controller.kind"]).upper()
-    dos = [g for g in ("position", "attitude") if sc[f"observer.{g}.enabled"]]
-    return f"{kind} + DO" if dos else kind
-
-
-def run_labels(results: Sequence[Any]) -> list[str]:
-    """Short, distinct legend labels for runs: the controller (``FTSC``, ``TSMC``,
-    ``PID``; ``+ DO`` with an observer on) when that tells the runs apart, else the
-    run names (made unique with ``#2``, ``#3``, … if need be)."""
-    short = [_short_label(r) for r in results]
-    labels = short if len(set(short)) == len(short) else [r.name for r in results]
-    seen: dict[str, int] = {}
-    out = []
-    for lab in labels:
-        seen[lab] = seen.get(lab, 0) + 1
-        out.append(lab if seen[lab] == 1 else f"{lab} #{seen[lab]}")
-    return out
-
-
 def _as_runs(results: Any) -> list[tuple[str, Any]]:
     if isinstance(results, Mapping):
         return [(str(k), v) for k, v in results.items()]
@@ -269,17 +265,28 @@ def _as_runs(results: Any) -> list[tuple[str, Any]]:
     return out
 
 
-def compare(results: Any, metrics: Iterable[str] | None = None, t_from: float | None = None, t_to: float | None = None):
+def compare(
+    results: Any, metrics: Iterable[str] | None = None, t_from: float | None = None, t_to: float | None = None
+) -> Table:
     """Tabulates the metrics of several runs side by side.
 
-    `results` is a list of :class:`ftsc.SimResult` (columns named after the runs,
-    made unique if need be) or a dict ``{column name: result}``. Rows are
-    ``(metric, channel)`` — channels ``x, y, z, phi, theta, psi`` for the tracking
-    metrics, ``Ux, Uy, Uz, tau_x, tau_y, tau_z`` for ``effort`` and
-    ``chattering``. `t_from`/`t_to` select a window as in :func:`metrics`.
+    Parameters
+    ----------
+    results : SimResult, sequence of SimResult, or mapping of str to SimResult
+        The runs; columns are named after them (made unique with ``#2``, … if need
+        be), or after the keys of a mapping.
+    metrics : iterable of str, optional
+        Metric names (default: all of :data:`METRICS`, in order).
+    t_from, t_to : float, optional
+        A window, as in :func:`compute`.
 
-    Returns a pandas DataFrame with a ``(metric, channel)`` MultiIndex, or, when
-    pandas is not installed, a dict ``{(metric, channel): {run: value}}``.
+    Returns
+    -------
+    Table
+        Rows ``(metric, channel)`` (index levels ``"metric"``, ``"channel"``) —
+        the tracking channels for the tracking metrics, the control channels for
+        the control metrics — and one column per run. ``.to_pandas()`` gives a
+        DataFrame with a MultiIndex.
     """
     names = list(metrics) if metrics is not None else list(METRICS)
     unknown = [m for m in names if m not in METRICS]
@@ -288,30 +295,9 @@ def compare(results: Any, metrics: Iterable[str] | None = None, t_from: float | 
     runs = _as_runs(results)
     if not runs:
         raise ValueError("compare() needs at least one result")
-    per_run = {col: _metrics_module_fn(r, t_from, t_to) for col, r in runs}
-    first = runs[0][1]
-    rows: dict[tuple[str, str], dict[str, float]] = {}
-    for m in names:
-        chans = first.controls if m in CONTROL_METRICS else first.channels
-        for k, ch in enumerate(chans):
-            rows[(m, ch)] = {col: float(per_run[col][m][k]) for col, _ in runs}
-    try:
-        import pandas as pd
-    except ImportError:  # pragma: no cover - pandas is a test dependency
-        return rows
-    index = pd.MultiIndex.from_tuples(list(rows), names=["metric", "channel"])
-    return pd.DataFrame([list(v.values()) for v in rows.values()], index=index, columns=[c for c, _ in runs])
-
-
-_metrics_module_fn = metrics
-
-
-class _CallableModule(types.ModuleType):
-    """Lets ``ftsc.metrics(result)`` call :func:`metrics` while ``ftsc.metrics``
-    stays this module (``ftsc.metrics.compare``, ``ftsc.metrics.iae``, …)."""
-
-    def __call__(self, result: Any, t_from: float | None = None, t_to: float | None = None, *, recompute: bool = False) -> dict[str, np.ndarray]:
-        return _metrics_module_fn(result, t_from, t_to, recompute=recompute)
-
-
-sys.modules[__name__].__class__ = _CallableModule
+    per_run = {col: compute(r, t_from, t_to) for col, r in runs}
+    index = [(m, ch) for m in names for ch in schema.metric_channels(m)]
+    columns = {
+        col: np.concatenate([per_run[col][m] for m in names]) if names else np.zeros(0) for col, _ in runs
+    }
+    return Table(columns, index=index, index_name=("metric", "channel"))

@@ -17,14 +17,15 @@ function                   paper figure           panels
 :func:`trajectory`         Fig. 7                 3-D path
 :func:`path`               —                      flown vs reference path: top view, 3-D
 :func:`disturbance`        Fig. 12                d and its estimate D̂
-:func:`convergence`        (theory, SPEC §13)     |s|, |e| with the bounds
+:func:`convergence`        (theory, §13)          |s|, |e| with the bounds
 :func:`overview`           —                      one run, four panels (six with
                                                   actuator dynamics: rotor speeds, tilt)
 :func:`montecarlo`         —                      batch robustness: histograms, scatter
 =========================  =====================  =========================
 
 :func:`save` writes a figure as PNG (150 dpi by default) and/or vector PDF/SVG.
-matplotlib is imported on first use, so ``import ftsc`` stays light.
+matplotlib is imported on first use, so ``import ftsc`` stays light. Labels and
+units come from :mod:`ftsc.labels`; §13 is docs/semantics.md's.
 """
 
 from __future__ import annotations
@@ -37,7 +38,9 @@ from typing import Any
 
 import numpy as np
 
-from .metrics import run_labels
+from . import schema
+from .labels import TEX_LABELS, TEX_SYMBOLS, TIME_LABEL, column_label, panel_label, run_labels
+from .table import Table
 
 __all__ = [
     "position",
@@ -86,26 +89,10 @@ STYLE: dict[str, Any] = {
     "svg.hashsalt": "ftsc",
 }
 
-_TEX = {
-    "position": (r"$x$ [m]", r"$y$ [m]", r"$z$ [m]"),
-    "attitude": (r"$\phi$ [rad]", r"$\theta$ [rad]", r"$\psi$ [rad]"),
-    "virtual_control": (r"$U_x$ [m/s$^2$]", r"$U_y$ [m/s$^2$]", r"$U_z$ [m/s$^2$]"),
-    "torque": (r"$\tau_x$ [N$\cdot$m]", r"$\tau_y$ [N$\cdot$m]", r"$\tau_z$ [N$\cdot$m]"),
-    "disturbance": (
-        r"$d_x$ [m/s$^2$]",
-        r"$d_y$ [m/s$^2$]",
-        r"$d_z$ [m/s$^2$]",
-        r"$d_\phi$ [rad/s$^2$]",
-        r"$d_\theta$ [rad/s$^2$]",
-        r"$d_\psi$ [rad/s$^2$]",
-    ),
-    "sym_position": (r"$x$", r"$y$", r"$z$"),
-    "sym_attitude": (r"$\phi$", r"$\theta$", r"$\psi$"),
-    "sym_control": (r"$U_x$", r"$U_y$", r"$U_z$"),
-    "sym_torque": (r"$\tau_x$", r"$\tau_y$", r"$\tau_z$"),
-    "sym_dist": (r"x", r"y", r"z", r"\phi", r"\theta", r"\psi"),
-}
-TIME_LABEL = r"$t$ [s]"
+
+def _math(signal: str) -> tuple[str, ...]:
+    """The channel symbols of `signal` as inline math, for legends (``"$x$"``)."""
+    return tuple(f"${s}$" for s in TEX_SYMBOLS[signal])
 
 
 @contextlib.contextmanager
@@ -214,23 +201,23 @@ def _legend(fig: Any, ax: Any, ncols: int | None = None) -> None:
 
 def position(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "Position tracking", t_range=None, figsize=None):
     """Position tracking, x, y, z against the reference (paper Figs. 3 and 8)."""
-    return _stack(_runs(results, labels), "position", _TEX["position"], ref="position_ref", title=title, t_range=t_range, figsize=figsize)
+    return _stack(_runs(results, labels), "position", TEX_LABELS["position"], ref="position_ref", title=title, t_range=t_range, figsize=figsize)
 
 
 def attitude(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "Attitude convergence", t_range=None, figsize=None):
     """Attitude φ, θ, ψ against the filtered attitude reference (paper Figs. 4 and 9).
     φ_d and θ_d come from each run's own position loop, so they are drawn per run."""
-    return _stack(_runs(results, labels), "attitude", _TEX["attitude"], ref="attitude_ref", title=title, t_range=t_range, figsize=figsize)
+    return _stack(_runs(results, labels), "attitude", TEX_LABELS["attitude"], ref="attitude_ref", title=title, t_range=t_range, figsize=figsize)
 
 
 def position_control(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "Position controller outputs", t_range=None, figsize=None):
     """The position controller's outputs Ux, Uy, Uz (paper Figs. 5 and 10)."""
-    return _stack(_runs(results, labels), "virtual_control", _TEX["virtual_control"], ref=None, title=title, t_range=t_range, figsize=figsize)
+    return _stack(_runs(results, labels), "virtual_control", TEX_LABELS["virtual_control"], ref=None, title=title, t_range=t_range, figsize=figsize)
 
 
 def attitude_control(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "Attitude controller outputs", t_range=None, figsize=None):
     """The attitude controller's outputs τx, τy, τz (paper Figs. 6 and 11)."""
-    return _stack(_runs(results, labels), "torque", _TEX["torque"], ref=None, title=title, t_range=t_range, figsize=figsize)
+    return _stack(_runs(results, labels), "torque", TEX_LABELS["torque"], ref=None, title=title, t_range=t_range, figsize=figsize)
 
 
 def trajectory(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "3-D trajectory", figsize=None):
@@ -262,9 +249,9 @@ def trajectory(results: Any, labels: Sequence[str] | None = None, *, title: str 
         for k, tgt in enumerate(targets):
             ax.scatter(*tgt, color="0.15", marker="*", s=70, depthshade=False,
                        label=("end of reference" if moving else "set-point") if k == 0 else None)
-        ax.set_xlabel(_TEX["position"][0])
-        ax.set_ylabel(_TEX["position"][1])
-        ax.set_zlabel(_TEX["position"][2])
+        ax.set_xlabel(TEX_LABELS["position"][0])
+        ax.set_ylabel(TEX_LABELS["position"][1])
+        ax.set_zlabel(TEX_LABELS["position"][2])
         ax.legend(loc="upper left")
         if title:
             ax.set_title(title)
@@ -305,7 +292,7 @@ def _draw_path(ax: Any, runs: list[tuple[str, Any]], dims: tuple[int, ...], *, l
                    label="reference start" if k == 0 else None, **kw3)
         ax.scatter(*(ref[-1, d] for d in dims), color="0.15", marker="*", s=70, zorder=4,
                    label="reference end" if k == 0 else None, **kw3)
-    names = _TEX["position"]
+    names = TEX_LABELS["position"]
     ax.set_xlabel(names[dims[0]])
     ax.set_ylabel(names[dims[1]])
     if len(dims) == 3:
@@ -397,7 +384,7 @@ def disturbance(
     non-zero disturbance or estimate; or give indices / names
     (``"x"``, …, ``"psi"``)."""
     runs = _runs(results, labels)
-    names = ("x", "y", "z", "phi", "theta", "psi")
+    names = schema.CHANNELS
     if channels == "auto":
         chans = [0, 1, 2] + [
             k
@@ -421,7 +408,7 @@ def disturbance(
             for i, (lab, r) in enumerate(runs):
                 if _has_observer(r, group):
                     ax.plot(r.t, r.disturbance_estimate[:, k], color=COLORS[i % len(COLORS)], label=rf"$\hat D$ ({lab})", zorder=_zorder(i, n))
-            ax.set_ylabel(_TEX["disturbance"][k])
+            ax.set_ylabel(TEX_LABELS["disturbance"][k])
             _time_window(ax, runs, t_range)
         axes[-1, 0].set_xlabel(TIME_LABEL)
         _legend(fig, axes[0, 0])
@@ -430,18 +417,33 @@ def disturbance(
     return fig
 
 
-def convergence(result: Any, bounds: Any = None, *, title: str | None = None, figsize=None):
-    """|s| and |e| of one FTSC run on a log scale, per group (position left,
-    attitude right), with the theory bounds of SPEC §13 as dashed vertical lines —
-    T_r1 on the |s| panels, T_r = T_r1 + T_r2 on the |e| panels, a bound past the
-    end of the run written at the right edge — and the simulated entry into the
-    band (:func:`ftsc.theory.settling_time_bound`) as dots. `bounds` is that
-    function's table (computed from the run if omitted)."""
+def convergence(result: Any, bounds: Any, *, title: str | None = None, figsize=None):
+    """|s| and |e| of one FTSC run against the theory bounds.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    bounds : Table or list of dict
+        Its bounds: :func:`ftsc.theory.settling_time_bound` (a Table) or
+        :func:`ftsc.theory.bound_rows` (rows) of `result`. The figure draws what
+        it is given; the theory module computes it.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        |s| and |e| on a log scale, per group (position left, attitude right), the
+        bounds of docs/semantics.md §13 as dashed vertical lines — T_r1 on the |s|
+        panels, T_r = T_r1 + T_r2 on the |e| panels, a bound past the end of the
+        run written at the right edge — and the simulated entry into the band as
+        dots.
+    """
     from matplotlib.lines import Line2D
 
-    from . import theory
-
-    rows = theory.bound_rows(result) if bounds is None else theory.as_rows(bounds)
+    rows = bounds.rows() if isinstance(bounds, Table) else [dict(r) for r in bounds]
+    if len(rows) != len(schema.CHANNELS):
+        raise ValueError(f"bounds must have one row per channel ({len(schema.CHANNELS)}), not {len(rows)}")
+    syms = TEX_SYMBOLS["position"] + TEX_SYMBOLS["attitude"]
     t_end = float(result.t[-1])
     with style():
         fig, axes = _figure(2, 2, figsize=figsize or (7.2, 5.4), sharey="row")
@@ -459,7 +461,7 @@ def convergence(result: Any, bounds: Any = None, *, title: str | None = None, fi
                     c = CHANNEL_COLORS[j]
                     row = rows[k]
                     y = np.abs(signal[:, k])
-                    sym = _TEX["sym_dist"][k]
+                    sym = syms[k]
                     ax.semilogy(result.t, np.where(y > 0, y, np.nan), color=c, label=f"${tag}_{{{sym}}}$", linewidth=1.0)
                     tb = float(row[bcol])
                     if np.isfinite(tb) and tb <= t_end:
@@ -478,7 +480,7 @@ def convergence(result: Any, bounds: Any = None, *, title: str | None = None, fi
             axes[0, col].set_title(f"{grp} group")
             axes[1, col].set_xlabel(TIME_LABEL)
         axes[0, 0].set_ylabel(r"$|s|$")
-        axes[1, 0].set_ylabel(r"$|e|$ [m] or [rad]")
+        axes[1, 0].set_ylabel(f"$|e|$ [{schema.UNITS['position'][0]}] or [{schema.UNITS['attitude'][0]}]")
         key = [
             Line2D([], [], color="0.2", linestyle=(0, (4, 2)), linewidth=0.9, label=r"theory bound ($T_{r1}$ for $|s|$, $T_r$ for $|e|$)"),
             Line2D([], [], color="0.2", marker="o", markersize=4, linestyle="none", label="simulated: enters the band and stays"),
@@ -508,16 +510,19 @@ def overview(result: Any, *, title: str | None = None, t_range=None, figsize=Non
     with style():
         fig, axes = _figure(3 if extra else 2, 2, figsize=figsize or ((9.0, 7.8) if extra else (9.0, 5.6)))
         panels = (
-            (axes[0, 0], r.position, r.position_ref, _TEX["sym_position"], "position [m]"),
-            (axes[0, 1], r.attitude, r.attitude_ref, _TEX["sym_attitude"], "attitude [rad]"),
-            (axes[1, 0], r.virtual_control, None, _TEX["sym_control"], r"virtual control [m/s$^2$]"),
-            (axes[1, 1], r.torque, None, _TEX["sym_torque"], r"torque [N$\cdot$m]"),
+            (axes[0, 0], "position", "position_ref"),
+            (axes[0, 1], "attitude", "attitude_ref"),
+            (axes[1, 0], "virtual_control", None),
+            (axes[1, 1], "torque", None),
         )
         psi_span = float(np.ptp(r.attitude[:, 2])) if len(r) else 0.0
         tilt_span = float(max(np.ptp(r.attitude[:, 0]), np.ptp(r.attitude[:, 1]))) if len(r) else 0.0
         split_yaw = psi_span > np.pi and psi_span > 4.0 * tilt_span
         yaw_ax = None
-        for ax, y, ref, syms, ylabel in panels:
+        for ax, signal, ref_signal in panels:
+            y = getattr(r, signal)
+            ref = getattr(r, ref_signal) if ref_signal else None
+            syms = _math(signal)
             for k in range(3):
                 c = CHANNEL_COLORS[k]
                 target = ax
@@ -527,11 +532,12 @@ def overview(result: Any, *, title: str | None = None, t_range=None, figsize=Non
                 target.plot(r.t, y[:, k], color=c, label=syms[k], linewidth=1.1)
                 if ref is not None:
                     target.plot(r.t, ref[:, k], color=c, linestyle=(0, (4, 2)), linewidth=0.9, alpha=0.8)
-            ax.set_ylabel(ylabel)
+            ax.set_ylabel(panel_label(signal))
             ax.legend(loc="best", ncols=3)
         if yaw_ax is not None:
-            axes[0, 1].set_ylabel(r"$\phi$, $\theta$ [rad]")
-            yaw_ax.set_ylabel(r"$\psi$ [rad] (right axis)", color=CHANNEL_COLORS[2])
+            phi, theta, _ = _math("attitude")
+            axes[0, 1].set_ylabel(f"{phi}, {theta} [{schema.UNITS['attitude'][0]}]")
+            yaw_ax.set_ylabel(f"{TEX_LABELS['attitude'][2]} (right axis)", color=CHANNEL_COLORS[2])
             yaw_ax.tick_params(axis="y", colors=CHANNEL_COLORS[2])
             yaw_ax.spines["right"].set_visible(True)
             yaw_ax.grid(False)
@@ -544,7 +550,7 @@ def overview(result: Any, *, title: str | None = None, t_range=None, figsize=Non
             sc = r.scenario
             ax = axes[2, 0]
             for k in range(4):
-                ax.plot(r.t, r.rotor_speed[:, k], color=COLORS[k], label=rf"$\omega_{k + 1}$", linewidth=1.0)
+                ax.plot(r.t, r.rotor_speed[:, k], color=COLORS[k], label=_math("rotor_speed")[k], linewidth=1.0)
             if sc["actuators.saturation"]:
                 for lim, name in ((sc["actuators.omega_min"], "min"), (sc["actuators.omega_max"], "max")):
                     ax.axhline(lim, color="0.3", linestyle=(0, (1, 2)), linewidth=0.9)
@@ -552,7 +558,7 @@ def overview(result: Any, *, title: str | None = None, t_range=None, figsize=Non
                 pad = 0.15 * max(hi - lo, 1.0)
                 ax.set_ylim(min(lo, sc["actuators.omega_min"]) - pad, max(hi, sc["actuators.omega_max"]) + pad)
                 ax.plot([], [], color="0.3", linestyle=(0, (1, 2)), linewidth=0.9, label="limits")
-            ax.set_ylabel(r"rotor speed [rad/s]")
+            ax.set_ylabel(panel_label("rotor_speed"))
             ax.legend(loc="best", ncols=5)
             ax = axes[2, 1]
             tilt = np.degrees(np.arccos(np.clip(np.cos(r.attitude[:, 0]) * np.cos(r.attitude[:, 1]), -1.0, 1.0)))
@@ -572,25 +578,6 @@ def overview(result: Any, *, title: str | None = None, t_range=None, figsize=Non
     return fig
 
 
-_FIELD_UNITS = {"m": "kg", "L": "m", "kF": r"N/(rad/s)$^2$", "kM": r"N$\cdot$m/(rad/s)$^2$", "Ix": r"kg$\cdot$m$^2$",
-                "Iy": r"kg$\cdot$m$^2$", "Iz": r"kg$\cdot$m$^2$", "g": r"m/s$^2$"}
-
-
-def _column_label(column: str) -> str:
-    """A Monte Carlo column with its unit where it is known: tracking metrics of the
-    position channels in m (IAE m·s, ISE m²·s, ITAE m·s²), of the attitude
-    channels in rad; settling time in s; vehicle and plant parameters in SI."""
-    parts = column.split(".")
-    if len(parts) == 2 and parts[0] in ("IAE", "ISE", "ITAE", "final_error", "overshoot", "settling_time"):
-        q = "m" if parts[1] in ("x", "y", "z") else "rad"
-        unit = {"IAE": f"{q}$\\cdot$s", "ISE": f"{q}$^2\\cdot$s", "ITAE": f"{q}$\\cdot$s$^2$", "final_error": q,
-                "overshoot": q, "settling_time": "s"}[parts[0]]
-        return f"{column} [{unit}]"
-    if len(parts) == 2 and parts[0] in ("plant", "vehicle") and parts[1] in _FIELD_UNITS:
-        return f"{column} [{_FIELD_UNITS[parts[1]]}]"
-    return column
-
-
 def montecarlo(result: Any, metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z"), against: str | None = None, *,
                bins: int = 40, title: str | None = None, figsize=None):
     """Robustness of a Monte Carlo batch (:class:`ftsc.MonteCarloResult`): a
@@ -606,18 +593,18 @@ def montecarlo(result: Any, metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z")
             x = x[np.isfinite(x)]
             ax = axes[0, j]
             ax.hist(x, bins=bins, color=CHANNEL_COLORS[j % len(CHANNEL_COLORS)], alpha=0.85)
-            ax.set_xlabel(_column_label(m))
+            ax.set_xlabel(column_label(m, tex_units=True))
             ax.set_ylabel("runs")
             if against:
                 ax = axes[1, j]
-                ax.scatter(result[against][ok], result[m][ok], s=6, color=CHANNEL_COLORS[j % len(CHANNEL_COLORS)], label="ok")
+                ax.scatter(result[against][ok], result[m][ok], s=6, color=CHANNEL_COLORS[j % len(CHANNEL_COLORS)], label=schema.OK)
                 bad = ~ok
                 if np.any(bad):
                     lo = np.nanmin(result[m][ok]) if np.any(ok) else 0.0
                     ax.scatter(result[against][bad], np.full(int(bad.sum()), lo), marker="x", s=14, color="0.2",
                                label=f"failed ({int(bad.sum())})")
-                ax.set_xlabel(_column_label(against))
-                ax.set_ylabel(_column_label(m))
+                ax.set_xlabel(column_label(against, tex_units=True))
+                ax.set_ylabel(column_label(m, tex_units=True))
                 ax.legend(loc="best")
         fig.suptitle(title or f"{result.scenario.name}: {len(result)} runs, seed {result.seed}, "
                      f"{result.failure_rate:.1%} failed")

@@ -25,9 +25,10 @@ from typing import Any
 
 import numpy as np
 
+from . import _core, schema
 from . import metrics as _metrics
 from . import theory as _theory
-from .metrics import METRICS, run_labels
+from .labels import CHANNEL_SYMBOLS, CONTROL_SYMBOLS, channel_unit, run_labels
 from .scenario import Scenario, scenarios
 from .simulation import simulate
 
@@ -36,7 +37,7 @@ __all__ = ["reproduce", "paper_runs", "Claim", "Reproduction", "T_DISTURBANCE", 
 #: Case II: the disturbance switches on at this time (s).
 T_DISTURBANCE = 3.0
 #: Case I: chattering is measured after this time (s), when both controllers have
-#: settled (their 2 % settling times are below 4 s), so the total variation of the
+#: settled (their settling times are below 4 s), so the total variation of the
 #: control is what it keeps doing at rest, not the 2 m transient.
 T_STEADY = 5.0
 #: "By a wide margin": TSMC's steady-state total variation over FTSC's, per channel.
@@ -45,8 +46,11 @@ CHATTER_RATIO = 10.0
 #: converges as dt → 0, a switching control's grows like 1/dt.
 DT_FINE = 5e-4
 
+#: The settling band, as the report writes it ("2 %").
+BAND = f"{100 * schema.SETTLING_BAND:g} %"
+
 RULES = {
-    1: "supported if FTSC's 2 % settling time is shorter than TSMC's on each of x, y, z",
+    1: f"supported if FTSC's {BAND} settling time is shorter than TSMC's on each of x, y, z",
     2: f"supported if, on every control channel, TSMC's total variation over t ≥ {T_STEADY:g} s "
     f"(at rest) is at least {CHATTER_RATIO:g}× FTSC's",
     3: f"supported if the IAE over t ≥ {T_DISTURBANCE:g} s is lower with the DO on each disturbed axis (x, y, z)",
@@ -56,20 +60,13 @@ CLAIMS = {
     2: "FTSC has no chattering, TSMC does (Case I)",
     3: "The disturbance observer gives better disturbance rejection (Case II)",
 }
-POSITION = ("x", "y", "z")
-CHANNELS = ("x", "y", "z", "phi", "theta", "psi")
-CONTROLS = ("Ux", "Uy", "Uz", "tau_x", "tau_y", "tau_z")
-_SYM = {"x": "x", "y": "y", "z": "z", "phi": "φ", "theta": "θ", "psi": "ψ", "Ux": "Ux", "Uy": "Uy", "Uz": "Uz", "tau_x": "τx", "tau_y": "τy", "tau_z": "τz"}
-_UNIT = {
-    "IAE": "m·s or rad·s",
-    "ISE": "m²·s or rad²·s",
-    "ITAE": "m·s² or rad·s²",
-    "final_error": "m or rad",
-    "overshoot": "m or rad",
-    "settling_time": "s",
-    "effort": "(m/s²)²·s or (N·m)²·s",
-    "chattering": "m/s² or N·m",
-}
+# channels in the order of docs/semantics.md §1: x, y, z, φ, θ, ψ; the controls
+# Ux, Uy, Uz, τx, τy, τz
+CHANNELS, CONTROLS = schema.CHANNELS, schema.CONTROLS
+POSITION = CHANNELS[:3]
+#: The yaw ψ: with x, y, z the channels that have a set-point step.
+YAW = CHANNELS[5]
+_SYM = {**CHANNEL_SYMBOLS, **CONTROL_SYMBOLS}
 
 
 def fine_name(run: str) -> str:
@@ -138,10 +135,9 @@ class _Book:
     def add(self, key: str, result: Any, windows: Sequence[float]) -> None:
         self.results[key] = result
         for t_from in (0.0, *windows):
-            m = _metrics.metrics(result) if t_from == 0.0 else _metrics.metrics(result, t_from=t_from)
-            for name in METRICS:
-                chans = CONTROLS if name in _metrics.CONTROL_METRICS else CHANNELS
-                for k, ch in enumerate(chans):
+            m = _metrics.compute(result) if t_from == 0.0 else _metrics.compute(result, t_from=t_from)
+            for name in schema.METRICS:
+                for k, ch in enumerate(schema.metric_channels(name)):
                     self.values[(key, name, ch, float(t_from))] = float(m[name][k])
 
     def __call__(self, run: str, metric: str, channel: str, t_from: float = 0.0) -> float:
@@ -180,27 +176,28 @@ def _claim1(book: _Book, case1: list[str], labels: dict[str, str]) -> Claim:
     f, t = "case1", "case1-tsmc"
     st = {r: [book(r, "settling_time", ch) for ch in POSITION] for r in (f, t)}
     ok = all(math.isfinite(a) and (math.isnan(b) or a < b) for a, b in zip(st[f], st[t]))
-    summary = "2 % settling time x/y/z: FTSC {} s vs TSMC {} s".format(
+    summary = f"{BAND} settling time x/y/z: " + "FTSC {} s vs TSMC {} s".format(
         "/".join(_fmt(v) for v in st[f]), "/".join(_fmt(v) for v in st[t])
     )
     rows = (
-        [("settling_time", ch, 0.0) for ch in (*POSITION, "psi")]
-        + [("IAE", ch, 0.0) for ch in (*POSITION, "psi")]
+        [("settling_time", ch, 0.0) for ch in (*POSITION, YAW)]
+        + [("IAE", ch, 0.0) for ch in (*POSITION, YAW)]
         + [("ITAE", ch, 0.0) for ch in POSITION]
-        + [("overshoot", ch, 0.0) for ch in (*POSITION, "psi")]
+        + [("overshoot", ch, 0.0) for ch in (*POSITION, YAW)]
     )
     c = Claim(1, CLAIMS[1], RULES[1], ok, summary, rows, list(case1))
     iae_ratio = [book(t, "IAE", ch) / book(f, "IAE", ch) for ch in POSITION]
     c.notes.append(f"FTSC's IAE on x, y, z is {min(iae_ratio):.2g}–{max(iae_ratio):.2g}× smaller than TSMC's.")
     step = _metrics.step_sizes(book.results[f])
-    for ch, k in (("x", 0), ("y", 1), ("z", 2), ("psi", 5)):
+    for ch in (*POSITION, YAW):
+        k = CHANNELS.index(ch)
         of, ot = book(f, "overshoot", ch), book(t, "overshoot", ch)
         if of > 0.01 * abs(step[k]) and of > ot:
-            unit = "rad" if ch == "psi" else "m"
+            unit = channel_unit(ch)
             c.notes.append(
                 f"Against FTSC: it overshoots {_SYM[ch]} by {of:.3g} {unit} ({100 * of / abs(step[k]):.1f} % of the step), TSMC by {ot:.2g} {unit}."
             )
-    sf, stt = book(f, "settling_time", "psi"), book(t, "settling_time", "psi")
+    sf, stt = book(f, "settling_time", YAW), book(t, "settling_time", YAW)
     if math.isfinite(sf) and math.isfinite(stt) and sf > stt:
         c.notes.append(f"Against FTSC: TSMC settles the yaw ψ slightly sooner ({_fmt(stt)} s vs {_fmt(sf)} s); the claim is about position tracking.")
     if "case1-pid" in case1:
@@ -219,7 +216,7 @@ def _claim2(book: _Book, labels: dict[str, str]) -> Claim:
     full = [book(t, "chattering", u) / book(f, "chattering", u) for u in CONTROLS]
     summary = (
         f"total variation at rest (t ≥ {T_STEADY:g} s): TSMC/FTSC ≥ {_fmt(min(ratios))}× on every control channel; "
-        f"chattering index over the whole run (SPEC §12): TSMC/FTSC {_fmt(min(full))}–{_fmt(max(full))}×"
+        f"chattering index over the whole run (docs/semantics.md §12): TSMC/FTSC {_fmt(min(full))}–{_fmt(max(full))}×"
     )
     fine = {r: fine_name(r) for r in (f, t)}
     rows = [("chattering", u, 0.0) for u in CONTROLS] + [("chattering", u, T_STEADY) for u in CONTROLS]
@@ -251,7 +248,7 @@ def _claim2(book: _Book, labels: dict[str, str]) -> Claim:
     phi_amp = float(np.max(np.abs(rt.attitude[rt.t >= T_STEADY, 0])))
     c.notes.append(f"TSMC's switching shows in the flight itself: a roll oscillation of ±{phi_amp:.2g} rad that persists to the end of the run (Fig. 4).")
     c.notes.append(
-        "The sign function of TSMC also switches *within* an RK4 step (the controller is evaluated at every stage, SPEC §9); "
+        "The sign function of TSMC also switches *within* an RK4 step (the controller is evaluated at every stage, docs/semantics.md §9); "
         "the recorded signals, taken at step starts, do not see that part (τz looks constant at rest), so the index is a lower bound for TSMC."
     )
     return c
@@ -279,7 +276,7 @@ def _claim3(book: _Book) -> Claim:
     c.notes.append(
         "Against a perfect rejection: with the DO (kd = 50) a residual remains on the sinusoidal axes — over the last 2 s "
         f"max |e| is {_fmt(amp[0])} / {_fmt(amp[1])} / {_fmt(amp[2])} m on x/y/z — because the observer lags a moving disturbance "
-        "(Fig. 12); y (4 sin 5t) stays outside the 2 % band, so its settling time is — (not settled)."
+        f"(Fig. 12); y (4 sin 5t) stays outside the {BAND} band, so its settling time is — (not settled)."
     )
     eff = [book(d, "effort", u, T_DISTURBANCE) / book(n, "effort", u, T_DISTURBANCE) for u in CONTROLS[:3]]
     more = [f"{_SYM[u]} ({_fmt(x)}×)" for u, x in zip(CONTROLS[:3], eff) if x > 1.05]
@@ -309,7 +306,7 @@ def _theory_section(rows: list[dict[str, Any]], run: str) -> str:
     exceed_s = [_SYM[r["channel"]] for r in rows if r["s_status"] == "exceeds bound"]
     exceed_e = [_SYM[r["channel"]] for r in rows if r["e_status"] == "exceeds bound"]
     lines = [
-        f"Run `{run}` (FTSC, no DO, so ε = 0). Bounds from SPEC §13 / the paper's (27), (31), (36) with V0 = s(0)²/2 and e(0)²/2; "
+        f"Run `{run}` (FTSC, no DO, so ε = 0). Bounds from docs/semantics.md §13 / the paper's (27), (31), (36) with V0 = s(0)²/2 and e(0)²/2; "
         "simulated times are the first time after which |s| (|e|) stays within 10⁻³ of its initial magnitude "
         "(`ftsc.theory.settling_time_bound`). Full precision in `theory.csv`.",
         "",
@@ -319,7 +316,7 @@ def _theory_section(rows: list[dict[str, Any]], run: str) -> str:
     if exceed_s:
         lines.append(
             f"**The simulated loop exceeds the reaching-time bound T_r1 on {', '.join(exceed_s)}.** The bound is for the ideal design, "
-            "where ṡ is what (23) asks; the paper's control law (25) — which the project runs as printed (SPEC Errata) — drops "
+            "where ṡ is what (23) asks; the paper's control law (25) — which the project runs as printed (docs/semantics.md, Errata) — drops "
             "α ė + βγ|e|^(γ−1) ė from ṡ, and the position group also sees the attitude loop's lag through the decoupling (5). "
             "So (31) is not a valid bound for the loop as simulated."
         )
@@ -383,8 +380,6 @@ def _report(
     figures: list[tuple[str, list[Path]]],
     out: Path,
 ) -> str:
-    from . import __version__
-
     runs_table = _table(
         ["run", "legend", "controller", "description"],
         [[f"`{r.name}`", labels[r.name], str(r.scenario["controller.kind"]), r.scenario["description"]] for g in groups.values() for r in g],
@@ -396,16 +391,16 @@ def _report(
     parts = [
         "# Reproduction: Chen, Wang & Hu, *Finite time synergetic control for quadrotor UAV with disturbance compensation*",
         "",
-        f"Generated by `ftsc reproduce` (ftsc {__version__}). Every number below is in `metrics.csv` "
+        f"Generated by `ftsc reproduce` (ftsc {_core.__version__}). Every number below is in `metrics.csv` "
         "(columns run, metric, channel, t_from, value; `t_from` > 0 marks a metric over t ≥ t_from only) or `theory.csv`.",
         "",
         "## Runs",
         "",
         runs_table,
         "",
-        "TSMC's gains are the SPEC defaults (SPEC §11): the paper gives none. "
+        "TSMC's gains are the defaults of docs/semantics.md §11: the paper gives none. "
         + ("The PID baseline is not in the paper; it is there for context only. " if "case1-pid" in labels else "")
-        + "All runs: dt = 1e-3 s, T = 10 s, RK4, initial state zero, set-point [2, 2, 2] m and ψ_d = 0.5 rad (SPEC §10).",
+        + "All runs: dt = 1e-3 s, T = 10 s, RK4, initial state zero, set-point [2, 2, 2] m and ψ_d = 0.5 rad (docs/semantics.md §10).",
         "",
         "## The paper's claims",
         "",
@@ -417,19 +412,20 @@ def _report(
         parts += [f"### Claim {c.number}: {c.statement} — **{c.verdict}**", "", f"Decision rule: {c.rule}.", ""]
         parts += [_claim_table(book, c, labels, ratio[c.number]), ""]
         parts += [f"- {n}" for n in c.notes] + [""]
-    parts += ["## Theory bounds against the simulation (SPEC §13)", "", _theory_section(theory_rows, "case1"), ""]
+    parts += ["## Theory bounds against the simulation (docs/semantics.md §13)", "", _theory_section(theory_rows, "case1"), ""]
     parts += ["## Figures", ""]
     for caption, paths in figures:
         png = next((p for p in paths if p.suffix == ".png"), paths[0])
         rel = os.path.relpath(png, out)
         parts += [f"**{caption}**", "", f"![{caption}]({rel})" if png.suffix in (".png", ".svg") else f"[{caption}]({rel})", ""]
     parts += [
-        "## Metric conventions (SPEC §12)",
+        "## Metric conventions (docs/semantics.md §12)",
         "",
         "IAE = ∫|e|, ISE = ∫e², ITAE = ∫t|e| (absolute t), effort = ∫U², trapezoid rule on the recorded grid; "
-        "`overshoot` is how far past the set-point the channel went, in m or rad (not %); `settling_time` is the last time |e| > 2 % of the step "
+        "`overshoot` is how far past the set-point the channel went, in m or rad (not %); "
+        f"`settling_time` is the last time |y − y_set| > {BAND} of the step "
         "(— if the run ends outside the band); `chattering` is the total variation Σ|U_{k+1} − U_k| of each control over every step. "
-        "Over a window t ≥ t_from the same definitions apply to the samples in the window (`ftsc.metrics.metrics(result, t_from=...)`). "
+        "Over a window t ≥ t_from the same definitions apply to the samples in the window (`ftsc.metrics.compute(result, t_from=...)`). "
         "φ and θ have no step reference (theirs come from the command filter), so they have no overshoot or settling time.",
         "",
     ]

@@ -10,8 +10,11 @@ from typing import Any
 
 import numpy as np
 
+from . import metrics as _metrics
 from . import schema
+from .plot import overview
 from .scenario import Scenario
+from .table import Table
 
 __all__ = ["SimResult", "load", "SIGNALS", "LABELS"]
 
@@ -24,7 +27,8 @@ class SimResult:
     ``position`` is ``(n, 3)``, …); see :data:`SIGNALS` and :data:`LABELS`.
 
     ``success`` is False for a run that diverged (it then holds what was recorded
-    before) and ``message`` says why; ``metrics`` maps a SPEC §12 metric name to an
+    before) and ``message`` says why; ``metrics`` maps a metric name
+    (docs/semantics.md §12) to an
     array over the channels ``x, y, z, φ, θ, ψ`` (``IAE``, ``ISE``, ``ITAE``,
     ``final_error``, ``overshoot``, ``settling_time``) or the controls
     ``Ux, Uy, Uz, τx, τy, τz`` (``effort``, ``chattering``).
@@ -79,7 +83,7 @@ class SimResult:
         self.step = np.full(6, np.nan) if step is None else np.asarray(step, dtype=np.float64).reshape(6)
         self.set_point = np.full(6, np.nan) if set_point is None else np.asarray(set_point, dtype=np.float64).reshape(6)
         self.success = bool(success)
-        self.message = message or ("ok" if success else "failed")
+        self.message = message or (schema.OK if success else "did not finish")
 
     @classmethod
     def _from_core(cls, raw: dict[str, Any], scenario: Scenario, success: bool = True, message: str = "") -> "SimResult":
@@ -100,7 +104,7 @@ class SimResult:
         return self.data.shape[0]
 
     def __repr__(self) -> str:
-        status = "ok" if self.success else f"FAILED: {self.message}"
+        status = schema.OK if self.success else f"FAILED: {self.message}"
         return f"<SimResult {self.name!r}: {len(self)} samples, t = 0…{self.t[-1] if len(self) else float('nan'):g} s, {status}>"
 
     # --- conversions --------------------------------------------------------------
@@ -115,12 +119,33 @@ class SimResult:
         df.attrs["scenario"] = self.scenario.name
         return df
 
-    def metrics_frame(self):
-        """The metrics as a DataFrame: rows are metrics, columns are channels."""
-        import pandas as pd
+    def compute_metrics(self, t_from: float | None = None, t_to: float | None = None) -> dict[str, np.ndarray]:
+        """The metrics over a window ``t_from <= t <= t_to`` of the recorded samples
+        (without one, copies of :attr:`metrics`); see :func:`ftsc.metrics.compute`.
 
-        rows = {k: v for k, v in self.metrics.items()}
-        return pd.DataFrame(rows, index=[f"{a}/{b}" for a, b in zip(self.channels, self.controls)]).T
+        Parameters
+        ----------
+        t_from, t_to : float, optional
+            The window; either end may be left open.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``{name: array(6)}`` per metric, over its channels.
+        """
+        return _metrics.compute(self, t_from, t_to)
+
+    def metrics_table(self) -> Table:
+        """The full-run metrics as a :class:`ftsc.table.Table`: one row per metric
+        (index ``"metric"``), one column per channel index ``"x/Ux"`` … ``"psi/tau_z"``
+        (the tracking channel of the tracking metrics, the control channel of the
+        control metrics)."""
+        names = [m for m in schema.METRICS if m in self.metrics]
+        columns = {
+            f"{a}/{b}": [float(self.metrics[m][k]) for m in names]
+            for k, (a, b) in enumerate(zip(self.channels, self.controls))
+        }
+        return Table(columns, index=names, index_name="metric")
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Writes the result, its metrics and its scenario to a ``.npz`` file that
@@ -141,10 +166,8 @@ class SimResult:
         return p
 
     def plot(self, **kwargs: Any):
-        """An overview figure (position, attitude, controls); see :mod:`ftsc.plot`."""
-        from . import plot
-
-        return plot.overview(self, **kwargs)
+        """An overview figure (position, attitude, controls): :func:`ftsc.plot.overview`."""
+        return overview(self, **kwargs)
 
 
 def load(path: str | os.PathLike[str]) -> SimResult:

@@ -1,10 +1,11 @@
 """Scenarios: loading (TOML, dict, built-in name), key checking and defaults,
-overrides, and writing back to TOML.
+overrides, kind changes, names, and writing back to TOML.
 
 Defaults come from the Rust core (one source of truth); this module merges user
 input onto them, rejects unknown keys with the closest valid key suggested, checks
 types, and hands the result to the core, which checks every value against
-SPEC.md. The format is documented in ``docs/scenario.md``.
+docs/semantics.md. The format is documented in ``docs/scenario.md``; the rules for
+names and kind changes are docs/semantics.md §24.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Union
 
-from . import _core, schema
+from . import _core, distributions, schema
 from ._toml import dumps as _toml_dumps
 from ._toml import tomllib
 from .errors import ConfigError
@@ -154,20 +155,40 @@ def _table_list(path: str, value: Any) -> list[dict[str, Any]]:
     return out
 
 
+#: Tables whose ``kind`` selects their keys, each with the defaults of every kind
+#: (``controller``, ``reference``): the core's defaults give one table per kind.
+_KINDED: tuple[str, ...] = tuple(
+    t
+    for t, per_kind in _DEFAULTS.items()
+    if f"{t}.kind" in schema.CHOICES and isinstance(per_kind, dict) and set(schema.CHOICES[f"{t}.kind"]) <= set(per_kind)
+)
+
+
+def _canonical_kind(table: str, kind: Any) -> str:
+    kind = _coerce(f"{table}.kind", "", kind)
+    return schema.ALIASES.get(f"{table}.kind", {}).get(kind, kind)
+
+
+def _switch_kind(data: dict[str, Any], table: str, kind: Any) -> None:
+    """docs/semantics.md §24, the one code path of every entry point (dict or TOML,
+    :meth:`Scenario.replace`, ``simulate`` overrides, ``ftsc run --set``): a new
+    kind replaces the whole `table` with that kind's defaults (for the controller,
+    ``controller.filter`` included); the kind it already has changes nothing. The
+    caller then applies the other fields it was given."""
+    new = _canonical_kind(table, kind)
+    if new != _canonical_kind(table, data[table]["kind"]):
+        data[table] = copy.deepcopy(_DEFAULTS[table][new])
+
+
 def resolve(user: Mapping[str, Any]) -> dict[str, Any]:
     """Merges `user` onto the defaults, checking keys and types (not values)."""
     if not isinstance(user, Mapping):
         raise _fail("scenario", user, "must be a table (dict)")
     base = copy.deepcopy(_DEFAULTS["scenario"])
-    ctrl = user.get("controller", {})
-    if isinstance(ctrl, Mapping) and "kind" in ctrl:
-        kind = _coerce("controller.kind", "", ctrl["kind"])
-        base["controller"] = copy.deepcopy(_DEFAULTS["controller"][kind])
-    ref = user.get("reference", {})
-    if isinstance(ref, Mapping) and "kind" in ref:
-        kind = _coerce("reference.kind", "", ref["kind"])
-        kind = schema.ALIASES["reference.kind"].get(kind, kind)
-        base["reference"] = copy.deepcopy(_DEFAULTS["reference"][kind])
+    for table in _KINDED:
+        given = user.get(table)
+        if isinstance(given, Mapping) and "kind" in given:
+            _switch_kind(base, table, given["kind"])
     _merge("", base, user)
     return base
 
@@ -210,7 +231,7 @@ class Scenario:
         montecarlo = data.pop("montecarlo", None)
         resolved = resolve(data)
         text = json.dumps(resolved)
-        _core.validate(text)  # value checks (SPEC §5 gains, positivity, ordering)
+        _core.validate(text)  # value checks (docs/semantics.md: gains, positivity, ordering)
         self._data = resolved
         self._json = text
         self._montecarlo = _montecarlo_table(self, montecarlo)
@@ -218,23 +239,21 @@ class Scenario:
     # --- constructors -----------------------------------------------------------
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "Scenario":
+        """A scenario from a dict of the TOML's shape; without ``name`` it is named
+        ``"scenario"``."""
         return cls(data)
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> "Scenario":
+        """A scenario from a TOML file; without ``name`` it is named after the
+        file's stem (``runs/gusty.toml`` → ``"gusty"``, docs/semantics.md §24)."""
         p = Path(path)
-        try:
-            with p.open("rb") as f:
-                data = tomllib.load(f)
-        except tomllib.TOMLDecodeError as e:
-            raise ConfigError(f"{p}: not valid TOML: {e}") from None
-        try:
-            return cls(data)
-        except ConfigError as e:
-            raise ConfigError(f"{p}: {e}") from None
+        with p.open("rb") as f:
+            return _from_toml_file(f, p.stem, str(p))
 
     @classmethod
     def from_toml_string(cls, text: str) -> "Scenario":
+        """A scenario from TOML text; without ``name`` it is named ``"scenario"``."""
         try:
             return cls(tomllib.loads(text))
         except tomllib.TOMLDecodeError as e:
@@ -278,23 +297,33 @@ class Scenario:
         return copy.deepcopy(node)
 
     def replace(self, overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> "Scenario":
-        """A copy with fields changed by path: ``{"controller.position.alpha": 2}``
-        or keyword arguments with ``__`` for dots (``controller__position__alpha=2``).
-        List elements are addressed by index (``"disturbance.0.amplitude"``)."""
+        """A copy with fields changed by path.
+
+        Parameters
+        ----------
+        overrides : mapping of str to value, optional
+            Field path → new value, ``{"controller.position.alpha": 2}``; list
+            elements by index (``"disturbance.0.amplitude"``).
+        **kwargs
+            The same with ``__`` for the dots (``controller__position__alpha=2``).
+
+        Notes
+        -----
+        A new ``controller.kind`` or ``reference.kind`` replaces the whole table
+        with that kind's defaults, then the other fields given are applied, in any
+        order; the kind a table already has changes nothing (docs/semantics.md §24).
+        """
         changes = dict(overrides or {})
         changes.update({k.replace("__", "."): v for k, v in kwargs.items()})
         data = self.to_dict()
-        kind = changes.get("controller.kind")
-        if kind is not None and kind != data["controller"]["kind"]:
-            # another controller has other gains: start from its defaults
-            kind = _coerce("controller.kind", "", kind)
-            fresh = copy.deepcopy(_DEFAULTS["controller"][kind])
-            fresh["filter"] = data["controller"]["filter"]
-            data["controller"] = fresh
+        kinds = {f"{t}.kind": t for t in _KINDED}
+        # kinds first, whatever the order given: the other fields land on the new table
+        for path, table in kinds.items():
+            if path in changes:
+                _switch_kind(data, table, changes[path])
         for path, value in changes.items():
-            if path in ("controller.kind",):
-                continue
-            _set_path(data, path, value)
+            if path not in kinds:
+                _set_path(data, path, value)
         return Scenario(data)
 
     def __eq__(self, other: object) -> bool:
@@ -315,7 +344,7 @@ _MONTECARLO_KEYS = ("n", "seed", "vary")
 
 def _montecarlo_table(sc: Scenario, table: Any) -> dict[str, Any]:
     """Checks a ``[montecarlo]`` table: ``n`` and ``seed`` integers, ``vary`` a table
-    of field path → distribution (see :mod:`ftsc.batch`)."""
+    of field path → distribution (see :mod:`ftsc.distributions`)."""
     if table is None:
         return {}
     if not isinstance(table, Mapping):
@@ -330,10 +359,8 @@ def _montecarlo_table(sc: Scenario, table: Any) -> dict[str, Any]:
                 raise _fail(f"montecarlo.{key}", value, "must be >= 0")
             out[key] = v
         else:
-            from .batch import parse_distribution, vary_spec
-
-            vary_spec(sc, value)  # paths and parameters
-            out[key] = {str(p): str(parse_distribution(f"montecarlo.vary.{p}", d)) for p, d in value.items()}
+            distributions.vary_spec(sc, value)  # paths, syntax and parameters
+            out[key] = {str(p): str(distributions.parse(f"montecarlo.vary.{p}", d)) for p, d in value.items()}
     return out
 
 
@@ -359,7 +386,21 @@ def _builtin(name: str) -> Scenario:
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise ConfigError(f"unknown scenario {name!r}{hint} (built-in: {', '.join(sorted(names))}; or give a path to a .toml file)")
     with entry.open("rb") as f:
-        return Scenario(tomllib.load(f))
+        return _from_toml_file(f, name, f"built-in scenario {name!r}")
+
+
+def _from_toml_file(f: Any, stem: str, where: str) -> Scenario:
+    """A scenario from an open binary TOML file; named `stem` unless it has a
+    ``name`` (docs/semantics.md §24). Errors name the file (`where`)."""
+    try:
+        data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{where}: not valid TOML: {e}") from None
+    data.setdefault("name", stem)
+    try:
+        return Scenario(data)
+    except ConfigError as e:
+        raise ConfigError(f"{where}: {e}") from None
 
 
 ScenarioLike = Union[str, os.PathLike, Scenario, Mapping[str, Any]]

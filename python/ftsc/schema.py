@@ -21,6 +21,7 @@ __all__ = [
     "METRICS",
     "CONTROL_METRICS",
     "STATUS",
+    "OK",
     "PLANT_OVERRIDES",
     "CHOICES",
     "ALIASES",
@@ -28,6 +29,8 @@ __all__ = [
     "FREE_LENGTH_LISTS",
     "SETTLING_BAND",
     "DIVERGENCE_LIMIT",
+    "BLOCK",
+    "MAX_RECORD_BYTES",
     "SYMBOLS",
     "UNITS",
     "LABELS",
@@ -49,6 +52,9 @@ METRICS: tuple[str, ...] = tuple(m["name"] for m in _SCHEMA["metrics"])
 CONTROL_METRICS: frozenset[str] = frozenset(m["name"] for m in _SCHEMA["metrics"] if m["over"] == "controls")
 #: Outcome of a run in a batch.
 STATUS: tuple[str, ...] = tuple(_SCHEMA["status"])
+#: The status of a run that finished: the core lists the statuses by their code,
+#: and code 0 is a finished run.
+OK: str = STATUS[0]
 #: Vehicle parameters that ``[plant]`` may override (model mismatch).
 PLANT_OVERRIDES: tuple[str, ...] = tuple(_SCHEMA["plant_overrides"])
 #: Allowed values of the string-valued fields (``*`` stands for a list index).
@@ -63,6 +69,10 @@ FREE_LENGTH_LISTS: tuple[str, ...] = tuple(_SCHEMA["free_length_lists"])
 SETTLING_BAND: float = float(_SCHEMA["settling_band"])
 #: A run has diverged when a state component is non-finite or exceeds this.
 DIVERGENCE_LIMIT: float = float(_SCHEMA["divergence_limit"])
+#: Runs per vector block of a metrics-only batch (docs/semantics.md §22).
+BLOCK: int = int(_SCHEMA["block"])
+#: The largest recording of one run, in bytes (docs/semantics.md §23).
+MAX_RECORD_BYTES: int = int(_SCHEMA["max_record_bytes"])
 
 #: Per signal, the symbol and the unit of each channel.
 SYMBOLS: dict[str, tuple[str, ...]] = {s["name"]: tuple(s["symbols"]) for s in _SCHEMA["signals"]}

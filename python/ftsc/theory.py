@@ -1,5 +1,5 @@
-"""Finite-time bounds of the FTSC design (SPEC §13; paper Lemma 3.1, (27), (31),
-(36)) next to the times the simulated loop actually takes.
+"""Finite-time bounds of the FTSC design (docs/semantics.md §13; paper Lemma 3.1,
+(27), (31), (36)) next to the times a simulated run actually takes.
 
 Lemma 3.1: if ``V̇ + a V + b V^g <= 0`` with ``a, b > 0``, ``0 < g < 1``, then V
 reaches 0 no later than
@@ -15,14 +15,17 @@ reaches 0 no later than
 
 These bound the *ideal* design, in which ``ṡ`` is exactly what (23) asks. The
 simulated loop runs (25) as printed, which drops ``α ė + βγ|e|^(γ−1) ė`` from
-``ṡ`` (SPEC Errata), so a simulated time can exceed its bound; the tables here
+``ṡ`` (docs/semantics.md, Errata), so a simulated time can exceed its bound; the tables here
 report both and say which way each channel goes. Nothing is clipped or hidden.
 
 Simulated times: the first recorded time after which ``|s|`` (resp. ``|e|``)
 stays inside the band ``max(rel_band·|x(0)|, abs_band)`` until the end of the
 run (defaults ``rel_band = 1e-3``, ``abs_band = 1e-6``); ``NaN`` if it is outside
 at the last sample. Note this differs from the 2 % ``settling_time`` metric
-(SPEC §12), a wider band on ``e`` only.
+(docs/semantics.md §12), a wider band on ``e`` only.
+
+The functions take a :class:`ftsc.SimResult`: the caller simulates
+(``theory.settling_time_bound(ftsc.simulate("case1"))``).
 """
 
 from __future__ import annotations
@@ -33,6 +36,10 @@ from typing import Any
 
 import numpy as np
 
+from . import schema
+from .result import SimResult
+from .table import Table
+
 __all__ = [
     "lemma_time",
     "reaching_time_bound",
@@ -41,11 +48,12 @@ __all__ = [
     "ftsc_gains",
     "settling_time_bound",
     "bound_rows",
-    "as_rows",
     "CHANNELS",
 ]
 
-CHANNELS: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi")
+#: The channels of the bounds, x … ψ (the tracking channels).
+CHANNELS: tuple[str, ...] = schema.CHANNELS
+# the gain group of each channel (docs/semantics.md §1: position, then attitude)
 _GROUP = ("position",) * 3 + ("attitude",) * 3
 
 
@@ -64,7 +72,7 @@ def lemma_time(a: float, b: float, g: float, v0: float) -> float:
 
 
 def reaching_time_bound(s0: float, tau: float, r: int, p: int, kn: float, epsilon: float = 0.0) -> float:
-    """``T_r1`` of (31) for one channel, from ``s(0)`` (SPEC §13)."""
+    """``T_r1`` of (31) for one channel, from ``s(0)`` (docs/semantics.md §13)."""
     a1 = 2.0 * kn
     a3 = (r + p) / (2.0 * p)
     a2 = (tau ** (-r / p) - epsilon) * 2.0 ** a3
@@ -113,8 +121,18 @@ def _epsilon(epsilon: Any) -> list[float]:
     return [float(v) for v in eps]
 
 
+def _check_result(result: Any, fn: str) -> None:
+    if not isinstance(result, SimResult):
+        raise TypeError(
+            f"theory.{fn}() takes a SimResult, not {type(result).__name__}: "
+            f"simulate first, e.g. theory.{fn}(ftsc.simulate({result!r}))"
+            if isinstance(result, str)
+            else f"theory.{fn}() takes a SimResult (from ftsc.simulate), not {type(result).__name__}"
+        )
+
+
 def bound_rows(
-    scenario: Any,
+    result: SimResult,
     epsilon: Any = 0.0,
     *,
     rel_band: float = 1e-3,
@@ -122,11 +140,19 @@ def bound_rows(
     until: float | None = None,
 ) -> list[dict[str, Any]]:
     """:func:`settling_time_bound` as a plain list of six row dicts (x … ψ), each
-    with a ``channel`` key; needs no pandas."""
-    from .result import SimResult
-    from .simulation import simulate
+    with a ``channel`` key.
 
-    result = scenario if isinstance(scenario, SimResult) else simulate(scenario)
+    Parameters
+    ----------
+    result : SimResult
+        An FTSC run; see :func:`settling_time_bound` for the other parameters.
+
+    Returns
+    -------
+    list of dict
+        ``[{"channel": "x", "s0": …, "T_r1": …, …}, …]``, one per channel.
+    """
+    _check_result(result, "bound_rows")
     gains = ftsc_gains(result)
     eps = _epsilon(epsilon)
     t = result.t
@@ -164,48 +190,51 @@ def bound_rows(
 
 
 def settling_time_bound(
-    scenario: Any,
+    result: SimResult,
     epsilon: Any = 0.0,
     *,
     rel_band: float = 1e-3,
     abs_band: float = 1e-6,
     until: float | None = None,
-):
+) -> Table:
     """Theory bounds and simulated convergence times per channel.
 
-    `scenario` is anything :func:`ftsc.simulate` takes (it is run once) or a
-    :class:`ftsc.SimResult` (used as is; its first sample gives ``s(0)``, ``e(0)``).
-    `epsilon` is the observer error bound ε of (29): a number, 6 numbers
-    (x … ψ) or ``{"position": ε_p, "attitude": ε_a}``; default 0, which is exact
-    without a DO and optimistic with one. `until` limits the simulated-time search
-    to ``t <= until`` (e.g. the disturbance onset in Case II). `rel_band` and
-    `abs_band` set the bands (module docstring).
+    Parameters
+    ----------
+    result : SimResult
+        An FTSC run (``ftsc.simulate(...)``); its first sample gives ``s(0)``, ``e(0)``.
+    epsilon : float, sequence of 6 floats, or mapping
+        The observer error bound ε of (29): a number, one per channel (x … ψ) or
+        ``{"position": ε_p, "attitude": ε_a}``; default 0, which is exact without a
+        DO and optimistic with one.
+    rel_band, abs_band : float
+        The bands of the simulated times (module docstring).
+    until : float, optional
+        Limits the simulated-time search to ``t <= until`` (e.g. the disturbance
+        onset in Case II).
 
-    Returns a pandas DataFrame indexed by channel (``x, y, z, phi, theta, psi``)
-    with columns ``s0, e0`` (initial values), ``T_r1, T_r2, T_r`` (bounds, s),
-    ``t_s`` (simulated time |s| enters its band and stays), ``t_e`` (same for
-    |e|), ``s_band, e_band`` and ``s_status, e_status``: ``"within bound"``,
-    ``"exceeds bound"`` or ``"not settled"`` (``t_s`` vs ``T_r1``, ``t_e`` vs
-    ``T_r``). Without pandas, a dict ``{channel: row dict}``.
+    Returns
+    -------
+    Table
+        Indexed by channel (``x, y, z, phi, theta, psi``, index ``"channel"``),
+        with columns ``s0, e0`` (initial values), ``T_r1, T_r2, T_r`` (bounds, s),
+        ``t_s`` (simulated time |s| enters its band and stays), ``t_e`` (same for
+        |e|), ``s_band, e_band`` and ``s_status, e_status``: ``"within bound"``,
+        ``"exceeds bound"`` or ``"not settled"`` (``t_s`` vs ``T_r1``, ``t_e`` vs
+        ``T_r``). ``attrs`` holds ``epsilon``, ``rel_band`` and ``abs_band``.
+
+    Raises
+    ------
+    TypeError
+        When `result` is not a :class:`ftsc.SimResult`.
+    ValueError
+        When the run's controller is not FTSC.
     """
-    rows = bound_rows(scenario, epsilon, rel_band=rel_band, abs_band=abs_band, until=until)
-    try:
-        import pandas as pd
-    except ImportError:  # pragma: no cover - pandas is a test dependency
-        return {r["channel"]: {k: v for k, v in r.items() if k != "channel"} for r in rows}
-    df = pd.DataFrame([{k: v for k, v in r.items() if k != "channel"} for r in rows], index=pd.Index(CHANNELS, name="channel"))
-    df.attrs.update({"epsilon": _epsilon(epsilon), "rel_band": rel_band, "abs_band": abs_band})
-    return df
-
-
-def as_rows(bounds: Any) -> list[dict[str, Any]]:
-    """The six rows (x … ψ) of a bounds table, whichever form it has (DataFrame,
-    dict by channel, or list of rows)."""
-    if hasattr(bounds, "iterrows"):
-        return [{"channel": str(ch), **row.to_dict()} for ch, row in bounds.iterrows()]
-    if isinstance(bounds, Mapping):
-        return [{"channel": ch, **bounds[ch]} for ch in CHANNELS]
-    return [dict(r) for r in bounds]
+    _check_result(result, "settling_time_bound")
+    rows = bound_rows(result, epsilon, rel_band=rel_band, abs_band=abs_band, until=until)
+    columns = {k: [r[k] for r in rows] for k in rows[0] if k != "channel"}
+    attrs = {"epsilon": _epsilon(epsilon), "rel_band": rel_band, "abs_band": abs_band}
+    return Table(columns, index=[r["channel"] for r in rows], index_name="channel", attrs=attrs)
 
 
 def _status(sim: float, bound: float) -> str:

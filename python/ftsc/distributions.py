@@ -1,0 +1,228 @@
+"""The distribution language of Monte Carlo batches: :class:`Distribution` and its
+constructors, the string and table forms of scenario files, and the list of
+variations the core takes.
+
+Written three ways, the same distribution:
+
+- in Python, ``ftsc.uniform(1, 2)``, ``ftsc.normal(0, 1, low=0)``,
+  ``ftsc.relative(0.2)``, ``ftsc.choice([5, 7, 9])``;
+- as a string, ``"uniform(1, 2)"``, ``"normal(0, 1, low=0)"``,
+  ``"relative(0.2)"`` (or ``"relative(±0.2)"``), ``"choice([5, 7, 9])"``;
+- as a table, ``{dist = "uniform", low = 1, high = 2}``.
+
+This module checks the syntax and the field paths (an unknown path gets the
+closest valid key suggested); the parameters (``low < high``, ``sd > 0``, …) are
+checked once, by the core (``_core.check_vary``), against docs/semantics.md §22.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from . import _core, schema
+from .errors import ConfigError
+
+__all__ = ["Distribution", "uniform", "normal", "relative", "choice", "parse", "vary_spec"]
+
+
+def _num(x: float) -> str:
+    # as the core prints numbers: integral values without a fraction ("2", not "2.0")
+    return str(int(x)) if x.is_integer() and abs(x) < 1e16 else repr(x)
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """How one scenario field is drawn; build one with :func:`uniform`,
+    :func:`normal`, :func:`relative` or :func:`choice` (or :func:`parse` a string
+    or table form). ``str()`` gives the string form of scenario files."""
+
+    dist: str
+    params: tuple[tuple[str, Any], ...]
+
+    def spec(self) -> dict[str, Any]:
+        """The core's JSON form, ``{"dist": "uniform", "low": 1.0, "high": 2.0}``."""
+        d: dict[str, Any] = {"dist": self.dist}
+        d.update({k: list(v) if isinstance(v, tuple) else v for k, v in self.params if v is not None})
+        return d
+
+    def __str__(self) -> str:
+        p = dict(self.params)
+        if self.dist == "uniform":
+            return f"uniform({_num(p['low'])}, {_num(p['high'])})"
+        if self.dist == "relative":
+            return f"relative({_num(p['fraction'])})"
+        if self.dist == "choice":
+            return f"choice([{', '.join(map(_num, p['values']))}])"
+        bounds = "".join(f", {k}={_num(p[k])}" for k in ("low", "high") if p.get(k) is not None)
+        return f"normal({_num(p['mean'])}, {_num(p['sd'])}{bounds})"
+
+
+def uniform(low: float, high: float) -> Distribution:
+    """Uniform on ``[low, high)``.
+
+    Parameters
+    ----------
+    low, high : float
+        The bounds; the core requires finite ``low < high``.
+    """
+    return Distribution("uniform", (("low", float(low)), ("high", float(high))))
+
+
+def normal(mean: float, sd: float, low: float | None = None, high: float | None = None) -> Distribution:
+    """Normal, optionally truncated to ``[low, high]`` (by rejection).
+
+    Parameters
+    ----------
+    mean, sd : float
+        Mean and standard deviation (``sd > 0``).
+    low, high : float, optional
+        Truncation bounds; either may be omitted.
+    """
+
+    def opt(x: float | None) -> float | None:
+        return None if x is None else float(x)
+
+    return Distribution("normal", (("mean", float(mean)), ("sd", float(sd)), ("low", opt(low)), ("high", opt(high))))
+
+
+def relative(fraction: float) -> Distribution:
+    """Uniform within ``±fraction`` of the field's nominal value.
+
+    Parameters
+    ----------
+    fraction : float
+        The half-width, relative to the nominal value (``0 <= fraction < 1``).
+    """
+    return Distribution("relative", (("fraction", float(fraction)),))
+
+
+def choice(values: Sequence[float]) -> Distribution:
+    """One of `values`, each equally likely.
+
+    Parameters
+    ----------
+    values : sequence of float
+        At least one value.
+    """
+    return Distribution("choice", (("values", tuple(float(v) for v in values)),))
+
+
+_FACTORIES = {"uniform": uniform, "normal": normal, "relative": relative, "choice": choice}
+
+
+def parse(field: str, spec: Any) -> Distribution:
+    """A :class:`Distribution` from any of its forms.
+
+    Parameters
+    ----------
+    field : str
+        The name used in error messages (``"montecarlo.vary.plant.m"``).
+    spec : Distribution, str or mapping
+        A distribution, a string such as ``"uniform(1, 2)"``, ``"normal(0, 1, low=0)"``,
+        ``"relative(0.2)"`` (or ``"relative(±0.2)"``), ``"choice([5, 7, 9])"``, or a
+        table ``{"dist": "uniform", "low": 1, "high": 2}``.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown distribution or a form that does not parse. Parameter values
+        are not checked here (see :func:`vary_spec`).
+    """
+    if isinstance(spec, Distribution):
+        return spec
+    try:
+        if isinstance(spec, str):
+            call = ast.parse(spec.replace("±", "").strip(), mode="eval").body
+            if not isinstance(call, ast.Call) or not isinstance(call.func, ast.Name):
+                raise ValueError("not a call")
+            name = call.func.id
+            args = [ast.literal_eval(a) for a in call.args]
+            kwargs = {k.arg: ast.literal_eval(k.value) for k in call.keywords}
+        elif isinstance(spec, Mapping):
+            kwargs = dict(spec)
+            name = kwargs.pop("dist", None)
+            args = []
+        else:
+            raise ValueError(f"a {type(spec).__name__}")
+        if name not in _FACTORIES:
+            raise ConfigError(f"{field} = {spec!r}: unknown distribution {name!r}; use one of {', '.join(_FACTORIES)}")
+        return _FACTORIES[name](*args, **kwargs)
+    except ConfigError:
+        raise
+    except (ValueError, TypeError, SyntaxError) as e:
+        raise ConfigError(
+            f"{field} = {spec!r}: not a distribution ({e}); write uniform(low, high), normal(mean, sd[, low, high]), "
+            "relative(fraction) or choice([v1, v2, ...])"
+        ) from None
+
+
+def _numbers(d: Distribution) -> list[float]:
+    return [x for _, v in d.params if v is not None for x in (v if isinstance(v, tuple) else (v,))]
+
+
+def _nominal(scenario: Any, path: str) -> Any:
+    parts = path.split(".")
+    if parts[0] == "plant" and len(parts) == 2 and parts[1] in schema.PLANT_OVERRIDES:
+        # an absent [plant] override's nominal is the [vehicle] value
+        return scenario[f"vehicle.{parts[1]}"]
+    return scenario[path]
+
+
+def _check_path(scenario: Any, path: str) -> None:
+    field = f"montecarlo.vary.{path}"
+    try:
+        nominal = _nominal(scenario, path)
+    except (KeyError, IndexError, ValueError, TypeError):
+        try:  # the scenario's own key checks name the bad key and suggest the closest
+            scenario.replace({path: 0.0})
+        except ConfigError as e:
+            raise ConfigError(f"{field}: {e}") from None
+        raise ConfigError(f"{field}: no such field") from None
+    if isinstance(nominal, bool) or not isinstance(nominal, (int, float)):
+        raise ConfigError(
+            f"{field}: {path} = {nominal!r} is not a number; "
+            "vary numeric fields only (arrays by index, e.g. initial.position.0)"
+        )
+
+
+def vary_spec(scenario: Any, vary: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The core's list of variations for `vary`, checked.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario the paths refer to.
+    vary : mapping of str to distribution
+        Field path → distribution in any form :func:`parse` takes.
+
+    Returns
+    -------
+    list of dict
+        ``[{"path": "plant.m", "dist": {"dist": "relative", "fraction": 0.2}}, …]``,
+        JSON-ready for ``_core.monte_carlo_chunk``.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown or non-numeric path (with the closest valid key suggested), a
+        form that does not parse, or parameters the core rejects
+        (``montecarlo.vary.vehicle.m = uniform(2, 1): uniform(low, high) needs finite low < high``).
+    """
+    if not isinstance(vary, Mapping):
+        raise ConfigError(f"montecarlo.vary = {vary!r}: must be a table of field path → distribution")
+    out = []
+    for path, spec in vary.items():
+        field = f"montecarlo.vary.{path}"
+        d = parse(field, spec)
+        _check_path(scenario, str(path))
+        if not all(math.isfinite(v) for v in _numbers(d)):
+            # JSON, the core's input, has no NaN or infinity: say so before encoding
+            raise ConfigError(f"{field} = {d}: the parameters must be finite numbers")
+        out.append({"path": str(path), "dist": d.spec()})
+    _core.check_vary(scenario.to_json(), json.dumps(out))
+    return out
