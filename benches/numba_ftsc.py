@@ -32,10 +32,10 @@ __all__ = ["run_case2_do", "run_batch_mass", "warmup", "case2_do_params"]
 
 # ---- parameter vector layout --------------------------------------------------
 _M, _G = 0, 1
-_A1, _B1 = 2, 5            # a1..a3 at 2..4, b1..b3 at 5..7
+_A1, _B1 = 2, 5  # a1..a3 at 2..4, b1..b3 at 5..7
 _KF, _KM, _L = 8, 9, 10
-_PD, _PSID = 11, 14        # P_d at 11..13, psi_d at 14
-_GP, _GA = 15, 21          # (alpha, beta, gamma, r/p, tau, kn) position / attitude
+_PD, _PSID = 11, 14  # P_d at 11..13, psi_d at 14
+_GP, _GA = 15, 21  # (alpha, beta, gamma, r/p, tau, kn) position / attitude
 _WC, _ZC = 27, 28
 _KDP, _KDA = 29, 30
 _NPRM = 31
@@ -53,19 +53,17 @@ def case2_do_params(m: float = 0.625):
     Ix, Iy, Iz = 2.3e-3, 2.4e-3, 2.6e-3
     prm = np.zeros(_NPRM)
     prm[_M], prm[_G] = m, 9.81
-    prm[_A1:_A1 + 3] = ((Iy - Iz) / Ix, (Iz - Ix) / Iy, (Ix - Iy) / Iz)
-    prm[_B1:_B1 + 3] = (1.0 / Ix, 1.0 / Iy, 1.0 / Iz)
+    prm[_A1 : _A1 + 3] = ((Iy - Iz) / Ix, (Iz - Ix) / Iy, (Ix - Iy) / Iz)
+    prm[_B1 : _B1 + 3] = (1.0 / Ix, 1.0 / Iy, 1.0 / Iz)
     prm[_KF], prm[_KM], prm[_L] = 2.103e-6, 2.091e-8, 0.1275
-    prm[_PD:_PD + 3] = (2.0, 2.0, 2.0)
+    prm[_PD : _PD + 3] = (2.0, 2.0, 2.0)
     prm[_PSID] = 0.5
-    prm[_GP:_GP + 6] = (1.5, 0.1, 0.8, 5.0 / 7.0, 0.2, 1.0)
-    prm[_GA:_GA + 6] = (2.0, 0.1, 0.8, 5.0 / 7.0, 0.5, 1.0)
+    prm[_GP : _GP + 6] = (1.5, 0.1, 0.8, 5.0 / 7.0, 0.2, 1.0)
+    prm[_GA : _GA + 6] = (2.0, 0.1, 0.8, 5.0 / 7.0, 0.5, 1.0)
     prm[_WC], prm[_ZC] = 50.0, 1.0
     prm[_KDP], prm[_KDA] = 50.0, 50.0
     # disturbance terms: channel, is_sine, amplitude, frequency, phase, t_on
-    dist = np.array([[0.0, 0.0, 2.0, 0.0, 0.0, 3.0],
-                     [1.0, 1.0, 4.0, 5.0, 0.0, 3.0],
-                     [2.0, 1.0, 3.0, 4.0, 0.0, 3.0]])
+    dist = np.array([[0.0, 0.0, 2.0, 0.0, 0.0, 3.0], [1.0, 1.0, 4.0, 5.0, 0.0, 3.0], [2.0, 1.0, 3.0, 4.0, 0.0, 3.0]])
     return prm, dist
 
 
@@ -108,8 +106,7 @@ def _rhs(t, x, prm, dist, dx, rec, want):
     Dp1 = x[17] + kdp * x[7]
     Dp2 = x[18] + kdp * x[8]
     # 3. position FTSC (21), (25): f = 0, B = I
-    al, be, ga, rp, ta, kn = (prm[_GP], prm[_GP + 1], prm[_GP + 2], prm[_GP + 3],
-                              prm[_GP + 4], prm[_GP + 5])
+    al, be, ga, rp, ta, kn = (prm[_GP], prm[_GP + 1], prm[_GP + 2], prm[_GP + 3], prm[_GP + 4], prm[_GP + 5])
     e0 = x[0] - prm[_PD]
     e1 = x[1] - prm[_PD + 1]
     e2 = x[2] - prm[_PD + 2]
@@ -150,8 +147,7 @@ def _rhs(t, x, prm, dist, dx, rec, want):
     f0 = a1 * q * r
     f1 = a2 * p * r
     f2 = a3 * p * q
-    al, be, ga, rp, ta, kn = (prm[_GA], prm[_GA + 1], prm[_GA + 2], prm[_GA + 3],
-                              prm[_GA + 4], prm[_GA + 5])
+    al, be, ga, rp, ta, kn = (prm[_GA], prm[_GA + 1], prm[_GA + 2], prm[_GA + 3], prm[_GA + 4], prm[_GA + 5])
     ea0 = x[3] - x[12]
     ea1 = x[4] - x[13]
     ea2 = x[5] - psi_r
@@ -275,8 +271,7 @@ def _initial_state(prm, x):
     """Zero initial plant state; xi(0) = cmd(0) with D^_p(0) = 0; z^(0) = -kd x2(0) = 0."""
     for i in range(22):
         x[i] = 0.0
-    al, be, ga, rp, ta, kn = (prm[_GP], prm[_GP + 1], prm[_GP + 2], prm[_GP + 3],
-                              prm[_GP + 4], prm[_GP + 5])
+    al, be, ga, rp, ta, kn = (prm[_GP], prm[_GP + 1], prm[_GP + 2], prm[_GP + 3], prm[_GP + 4], prm[_GP + 5])
     U = np.empty(3)
     for i in range(3):
         e = x[i] - prm[_PD + i]
@@ -311,8 +306,7 @@ def _rk4_step(t, x, dt, prm, dist, k1, k2, k3, k4, xs, dummy):
 def _simulate_recorded(prm, dist, dt, n):
     """Every step recorded: returns (t (n+1,), rec (n+1, _NREC))."""
     x = np.empty(22)
-    k1, k2, k3, k4, xs, dx = (np.empty(22), np.empty(22), np.empty(22), np.empty(22),
-                              np.empty(22), np.empty(22))
+    k1, k2, k3, k4, xs, dx = (np.empty(22), np.empty(22), np.empty(22), np.empty(22), np.empty(22), np.empty(22))
     dummy = np.empty(_NSIG)
     ts = np.empty(n + 1)
     rec = np.empty((n + 1, _NREC))
@@ -332,8 +326,7 @@ def _simulate_recorded(prm, dist, dt, n):
 def _simulate_metrics(prm, dist, dt, n, out):
     """No recording: out[0:3] = final P - P_d, out[3:6] = IAE of x, y, z (trapezoid)."""
     x = np.empty(22)
-    k1, k2, k3, k4, xs = (np.empty(22), np.empty(22), np.empty(22), np.empty(22),
-                          np.empty(22))
+    k1, k2, k3, k4, xs = (np.empty(22), np.empty(22), np.empty(22), np.empty(22), np.empty(22))
     dummy = np.empty(_NSIG)
     _initial_state(prm, x)
     iae0 = 0.0
@@ -366,7 +359,7 @@ def _batch(base_prm, dist, masses, dt, n):
     res = np.empty((nr, 6))
     for i in prange(nr):
         prm = base_prm.copy()
-        prm[_M] = masses[i]          # plant and controller mass (vehicle = plant)
+        prm[_M] = masses[i]  # plant and controller mass (vehicle = plant)
         out = np.empty(6)
         _simulate_metrics(prm, dist, dt, n, out)
         for j in range(6):
@@ -385,15 +378,15 @@ def run_case2_do(dt: float = 1e-3, duration: float = 10.0) -> dict:
         "attitude": rec[:, 3:6],
         "velocity": rec[:, 6:9],
         "attitude_rate": rec[:, 9:12],
-        "position_ref": rec[:, _R_PREF:_R_PREF + 3],
-        "attitude_ref": rec[:, _R_EREF:_R_EREF + 3],
-        "virtual_control": rec[:, _R_UP:_R_UP + 3],
+        "position_ref": rec[:, _R_PREF : _R_PREF + 3],
+        "attitude_ref": rec[:, _R_EREF : _R_EREF + 3],
+        "virtual_control": rec[:, _R_UP : _R_UP + 3],
         "thrust": rec[:, _R_UF],
-        "torque": rec[:, _R_TAU:_R_TAU + 3],
-        "rotor_speed": rec[:, _R_W:_R_W + 4],
-        "disturbance": rec[:, _R_D:_R_D + 6],
-        "disturbance_estimate": rec[:, _R_DH:_R_DH + 6],
-        "sliding": rec[:, _R_S:_R_S + 6],
+        "torque": rec[:, _R_TAU : _R_TAU + 3],
+        "rotor_speed": rec[:, _R_W : _R_W + 4],
+        "disturbance": rec[:, _R_D : _R_D + 6],
+        "disturbance_estimate": rec[:, _R_DH : _R_DH + 6],
+        "sliding": rec[:, _R_S : _R_S + 6],
     }
 
 
@@ -417,8 +410,7 @@ if __name__ == "__main__":  # timing report
 
     t0 = time.perf_counter()
     warmup()
-    print(f"compile: {time.perf_counter() - t0:.2f} s  (numba {numba.__version__}, "
-          f"{numba.get_num_threads()} threads)")
+    print(f"compile: {time.perf_counter() - t0:.2f} s  (numba {numba.__version__}, {numba.get_num_threads()} threads)")
     times = []
     for _ in range(20):
         t0 = time.perf_counter()

@@ -25,8 +25,10 @@ def main() -> None:
     res = ftsc.monte_carlo(base, n, seed=0, vary={"plant.m": ftsc.relative(0.2)}, progress=False)
     elapsed = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"{len(res)} runs of {duration:g} s in {elapsed:.1f} s ({len(res) / elapsed:.0f} runs/s); "
-          f"peak RSS {peak:.0f} MB (after import: {before:.0f} MB); table {sum(v.nbytes for v in res.table.values()) / 2**20:.1f} MB")
+    print(
+        f"{len(res)} runs of {duration:g} s in {elapsed:.1f} s ({len(res) / elapsed:.0f} runs/s); "
+        f"peak RSS {peak:.0f} MB (after import: {before:.0f} MB); table {sum(v.nbytes for v in res.table.values()) / 2**20:.1f} MB"
+    )
 
 
 if __name__ == "__main__":

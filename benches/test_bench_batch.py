@@ -76,5 +76,7 @@ def test_paired_speedup_over_numba(benchmark, numba_loop):
     benchmark.pedantic(pair, rounds=7, iterations=1, warmup_rounds=0)
     benchmark.extra_info["speedup_median"] = statistics.median(speedups)
     benchmark.extra_info["speedups"] = [round(x, 3) for x in speedups]
-    print(f"\nftsc / numba runs/s, paired rounds: median {statistics.median(speedups):.2f}x, "
-          f"each {', '.join(f'{x:.2f}' for x in speedups)}")
+    print(
+        f"\nftsc / numba runs/s, paired rounds: median {statistics.median(speedups):.2f}x, "
+        f"each {', '.join(f'{x:.2f}' for x in speedups)}"
+    )

@@ -138,14 +138,16 @@ class _Model:
             kind = term["kind"]
             if kind not in ("constant", "sine"):
                 raise ValueError(f"unknown disturbance kind {kind!r}")
-            self.dist.append((
-                _CHANNELS[term["channel"]],
-                kind == "sine",
-                float(term["amplitude"]),
-                float(term.get("frequency", 0.0)),
-                float(term.get("phase", 0.0)),
-                float(term.get("t_on", 0.0)),
-            ))
+            self.dist.append(
+                (
+                    _CHANNELS[term["channel"]],
+                    kind == "sine",
+                    float(term["amplitude"]),
+                    float(term.get("frequency", 0.0)),
+                    float(term.get("phase", 0.0)),
+                    float(term.get("t_on", 0.0)),
+                )
+            )
 
         # --- integration (§9) ------------------------------------------------------
         sim = sc["simulation"]
@@ -154,21 +156,36 @@ class _Model:
         self.record_every = int(sim["record_every"])
 
         ini = sc["initial"]
-        self.x0_plant = tuple(float(v) for v in (
-            list(ini["position"]) + list(ini["attitude"])
-            + list(ini["velocity"]) + list(ini["attitude_rate"])))
+        self.x0_plant = tuple(
+            float(v)
+            for v in (
+                list(ini["position"]) + list(ini["attitude"]) + list(ini["velocity"]) + list(ini["attitude_rate"])
+            )
+        )
 
     @staticmethod
     def _ftsc_gains(gd):
         # (alpha, beta, gamma, r/p, tau, kn); p and r may be ints or floats
-        return (float(gd["alpha"]), float(gd["beta"]), float(gd["gamma"]),
-                float(gd["r"]) / float(gd["p"]), float(gd["tau"]), float(gd["kn"]))
+        return (
+            float(gd["alpha"]),
+            float(gd["beta"]),
+            float(gd["gamma"]),
+            float(gd["r"]) / float(gd["p"]),
+            float(gd["tau"]),
+            float(gd["kn"]),
+        )
 
     @staticmethod
     def _tsmc_gains(gd):
         # (alpha, beta, q/p, k1, k2, e_min)
-        return (float(gd["alpha"]), float(gd["beta"]), float(gd["q_over_p"]),
-                float(gd["k1"]), float(gd["k2"]), float(gd["e_min"]))
+        return (
+            float(gd["alpha"]),
+            float(gd["beta"]),
+            float(gd["q_over_p"]),
+            float(gd["k1"]),
+            float(gd["k2"]),
+            float(gd["e_min"]),
+        )
 
 
 # ----------------------------------------------------------------------------
@@ -240,7 +257,7 @@ def decouple(Up, psi_d: float, m: float, g: float):
         phi_c = 0.0
     else:
         v = (m / UF) * (Ux * sp - Uy * cp)
-        if v > 1.0:          # clamp written out so that NaN propagates
+        if v > 1.0:  # clamp written out so that NaN propagates
             v = 1.0
         elif v < -1.0:
             v = -1.0
@@ -266,10 +283,12 @@ def speed_inverter(UF, tau, kF, kM, L):
     c = 1.0 / (4.0 * kF * kM * L)
     kML = kM * L
     kFL = kF * L
-    return (c * (kML * UF - 2.0 * kM * ty + kFL * tz),
-            c * (kML * UF + 2.0 * kM * tx - kFL * tz),
-            c * (kML * UF + 2.0 * kM * ty + kFL * tz),
-            c * (kML * UF - 2.0 * kM * tx - kFL * tz))
+    return (
+        c * (kML * UF - 2.0 * kM * ty + kFL * tz),
+        c * (kML * UF + 2.0 * kM * tx - kFL * tz),
+        c * (kML * UF + 2.0 * kM * ty + kFL * tz),
+        c * (kML * UF - 2.0 * kM * tx - kFL * tz),
+    )
 
 
 def rotor_forward(w2, kF, kM, L):
@@ -288,7 +307,7 @@ def actuators(UF, tau, M: _Model):
     if M.saturation or M.rotor_mismatch:
         UF_a, tau_a = rotor_forward(w2, M.pkF, M.pkM, M.pL)
     else:
-        UF_a, tau_a = UF, tuple(tau)   # saturation off, same rotor map: applied = commanded
+        UF_a, tau_a = UF, tuple(tau)  # saturation off, same rotor map: applied = commanded
     return UF_a, tau_a, w2
 
 
@@ -302,9 +321,7 @@ def thrust_accel(UF, eta, m, g):
     cth, sth = math.cos(th), math.sin(th)
     cps, sps = math.cos(ps), math.sin(ps)
     k = UF / m
-    return (k * (cph * sth * cps + sph * sps),
-            k * (cph * sth * sps - sph * cps),
-            k * (cph * cth) - g)
+    return (k * (cph * sth * cps + sph * sps), k * (cph * sth * sps - sph * cps), k * (cph * cth) - g)
 
 
 def drift(etad, a):
@@ -318,10 +335,14 @@ def plant_accel(UF_a, tau_a, eta, etad, d, M: _Model):
     up = thrust_accel(UF_a, eta, M.pm, M.g)
     fa = drift(etad, M.pa)
     pb = M.pb
-    return (up[0] + d[0], up[1] + d[1], up[2] + d[2],
-            fa[0] + pb[0] * tau_a[0] + d[3],
-            fa[1] + pb[1] * tau_a[1] + d[4],
-            fa[2] + pb[2] * tau_a[2] + d[5])
+    return (
+        up[0] + d[0],
+        up[1] + d[1],
+        up[2] + d[2],
+        fa[0] + pb[0] * tau_a[0] + d[3],
+        fa[1] + pb[1] * tau_a[1] + d[4],
+        fa[2] + pb[2] * tau_a[2] + d[5],
+    )
 
 
 # ----------------------------------------------------------------------------
@@ -363,8 +384,7 @@ def closed_loop(t: float, x, M: _Model, record: bool = False):
     # 4. decoupling (5) with the vehicle's m
     UF, phi_c, th_c = decouple(Up, psi_r, M.m, M.g)
     # 5. filter derivatives (§7)
-    xidd = (filter_accel(phi_c, xi[0], xid[0], M.wc, M.zc),
-            filter_accel(th_c, xi[1], xid[1], M.wc, M.zc))
+    xidd = (filter_accel(phi_c, xi[0], xid[0], M.wc, M.zc), filter_accel(th_c, xi[1], xid[1], M.wc, M.zc))
     eta_r = (xi[0], xi[1], psi_r)
     eta_r_d = (xid[0], xid[1], psi_r_d)
     eta_r_dd = (xidd[0], xidd[1], psi_r_dd)
@@ -385,13 +405,11 @@ def closed_loop(t: float, x, M: _Model, record: bool = False):
     # DO uses U_p_act from the *applied* U_F with the vehicle's m at the actual
     # attitude, the attitude DO uses b_vehicle ⊙ tau_applied and f from the
     # vehicle's a1..a3.  Without model mismatch these equal what the plant gets.
-    dzp = do_deriv((0.0, 0.0, 0.0), thrust_accel(UF_a, eta, M.m, M.g), zp, Pd_,
-                   M.kd_p, M.do_p)
+    dzp = do_deriv((0.0, 0.0, 0.0), thrust_accel(UF_a, eta, M.m, M.g), zp, Pd_, M.kd_p, M.do_p)
     bv = M.b
-    dza = do_deriv(f_v, (bv[0] * tau_a[0], bv[1] * tau_a[1], bv[2] * tau_a[2]), za,
-                   etad_, M.kd_a, M.do_a)
+    dza = do_deriv(f_v, (bv[0] * tau_a[0], bv[1] * tau_a[1], bv[2] * tau_a[2]), za, etad_, M.kd_a, M.do_a)
 
-    dx = (tuple(Pd_) + tuple(etad_) + acc + tuple(xid) + xidd + dzp + dza)
+    dx = tuple(Pd_) + tuple(etad_) + acc + tuple(xid) + xidd + dzp + dza
     if not record:
         return dx
     sig_ = {
@@ -439,12 +457,19 @@ def rk4_step(t: float, x, dt: float, M: _Model):
     k3 = closed_loop(t + h2, tuple(xi + h2 * ki for xi, ki in zip(x, k2)), M)
     k4 = closed_loop(t + dt, tuple(xi + dt * ki for xi, ki in zip(x, k3)), M)
     h6 = dt / 6.0
-    return tuple(xi + h6 * (a + 2.0 * b + 2.0 * c + d)
-                 for xi, a, b, c, d in zip(x, k1, k2, k3, k4))
+    return tuple(xi + h6 * (a + 2.0 * b + 2.0 * c + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4))
 
 
-_VEC_KEYS = ("position_ref", "attitude_ref", "virtual_control", "torque", "rotor_speed",
-             "disturbance", "disturbance_estimate", "sliding")
+_VEC_KEYS = (
+    "position_ref",
+    "attitude_ref",
+    "virtual_control",
+    "torque",
+    "rotor_speed",
+    "disturbance",
+    "disturbance_estimate",
+    "sliding",
+)
 
 
 def simulate_reference(sc: dict) -> dict:
@@ -453,8 +478,7 @@ def simulate_reference(sc: dict) -> dict:
     dt, n, R = M.dt, M.n, M.record_every
     x = initial_state(M)
 
-    rec = {k: [] for k in ("t", "position", "velocity", "attitude", "attitude_rate",
-                           "thrust") + _VEC_KEYS}
+    rec = {k: [] for k in ("t", "position", "velocity", "attitude", "attitude_rate", "thrust") + _VEC_KEYS}
     _math_errors = (OverflowError, ValueError, ZeroDivisionError)
 
     def record(tk, xk):
@@ -474,10 +498,10 @@ def simulate_reference(sc: dict) -> dict:
         diverged_at = 0.0
     k = 0
     while diverged_at is None and k < n:
-        tk = k * dt                                    # multiplied, not accumulated
+        tk = k * dt  # multiplied, not accumulated
         try:
             x = rk4_step(tk, x, dt, M)
-        except _math_errors:                           # overflow inside a stage
+        except _math_errors:  # overflow inside a stage
             diverged_at = (k + 1) * dt
             break
         k += 1
@@ -497,8 +521,9 @@ def simulate_reference(sc: dict) -> dict:
         if key in ("t", "thrust"):
             out[key] = np.asarray(vals, dtype=float).reshape(nrec)
         else:
-            width = 4 if key == "rotor_speed" else (6 if key in (
-                "disturbance", "disturbance_estimate", "sliding") else 3)
+            width = (
+                4 if key == "rotor_speed" else (6 if key in ("disturbance", "disturbance_estimate", "sliding") else 3)
+            )
             out[key] = np.asarray(vals, dtype=float).reshape(nrec, width)
     if diverged_at is not None:
         out["diverged_at"] = np.asarray(diverged_at, dtype=float)
@@ -547,8 +572,14 @@ def reference_metrics(sc: dict) -> dict:
     # step references: x, y, z, psi when (reference - initial value) != 0
     Pd = [float(v) for v in sc["reference"]["position"]]
     P0 = [float(v) for v in sc["initial"]["position"]]
-    steps = [Pd[0] - P0[0], Pd[1] - P0[1], Pd[2] - P0[2], None, None,
-             float(sc["reference"]["yaw"]) - float(sc["initial"]["attitude"][2])]
+    steps = [
+        Pd[0] - P0[0],
+        Pd[1] - P0[1],
+        Pd[2] - P0[2],
+        None,
+        None,
+        float(sc["reference"]["yaw"]) - float(sc["initial"]["attitude"][2]),
+    ]
     overshoot = np.full(6, np.nan)
     settling = np.full(6, np.nan)
     for c, step in enumerate(steps):
@@ -578,22 +609,31 @@ def _default_scenario() -> dict:
         "name": "case1",
         "description": "",
         "simulation": {"dt": 1e-3, "duration": 10.0, "record_every": 1},
-        "vehicle": {"m": 0.625, "L": 0.1275, "kF": 2.103e-6, "kM": 2.091e-8,
-                    "Ix": 2.3e-3, "Iy": 2.4e-3, "Iz": 2.6e-3, "g": 9.81},
+        "vehicle": {
+            "m": 0.625,
+            "L": 0.1275,
+            "kF": 2.103e-6,
+            "kM": 2.091e-8,
+            "Ix": 2.3e-3,
+            "Iy": 2.4e-3,
+            "Iz": 2.6e-3,
+            "g": 9.81,
+        },
         "plant": {"model": "paper"},
-        "initial": {"position": [0.0, 0.0, 0.0], "velocity": [0.0, 0.0, 0.0],
-                    "attitude": [0.0, 0.0, 0.0], "attitude_rate": [0.0, 0.0, 0.0]},
+        "initial": {
+            "position": [0.0, 0.0, 0.0],
+            "velocity": [0.0, 0.0, 0.0],
+            "attitude": [0.0, 0.0, 0.0],
+            "attitude_rate": [0.0, 0.0, 0.0],
+        },
         "reference": {"kind": "constant", "position": [2.0, 2.0, 2.0], "yaw": 0.5},
         "controller": {
             "kind": "ftsc",
-            "position": {"alpha": 1.5, "beta": 0.1, "gamma": 0.8, "p": 7, "r": 5,
-                         "tau": 0.2, "kn": 1.0},
-            "attitude": {"alpha": 2.0, "beta": 0.1, "gamma": 0.8, "p": 7, "r": 5,
-                         "tau": 0.5, "kn": 1.0},
+            "position": {"alpha": 1.5, "beta": 0.1, "gamma": 0.8, "p": 7, "r": 5, "tau": 0.2, "kn": 1.0},
+            "attitude": {"alpha": 2.0, "beta": 0.1, "gamma": 0.8, "p": 7, "r": 5, "tau": 0.5, "kn": 1.0},
             "filter": {"omega": 50.0, "zeta": 1.0},
         },
-        "observer": {"position": {"enabled": False, "kd": 50.0},
-                     "attitude": {"enabled": False, "kd": 50.0}},
+        "observer": {"position": {"enabled": False, "kd": 50.0}, "attitude": {"enabled": False, "kd": 50.0}},
         "actuators": {"saturation": False, "omega_min": 0.0, "omega_max": 2000.0},
         "disturbance": [],
     }
@@ -601,11 +641,11 @@ def _default_scenario() -> dict:
 
 def _case2_disturbance() -> list:
     """[dx, dy, dz] = [2, 4 sin 5t, 3 sin 4t] for t >= 3 s (docs/semantics.md §10)."""
+
     def term(ch, kind, A, w):
-        return {"channel": ch, "kind": kind, "amplitude": A, "frequency": w,
-                "phase": 0.0, "t_on": 3.0}
-    return [term("x", "constant", 2.0, 0.0), term("y", "sine", 4.0, 5.0),
-            term("z", "sine", 3.0, 4.0)]
+        return {"channel": ch, "kind": kind, "amplitude": A, "frequency": w, "phase": 0.0, "t_on": 3.0}
+
+    return [term("x", "constant", 2.0, 0.0), term("y", "sine", 4.0, 5.0), term("z", "sine", 3.0, 4.0)]
 
 
 def _paper_case(name: str) -> dict:
@@ -617,10 +657,8 @@ def _paper_case(name: str) -> dict:
     elif name == "case1-tsmc":
         sc["description"] = "Case I, TSMC baseline"
         sc["controller"]["kind"] = "tsmc"
-        sc["controller"]["position"] = {"alpha": 1.5, "beta": 0.1, "q_over_p": 0.8,
-                                        "k1": 1.0, "k2": 0.5, "e_min": 1e-6}
-        sc["controller"]["attitude"] = {"alpha": 2.0, "beta": 0.1, "q_over_p": 0.8,
-                                        "k1": 1.0, "k2": 2.0, "e_min": 1e-6}
+        sc["controller"]["position"] = {"alpha": 1.5, "beta": 0.1, "q_over_p": 0.8, "k1": 1.0, "k2": 0.5, "e_min": 1e-6}
+        sc["controller"]["attitude"] = {"alpha": 2.0, "beta": 0.1, "q_over_p": 0.8, "k1": 1.0, "k2": 2.0, "e_min": 1e-6}
     elif name == "case2":
         sc["description"] = "Case II disturbance, FTSC without DO"
         sc["disturbance"] = _case2_disturbance()

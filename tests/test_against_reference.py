@@ -54,9 +54,24 @@ def _random_scenario(seed: int) -> dict:
     p, r = [(7, 5), (5, 3), (9, 7), (3, 1), (9, 5), (11, 7)][rng.integers(6)]
     kind = ["ftsc", "ftsc", "tsmc"][seed % 3]
     if kind == "ftsc":
-        gains = lambda: {"alpha": u(0.8, 2.5), "beta": u(0.05, 0.5), "gamma": u(0.55, 0.95), "p": p, "r": r, "tau": u(0.15, 0.8), "kn": u(0.5, 2.0)}  # noqa: E731
+        gains = lambda: {
+            "alpha": u(0.8, 2.5),
+            "beta": u(0.05, 0.5),
+            "gamma": u(0.55, 0.95),
+            "p": p,
+            "r": r,
+            "tau": u(0.15, 0.8),
+            "kn": u(0.5, 2.0),
+        }  # noqa: E731
     else:
-        gains = lambda: {"alpha": u(1.0, 2.5), "beta": u(0.05, 0.3), "q_over_p": u(0.6, 0.9), "k1": u(0.5, 2.0), "k2": u(0.1, 0.5), "e_min": 1e-6}  # noqa: E731
+        gains = lambda: {
+            "alpha": u(1.0, 2.5),
+            "beta": u(0.05, 0.3),
+            "q_over_p": u(0.6, 0.9),
+            "k1": u(0.5, 2.0),
+            "k2": u(0.1, 0.5),
+            "e_min": 1e-6,
+        }  # noqa: E731
     channels = ["x", "y", "z", "phi", "theta", "psi"]
     terms = []
     for _ in range(rng.integers(0, 4)):

@@ -17,7 +17,11 @@ from ftsc import ConfigError
 from ftsc.montecarlo_result import METRIC_COLUMNS
 
 SHORT = ftsc.Scenario.builtin("case2-do").replace({"simulation.duration": 0.5})
-VARY = {"plant.m": ftsc.relative(0.2), "controller.position.alpha": "uniform(1.0, 2.0)", "disturbance.0.amplitude": "normal(2, 0.5, low=0)"}
+VARY = {
+    "plant.m": ftsc.relative(0.2),
+    "controller.position.alpha": "uniform(1.0, 2.0)",
+    "disturbance.0.amplitude": "normal(2, 0.5, low=0)",
+}
 
 
 def _same(a: ftsc.MonteCarloResult, b: ftsc.MonteCarloResult) -> None:
@@ -59,10 +63,16 @@ def test_identical_with_thread_and_process_executors(local):
 
 def test_identical_on_a_dask_local_cluster(local):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None, silence_logs=40) as cluster, distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None, silence_logs=40
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         ex = client.get_executor()
-        _same(local, ftsc.monte_carlo(SHORT, 24, seed=5, vary=VARY, executor=ex, chunk_size=6, threads=1, progress=False))
+        _same(
+            local, ftsc.monte_carlo(SHORT, 24, seed=5, vary=VARY, executor=ex, chunk_size=6, threads=1, progress=False)
+        )
 
 
 def test_other_seed_other_samples(local):
@@ -94,13 +104,19 @@ def test_mismatch_changes_only_the_plant(local):
 
 def test_distribution_moments():
     one_step = ftsc.Scenario.builtin("case1").replace({"simulation.duration": 1e-3})
-    r = ftsc.monte_carlo(one_step, 4000, seed=2, progress=False, vary={
-        "reference.yaw": ftsc.normal(0.5, 0.1),
-        "initial.position.0": ftsc.uniform(-1.0, 3.0),
-        "controller.position.p": ftsc.choice([7, 9]),
-        "vehicle.Ix": "relative(±0.1)",
-        "initial.velocity.1": ftsc.normal(0.0, 1.0, low=0.0),
-    })
+    r = ftsc.monte_carlo(
+        one_step,
+        4000,
+        seed=2,
+        progress=False,
+        vary={
+            "reference.yaw": ftsc.normal(0.5, 0.1),
+            "initial.position.0": ftsc.uniform(-1.0, 3.0),
+            "controller.position.p": ftsc.choice([7, 9]),
+            "vehicle.Ix": "relative(±0.1)",
+            "initial.velocity.1": ftsc.normal(0.0, 1.0, low=0.0),
+        },
+    )
     n = 4000
     yaw = r["reference.yaw"]
     assert abs(yaw.mean() - 0.5) < 4 * 0.1 / np.sqrt(n) and abs(yaw.std() - 0.1) < 0.005
@@ -116,10 +132,16 @@ def test_distribution_moments():
 
 def test_invalid_and_diverging_runs_are_marked_and_the_rest_complete():
     base = ftsc.Scenario.builtin("case1").replace({"simulation.duration": 0.3})
-    r = ftsc.monte_carlo(base, 40, seed=1, progress=False, vary={
-        "controller.position.p": ftsc.choice([6, 7]),
-        "controller.attitude.kn": ftsc.choice([1.0, 1e6]),
-    })
+    r = ftsc.monte_carlo(
+        base,
+        40,
+        seed=1,
+        progress=False,
+        vary={
+            "controller.position.p": ftsc.choice([6, 7]),
+            "controller.attitude.kn": ftsc.choice([1.0, 1e6]),
+        },
+    )
     st = r["status"]
     assert set(st) == {"ok", "invalid", "diverged"}
     assert np.all(r["controller.position.p"][st == "invalid"] == 6)
@@ -135,7 +157,9 @@ def test_ctrl_c_stops_at_the_next_chunk_and_keeps_finished_runs():
     timer = threading.Timer(0.4, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     try:
-        r = ftsc.monte_carlo(base, 2000, seed=3, vary={"plant.m": ftsc.relative(0.1)}, chunk_size=4, threads=1, progress=False)
+        r = ftsc.monte_carlo(
+            base, 2000, seed=3, vary={"plant.m": ftsc.relative(0.1)}, chunk_size=4, threads=1, progress=False
+        )
     finally:
         timer.cancel()
     assert r.partial and 0 < len(r) < 2000
@@ -148,7 +172,13 @@ def test_ctrl_c_stops_at_the_next_chunk_and_keeps_finished_runs():
 @pytest.mark.parametrize("suffix", [".parquet", ".csv", ".npz"])
 def test_file_round_trip(tmp_path, suffix):
     base = ftsc.Scenario.builtin("case1").replace({"simulation.duration": 0.2})
-    r = ftsc.monte_carlo(base, 12, seed=4, progress=False, vary={"controller.position.p": ftsc.choice([6, 7]), "plant.m": ftsc.relative(0.1)})
+    r = ftsc.monte_carlo(
+        base,
+        12,
+        seed=4,
+        progress=False,
+        vary={"controller.position.p": ftsc.choice([6, 7]), "plant.m": ftsc.relative(0.1)},
+    )
     path = r.save(tmp_path / f"runs{suffix}")
     back = ftsc.load_montecarlo(path)
     assert back.scenario == r.scenario and back.vary == r.vary and back.seed == 4 and back.n == 12
@@ -161,30 +191,45 @@ def test_file_round_trip(tmp_path, suffix):
 
 
 def test_montecarlo_table_in_toml(tmp_path):
-    text = SHORT.to_toml() + '\n[montecarlo]\nn = 6\nseed = 9\n\n[montecarlo.vary]\n"plant.m" = "relative(0.2)"\n"initial.position.2" = "uniform(-0.5, 0.5)"\n'
+    text = (
+        SHORT.to_toml()
+        + '\n[montecarlo]\nn = 6\nseed = 9\n\n[montecarlo.vary]\n"plant.m" = "relative(0.2)"\n"initial.position.2" = "uniform(-0.5, 0.5)"\n'
+    )
     path = tmp_path / "mc.toml"
     path.write_text(text)
     sc = ftsc.Scenario.from_toml(path)
-    assert sc.montecarlo == {"n": 6, "seed": 9, "vary": {"plant.m": "relative(0.2)", "initial.position.2": "uniform(-0.5, 0.5)"}}
+    assert sc.montecarlo == {
+        "n": 6,
+        "seed": 9,
+        "vary": {"plant.m": "relative(0.2)", "initial.position.2": "uniform(-0.5, 0.5)"},
+    }
     r = ftsc.monte_carlo(path, progress=False)
     assert len(r) == 6 and r.seed == 9 and r.paths == ["plant.m", "initial.position.2"]
     assert ftsc.Scenario.from_toml_string(sc.to_toml()) == sc
-    again = ftsc.monte_carlo(SHORT, 6, seed=9, vary={"plant.m": "relative(0.2)", "initial.position.2": "uniform(-0.5, 0.5)"}, progress=False)
+    again = ftsc.monte_carlo(
+        SHORT, 6, seed=9, vary={"plant.m": "relative(0.2)", "initial.position.2": "uniform(-0.5, 0.5)"}, progress=False
+    )
     _same(r, again)
 
 
-@pytest.mark.parametrize("vary,message", [
-    ({"plant.mass": "relative(0.1)"}, "montecarlo.vary.plant.mass: plant.mass: unknown key"),
-    ({"controller.position.alpah": "relative(0.1)"}, "did you mean 'alpha'?"),
-    ({"vehicle.m": "uniform(2, 1)"}, "montecarlo.vary.vehicle.m = uniform(2, 1): uniform(low, high) needs finite low < high"),
-    ({"vehicle.m": "gauss(1, 2)"}, "unknown distribution 'gauss'"),
-    ({"vehicle.m": "relative(1.5)"}, "relative(fraction) needs 0 <= fraction < 1"),
-    ({"vehicle.m": "normal(1, 0)"}, "needs a finite mean and sd > 0"),
-    ({"vehicle.m": "choice([])"}, "needs at least one value"),
-    ({"vehicle.m": 3}, "not a distribution"),
-    ({"controller.kind": "choice([1])"}, "is not a number"),
-    ({"initial.position": "uniform(0, 1)"}, "is not a number; vary numeric fields only (arrays by index"),
-])
+@pytest.mark.parametrize(
+    "vary,message",
+    [
+        ({"plant.mass": "relative(0.1)"}, "montecarlo.vary.plant.mass: plant.mass: unknown key"),
+        ({"controller.position.alpah": "relative(0.1)"}, "did you mean 'alpha'?"),
+        (
+            {"vehicle.m": "uniform(2, 1)"},
+            "montecarlo.vary.vehicle.m = uniform(2, 1): uniform(low, high) needs finite low < high",
+        ),
+        ({"vehicle.m": "gauss(1, 2)"}, "unknown distribution 'gauss'"),
+        ({"vehicle.m": "relative(1.5)"}, "relative(fraction) needs 0 <= fraction < 1"),
+        ({"vehicle.m": "normal(1, 0)"}, "needs a finite mean and sd > 0"),
+        ({"vehicle.m": "choice([])"}, "needs at least one value"),
+        ({"vehicle.m": 3}, "not a distribution"),
+        ({"controller.kind": "choice([1])"}, "is not a number"),
+        ({"initial.position": "uniform(0, 1)"}, "is not a number; vary numeric fields only (arrays by index"),
+    ],
+)
 def test_bad_vary_specs(vary, message):
     with pytest.raises(ConfigError) as info:
         ftsc.monte_carlo(SHORT, 2, vary=vary, progress=False)
@@ -192,8 +237,15 @@ def test_bad_vary_specs(vary, message):
 
 
 def test_trajectories_and_their_memory_check():
-    r = ftsc.monte_carlo(SHORT, 4, vary={"plant.m": ftsc.relative(0.2)}, metrics_only=False, signals=["position", "thrust"],
-                         record_every=10, progress=False)
+    r = ftsc.monte_carlo(
+        SHORT,
+        4,
+        vary={"plant.m": ftsc.relative(0.2)},
+        metrics_only=False,
+        signals=["position", "thrust"],
+        record_every=10,
+        progress=False,
+    )
     assert r.trajectories["position"].shape == (4, 51, 3) and r.trajectories["thrust"].shape == (4, 51)
     np.testing.assert_allclose(r.trajectories["t"], np.arange(51) * 0.01)
     one = ftsc.simulate(r.scenario_of(2))
@@ -217,8 +269,25 @@ def test_cli_montecarlo_writes_table_and_figure(tmp_path, capsys):
     from ftsc.cli import main
 
     out, png = tmp_path / "runs.csv", tmp_path / "mc.png"
-    code = main(["montecarlo", "case1", "--n", "16", "--seed", "2", "--vary", "plant.m=relative(0.1)",
-                 "--vary", "simulation.duration=choice([0.2])", "--out", str(out), "--plot", str(png), "--no-progress"])
+    code = main(
+        [
+            "montecarlo",
+            "case1",
+            "--n",
+            "16",
+            "--seed",
+            "2",
+            "--vary",
+            "plant.m=relative(0.1)",
+            "--vary",
+            "simulation.duration=choice([0.2])",
+            "--out",
+            str(out),
+            "--plot",
+            str(png),
+            "--no-progress",
+        ]
+    )
     assert code == 0
     text = capsys.readouterr().out
     assert "16/16 runs" in text and "status: ok 16" in text and "runs/s" in text and str(out) in text

@@ -21,7 +21,20 @@ from ftsc import cli, report
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURE_STEMS = [stem for stem, *_ in report.FIGURES]
-_SYM = {"x": "x", "y": "y", "z": "z", "φ": "phi", "θ": "theta", "ψ": "psi", "Ux": "Ux", "Uy": "Uy", "Uz": "Uz", "τx": "tau_x", "τy": "tau_y", "τz": "tau_z"}
+_SYM = {
+    "x": "x",
+    "y": "y",
+    "z": "z",
+    "φ": "phi",
+    "θ": "theta",
+    "ψ": "psi",
+    "Ux": "Ux",
+    "Uy": "Uy",
+    "Uz": "Uz",
+    "τx": "tau_x",
+    "τy": "tau_y",
+    "τz": "tau_z",
+}
 
 
 @pytest.fixture(scope="module")
@@ -175,7 +188,9 @@ def test_pid_baseline_is_a_third_case1_column(reproduced):
 
 
 def test_without_pid_the_case1_comparison_has_two_columns(tmp_path, monkeypatch):
-    monkeypatch.setattr(report, "paper_runs", lambda: {"case1": ["case1", "case1-tsmc"], "case2": ["case2", "case2-do"]})
+    monkeypatch.setattr(
+        report, "paper_runs", lambda: {"case1": ["case1", "case1-tsmc"], "case2": ["case2", "case2-do"]}
+    )
     rep = report.reproduce(tmp_path, log=None, figures=False)
     text = (tmp_path / "report.md").read_text(encoding="utf-8")
     runs, _ = _report_tables(text)[0]
@@ -185,11 +200,30 @@ def test_without_pid_the_case1_comparison_has_two_columns(tmp_path, monkeypatch)
 
 
 def test_run_prints_metrics_and_writes_files(tmp_path, capsys):
-    status = cli.main(["run", "case2", "--out", str(tmp_path), "--plot", "--set", "observer.position.enabled=true", "--set", "name=c2-do-pos"])
+    status = cli.main(
+        [
+            "run",
+            "case2",
+            "--out",
+            str(tmp_path),
+            "--plot",
+            "--set",
+            "observer.position.enabled=true",
+            "--set",
+            "name=c2-do-pos",
+        ]
+    )
     assert status == 0
     out = capsys.readouterr().out
     assert "c2-do-pos" in out and "IAE" in out and "chattering" in out
-    for name in ("c2-do-pos.npz", "c2-do-pos.toml", "c2-do-pos-metrics.csv", "c2-do-pos-overview.png", "c2-do-pos-disturbance.png", "c2-do-pos-convergence.png"):
+    for name in (
+        "c2-do-pos.npz",
+        "c2-do-pos.toml",
+        "c2-do-pos-metrics.csv",
+        "c2-do-pos-overview.png",
+        "c2-do-pos-disturbance.png",
+        "c2-do-pos-convergence.png",
+    ):
         assert (tmp_path / name).is_file(), name
         assert str(tmp_path / name) in out
     # the saved result and scenario are the run
@@ -218,7 +252,9 @@ def test_two_files_without_names_do_not_collide(tmp_path, capsys):
         (tmp_path / f"{stem}.toml").write_text(f"[simulation]\nduration = {duration}\n", encoding="utf-8")
         assert cli.main(["run", str(tmp_path / f"{stem}.toml"), "--out", str(out)]) == 0
     capsys.readouterr()
-    assert {p.name for p in out.iterdir()} == {f"{s}{x}" for s in ("calm", "gusty") for x in (".npz", ".toml", "-metrics.csv")}
+    assert {p.name for p in out.iterdir()} == {
+        f"{s}{x}" for s in ("calm", "gusty") for x in (".npz", ".toml", "-metrics.csv")
+    }
     assert len(ftsc.load(out / "calm.npz")) == 201 and len(ftsc.load(out / "gusty.npz")) == 301
     assert ftsc.load(out / "gusty.npz").name == "gusty"
 
@@ -228,7 +264,9 @@ def test_run_set_changes_a_kind_as_everywhere(tmp_path, capsys):
     args = ["run", "case1", "--out", str(tmp_path), "--set", "name=h", "--set", "simulation.duration=0.2"]
     assert cli.main([*args, "--set", "reference.kind=helix", "--set", "reference.radius=1.5"]) == 0
     ref = ftsc.Scenario.from_toml(tmp_path / "h.toml")["reference"]
-    assert ref["kind"] == "helix" and ref["radius"] == 1.5 and ref["center"] == [0.0, 0.0, 2.0] and "position" not in ref
+    assert (
+        ref["kind"] == "helix" and ref["radius"] == 1.5 and ref["center"] == [0.0, 0.0, 2.0] and "position" not in ref
+    )
     # the controller table is replaced whole; the other --set fields of the call apply on top, in any order
     tuned = ["--set", "controller.filter.omega=30", "--set", "name=t"]
     assert cli.main([*args, *tuned, "--set", "controller.attitude.k2=3", "--set", "controller.kind=tsmc"]) == 0

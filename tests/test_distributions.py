@@ -18,18 +18,38 @@ SC = ftsc.Scenario.builtin("case2-do")
 @pytest.mark.parametrize(
     "python, text, table, spec",
     [
-        (ftsc.uniform(1, 2), "uniform(1, 2)", {"dist": "uniform", "low": 1, "high": 2},
-         {"dist": "uniform", "low": 1.0, "high": 2.0}),
-        (ftsc.normal(0, 1, low=0), "normal(0, 1, low=0)", {"dist": "normal", "mean": 0, "sd": 1, "low": 0},
-         {"dist": "normal", "mean": 0.0, "sd": 1.0, "low": 0.0}),
-        (ftsc.normal(2.5, 0.5, high=3), "normal(2.5, 0.5, high=3)", {"dist": "normal", "mean": 2.5, "sd": 0.5, "high": 3},
-         {"dist": "normal", "mean": 2.5, "sd": 0.5, "high": 3.0}),
-        (ftsc.relative(0.2), "relative(0.2)", {"dist": "relative", "fraction": 0.2},
-         {"dist": "relative", "fraction": 0.2}),
-        (ftsc.choice([5, 7, 9]), "choice([5, 7, 9])", {"dist": "choice", "values": [5, 7, 9]},
-         {"dist": "choice", "values": [5.0, 7.0, 9.0]}),
+        (
+            ftsc.uniform(1, 2),
+            "uniform(1, 2)",
+            {"dist": "uniform", "low": 1, "high": 2},
+            {"dist": "uniform", "low": 1.0, "high": 2.0},
+        ),
+        (
+            ftsc.normal(0, 1, low=0),
+            "normal(0, 1, low=0)",
+            {"dist": "normal", "mean": 0, "sd": 1, "low": 0},
+            {"dist": "normal", "mean": 0.0, "sd": 1.0, "low": 0.0},
+        ),
+        (
+            ftsc.normal(2.5, 0.5, high=3),
+            "normal(2.5, 0.5, high=3)",
+            {"dist": "normal", "mean": 2.5, "sd": 0.5, "high": 3},
+            {"dist": "normal", "mean": 2.5, "sd": 0.5, "high": 3.0},
+        ),
+        (
+            ftsc.relative(0.2),
+            "relative(0.2)",
+            {"dist": "relative", "fraction": 0.2},
+            {"dist": "relative", "fraction": 0.2},
+        ),
+        (
+            ftsc.choice([5, 7, 9]),
+            "choice([5, 7, 9])",
+            {"dist": "choice", "values": [5, 7, 9]},
+            {"dist": "choice", "values": [5.0, 7.0, 9.0]},
+        ),
     ],
-)  # fmt: skip
+)
 def test_three_forms_one_spec(python, text, table, spec):
     assert python.spec() == spec
     assert parse("f", text) == python and parse("f", table) == python and parse("f", python) is python
@@ -44,7 +64,10 @@ def test_relative_takes_a_plus_minus():
 @pytest.mark.parametrize(
     "spec, message",
     [
-        ("gauss(1, 2)", "f = 'gauss(1, 2)': unknown distribution 'gauss'; use one of uniform, normal, relative, choice"),
+        (
+            "gauss(1, 2)",
+            "f = 'gauss(1, 2)': unknown distribution 'gauss'; use one of uniform, normal, relative, choice",
+        ),
         ({"dist": "beta", "a": 1}, "unknown distribution 'beta'"),
         ("uniform(1", "f = 'uniform(1': not a distribution"),
         ("uniform", "f = 'uniform': not a distribution (not a call)"),
@@ -71,18 +94,31 @@ def test_vary_spec_is_the_cores_list():
     "vary, message",
     [
         # parameters: the core's check, in the form the user wrote
-        ({"vehicle.m": "uniform(2, 1)"}, "montecarlo.vary.vehicle.m = uniform(2, 1): uniform(low, high) needs finite low < high"),
-        ({"vehicle.m": ftsc.normal(1, 1, low=2, high=1)},
-         "montecarlo.vary.vehicle.m = normal(1, 1, low=2, high=1): the truncation bounds need low < high"),
-        ({"plant.Ix": {"dist": "relative", "fraction": 1}},
-         "montecarlo.vary.plant.Ix = relative(1): relative(fraction) needs 0 <= fraction < 1"),
+        (
+            {"vehicle.m": "uniform(2, 1)"},
+            "montecarlo.vary.vehicle.m = uniform(2, 1): uniform(low, high) needs finite low < high",
+        ),
+        (
+            {"vehicle.m": ftsc.normal(1, 1, low=2, high=1)},
+            "montecarlo.vary.vehicle.m = normal(1, 1, low=2, high=1): the truncation bounds need low < high",
+        ),
+        (
+            {"plant.Ix": {"dist": "relative", "fraction": 1}},
+            "montecarlo.vary.plant.Ix = relative(1): relative(fraction) needs 0 <= fraction < 1",
+        ),
         ({"vehicle.m": "choice([])"}, "montecarlo.vary.vehicle.m = choice([]): choice([...]) needs at least one value"),
-        ({"vehicle.m": ftsc.uniform(0, math.inf)}, "montecarlo.vary.vehicle.m = uniform(0, inf): the parameters must be finite"),
+        (
+            {"vehicle.m": ftsc.uniform(0, math.inf)},
+            "montecarlo.vary.vehicle.m = uniform(0, inf): the parameters must be finite",
+        ),
         # paths: the front's, with the closest key suggested
         ({"vehicle.mas": "relative(0.1)"}, "montecarlo.vary.vehicle.mas: vehicle.mas: unknown key; did you mean 'm'?"),
-        ({"reference.kind": "choice([1])"}, "montecarlo.vary.reference.kind: reference.kind = 'constant' is not a number"),
+        (
+            {"reference.kind": "choice([1])"},
+            "montecarlo.vary.reference.kind: reference.kind = 'constant' is not a number",
+        ),
     ],
-)  # fmt: skip
+)
 def test_checked_errors(vary, message):
     with pytest.raises(ConfigError) as info:
         vary_spec(SC, vary)
@@ -90,8 +126,14 @@ def test_checked_errors(vary, message):
 
 
 def test_a_scenario_file_keeps_the_string_form():
-    sc = ftsc.Scenario({"montecarlo": {"n": 4, "vary": {"plant.m": {"dist": "relative", "fraction": 0.25},
-                                                           "initial.position.0": "normal(0.0, 0.1)"}}})  # fmt: skip
+    sc = ftsc.Scenario(
+        {
+            "montecarlo": {
+                "n": 4,
+                "vary": {"plant.m": {"dist": "relative", "fraction": 0.25}, "initial.position.0": "normal(0.0, 0.1)"},
+            }
+        }
+    )
     assert sc.montecarlo["vary"] == {"plant.m": "relative(0.25)", "initial.position.0": "normal(0, 0.1)"}
     with pytest.raises(ConfigError, match=r"^montecarlo.vary.plant.m = uniform\(3, 1\): uniform\(low, high\)"):
         ftsc.Scenario({"montecarlo": {"vary": {"plant.m": "uniform(3, 1)"}}})

@@ -141,7 +141,15 @@ def test_ftsc_run_hover_wind_writes_its_figures(tmp_path):
     assert status == 0
     out = buf.getvalue()
     assert out.startswith("hover-wind") and "3001 samples" in out
-    for kind in ("overview", "position", "attitude", "position_control", "attitude_control", "trajectory", "disturbance"):
+    for kind in (
+        "overview",
+        "position",
+        "attitude",
+        "position_control",
+        "attitude_control",
+        "trajectory",
+        "disturbance",
+    ):
         f = tmp_path / f"hover-wind-{kind}.png"
         assert f.is_file() and f.read_bytes()[:8] == PNG_MAGIC, kind
         assert str(f) in out
@@ -265,7 +273,9 @@ def test_waypoints_reference_passes_through_its_points():
         assert abs(r.t[k] - ti) < 1e-9
         np.testing.assert_allclose(r.position_ref[k], p, rtol=0, atol=1e-9)
     # after the last time the last point is held
-    np.testing.assert_allclose(r.position_ref[r.t >= 7.0], np.tile(points[-1], (int(np.sum(r.t >= 7.0)), 1)), atol=1e-12)
+    np.testing.assert_allclose(
+        r.position_ref[r.t >= 7.0], np.tile(points[-1], (int(np.sum(r.t >= 7.0)), 1)), atol=1e-12
+    )
     # in between it moves (not a step): halfway through segment 1 it lies between the points
     k = int(np.argmin(np.abs(r.t - 1.0)))
     assert 0.0 < r.position_ref[k, 0] < 1.5

@@ -9,7 +9,11 @@ from ftsc import labels, schema
 def test_figure_labels_are_the_cores_symbols_in_tex():
     assert labels.TEX_LABELS["position"] == ("$x$ [m]", "$y$ [m]", "$z$ [m]")
     assert labels.TEX_LABELS["torque"][0] == r"$\tau_x$ [N$\cdot$m]"
-    assert labels.TEX_LABELS["disturbance"][3:] == (r"$d_\phi$ [rad/s$^2$]", r"$d_\theta$ [rad/s$^2$]", r"$d_\psi$ [rad/s$^2$]")
+    assert labels.TEX_LABELS["disturbance"][3:] == (
+        r"$d_\phi$ [rad/s$^2$]",
+        r"$d_\theta$ [rad/s$^2$]",
+        r"$d_\psi$ [rad/s$^2$]",
+    )
     assert labels.TEX_LABELS["velocity"][0] == r"$\dot{x}$ [m/s]"
     assert labels.TEX_LABELS["disturbance_estimate"][0] == r"$\hat{D}_x$ [m/s$^2$]"
     assert labels.TEX_LABELS["rotor_speed"][3] == r"$\omega_4$ [rad/s]"

@@ -120,8 +120,13 @@ def test_step_sizes_are_the_runs():
     s = M.step_sizes(moved)
     assert math.isnan(s[0]) and s[1] == 1.0 and s[2] == 2.0
     # a smoothed step asks for its target, a moving reference for nothing
-    step = ftsc.simulate("case1", {"reference": {"kind": "step", "start": [1.0, 0, 0], "position": [3.0, -1.0, 0.5], "yaw": 0.2},
-                                   "simulation.duration": 0.5})
+    step = ftsc.simulate(
+        "case1",
+        {
+            "reference": {"kind": "step", "start": [1.0, 0, 0], "position": [3.0, -1.0, 0.5], "yaw": 0.2},
+            "simulation.duration": 0.5,
+        },
+    )
     np.testing.assert_allclose(M.step_sizes(step)[[0, 1, 2, 5]], [3.0, -1.0, 0.5, 0.2])
     helix = ftsc.simulate("case1", {"reference": {"kind": "helix"}, "simulation.duration": 0.5})
     assert np.all(np.isnan(M.step_sizes(helix)))

@@ -71,7 +71,12 @@ def test_stacked_figures(case1, fn, units):
         lines = _data_lines(ax)
         runs = [ln for ln in lines if ln.get_label() in ("FTSC", "TSMC")]
         assert len(runs) == 2
-        signal = {plot.position: "position", plot.attitude: "attitude", plot.position_control: "virtual_control", plot.attitude_control: "torque"}[fn]
+        signal = {
+            plot.position: "position",
+            plot.attitude: "attitude",
+            plot.position_control: "virtual_control",
+            plot.attitude_control: "torque",
+        }[fn]
         np.testing.assert_array_equal(runs[0].get_ydata(), getattr(case1[0], signal)[:, k])
         np.testing.assert_array_equal(runs[1].get_ydata(), getattr(case1[1], signal)[:, k])
         # distinct colours per run
@@ -174,7 +179,12 @@ def test_overview_and_simresult_plot(paper_runs):
     r = paper_runs["case2-do"]
     fig = r.plot()
     assert isinstance(fig, Figure) and len(fig.axes) == 4
-    assert [ax.get_ylabel() for ax in fig.axes] == ["position [m]", "attitude [rad]", "virtual control [m/s$^2$]", r"torque [N$\cdot$m]"]
+    assert [ax.get_ylabel() for ax in fig.axes] == [
+        "position [m]",
+        "attitude [rad]",
+        "virtual control [m/s$^2$]",
+        r"torque [N$\cdot$m]",
+    ]
     assert fig._suptitle.get_text() == "case2-do"
     # three channels plus three dashed references on the position panel
     assert len(_data_lines(fig.axes[0])) == 6

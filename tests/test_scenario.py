@@ -29,7 +29,15 @@ def test_defaults_are_case1_but_for_the_name():
     assert Scenario().name == "scenario" and Scenario()["description"] == ""
     assert Scenario() == Scenario.builtin("case1").replace({"name": "scenario", "description": ""})
     d = Scenario().to_dict()
-    assert d["controller"]["position"] == {"alpha": 1.5, "beta": 0.1, "gamma": 0.8, "p": 7.0, "r": 5.0, "tau": 0.2, "kn": 1.0}
+    assert d["controller"]["position"] == {
+        "alpha": 1.5,
+        "beta": 0.1,
+        "gamma": 0.8,
+        "p": 7.0,
+        "r": 5.0,
+        "tau": 0.2,
+        "kn": 1.0,
+    }
     assert d["simulation"] == {"dt": 1e-3, "duration": 10.0, "record_every": 1, "seed": 0, "control_rate": 0.0}
 
 
@@ -121,51 +129,71 @@ def test_observer_gain_must_be_positive_when_on():
         Scenario().replace({"observer.position.kd": -1.0, "observer.position.enabled": True})
 
 
-@pytest.mark.parametrize("kind,path,value,message", [
-    ("tsmc", "controller.position.q_over_p", 1.2, "controller.position.q_over_p = 1.2: must satisfy 0 < q_over_p < 1"),
-    ("tsmc", "controller.attitude.k2", 0.0, "controller.attitude.k2 = 0: must be > 0"),
-    ("tsmc", "controller.attitude.e_min", 0.0, "controller.attitude.e_min = 0: must be > 0"),
-    ("pid", "controller.position.ki", -1.0, "controller.position.ki = -1: must be >= 0"),
-    ("pid", "controller.attitude.kd", 0.0, "controller.attitude.kd = 0: must be > 0"),
-])
+@pytest.mark.parametrize(
+    "kind,path,value,message",
+    [
+        (
+            "tsmc",
+            "controller.position.q_over_p",
+            1.2,
+            "controller.position.q_over_p = 1.2: must satisfy 0 < q_over_p < 1",
+        ),
+        ("tsmc", "controller.attitude.k2", 0.0, "controller.attitude.k2 = 0: must be > 0"),
+        ("tsmc", "controller.attitude.e_min", 0.0, "controller.attitude.e_min = 0: must be > 0"),
+        ("pid", "controller.position.ki", -1.0, "controller.position.ki = -1: must be >= 0"),
+        ("pid", "controller.attitude.kd", 0.0, "controller.attitude.kd = 0: must be > 0"),
+    ],
+)
 def test_bad_baseline_gains(kind, path, value, message):
     with pytest.raises(ConfigError) as info:
         Scenario().replace({"controller.kind": kind, path: value})
     assert str(info.value).startswith(message)
 
 
-@pytest.mark.parametrize("data,message", [
-    ({"simulation": {"dtt": 1e-3}}, "simulation.dtt: unknown key; did you mean 'dt'?"),
-    ({"controler": {}}, "controler: unknown key; did you mean 'controller'?"),
-    ({"controller": {"position": {"alpah": 1.0}}}, "controller.position.alpah: unknown key; did you mean 'alpha'?"),
-    ({"controller": {"kind": "tsmc", "position": {"gamma": 0.5}}}, "controller.position.gamma: unknown key"),
-    ({"observer": {"position": {"k_d": 5}}}, "observer.position.k_d: unknown key; did you mean 'kd'?"),
-    ({"disturbance": [{"chanel": "x"}]}, "disturbance.0.chanel: unknown key; did you mean 'channel'?"),
-    ({"plant": {"mass": 1.0}}, "plant.mass: unknown key"),
-])
+@pytest.mark.parametrize(
+    "data,message",
+    [
+        ({"simulation": {"dtt": 1e-3}}, "simulation.dtt: unknown key; did you mean 'dt'?"),
+        ({"controler": {}}, "controler: unknown key; did you mean 'controller'?"),
+        ({"controller": {"position": {"alpah": 1.0}}}, "controller.position.alpah: unknown key; did you mean 'alpha'?"),
+        ({"controller": {"kind": "tsmc", "position": {"gamma": 0.5}}}, "controller.position.gamma: unknown key"),
+        ({"observer": {"position": {"k_d": 5}}}, "observer.position.k_d: unknown key; did you mean 'kd'?"),
+        ({"disturbance": [{"chanel": "x"}]}, "disturbance.0.chanel: unknown key; did you mean 'channel'?"),
+        ({"plant": {"mass": 1.0}}, "plant.mass: unknown key"),
+    ],
+)
 def test_unknown_keys_suggest_the_closest(data, message):
     with pytest.raises(ConfigError) as info:
         Scenario(data)
     assert str(info.value).startswith(message)
 
 
-@pytest.mark.parametrize("data,message", [
-    ({"controller": {"kind": "fsmc"}}, "controller.kind = 'fsmc': must be one of 'ftsc', 'tsmc', 'pid' (did you mean 'tsmc'?)"),
-    ({"disturbance": [{"channel": "w"}]}, "disturbance.0.channel = 'w': must be one of"),
-    ({"disturbance": [{"kind": "cosine"}]}, "disturbance.0.kind = 'cosine': must be one of 'constant', 'sine'"),
-    ({"reference": {"kind": "helx"}}, "reference.kind = 'helx': must be one of 'constant', 'step', 'helix', 'lissajous', 'figure8', 'waypoints', 'circle'"),
-    ({"plant": {"model": "rigid"}}, "plant.model = 'rigid': must be one of 'paper'"),
-    ({"simulation": {"dt": "0.001"}}, "simulation.dt = '0.001': must be a number"),
-    ({"simulation": {"dt": True}}, "simulation.dt = True: must be a number"),
-    ({"simulation": {"record_every": 2.5}}, "simulation.record_every = 2.5: must be an integer"),
-    ({"observer": {"position": {"enabled": 1}}}, "observer.position.enabled = 1: must be true or false"),
-    ({"initial": {"position": [0, 0]}}, "initial.position = [0, 0]: must be an array of 3 numbers"),
-    ({"initial": {"position": [0, math.nan, 0]}}, "initial.position.1 = nan: must be a finite number"),
-    ({"reference": {"yaw": math.inf}}, "reference.yaw = inf: must be a finite number"),
-    ({"disturbance": [{"amplitude": -math.inf}]}, "disturbance.0.amplitude = -inf: must be a finite number"),
-    ({"simulation": 3}, "simulation = 3: must be a table"),
-    ({"disturbance": 3}, "disturbance = 3: must be an array of tables"),
-])
+@pytest.mark.parametrize(
+    "data,message",
+    [
+        (
+            {"controller": {"kind": "fsmc"}},
+            "controller.kind = 'fsmc': must be one of 'ftsc', 'tsmc', 'pid' (did you mean 'tsmc'?)",
+        ),
+        ({"disturbance": [{"channel": "w"}]}, "disturbance.0.channel = 'w': must be one of"),
+        ({"disturbance": [{"kind": "cosine"}]}, "disturbance.0.kind = 'cosine': must be one of 'constant', 'sine'"),
+        (
+            {"reference": {"kind": "helx"}},
+            "reference.kind = 'helx': must be one of 'constant', 'step', 'helix', 'lissajous', 'figure8', 'waypoints', 'circle'",
+        ),
+        ({"plant": {"model": "rigid"}}, "plant.model = 'rigid': must be one of 'paper'"),
+        ({"simulation": {"dt": "0.001"}}, "simulation.dt = '0.001': must be a number"),
+        ({"simulation": {"dt": True}}, "simulation.dt = True: must be a number"),
+        ({"simulation": {"record_every": 2.5}}, "simulation.record_every = 2.5: must be an integer"),
+        ({"observer": {"position": {"enabled": 1}}}, "observer.position.enabled = 1: must be true or false"),
+        ({"initial": {"position": [0, 0]}}, "initial.position = [0, 0]: must be an array of 3 numbers"),
+        ({"initial": {"position": [0, math.nan, 0]}}, "initial.position.1 = nan: must be a finite number"),
+        ({"reference": {"yaw": math.inf}}, "reference.yaw = inf: must be a finite number"),
+        ({"disturbance": [{"amplitude": -math.inf}]}, "disturbance.0.amplitude = -inf: must be a finite number"),
+        ({"simulation": 3}, "simulation = 3: must be a table"),
+        ({"disturbance": 3}, "disturbance = 3: must be an array of tables"),
+    ],
+)
 def test_wrong_types_and_choices(data, message):
     with pytest.raises(ConfigError) as info:
         Scenario(data)
@@ -199,8 +227,28 @@ def test_recording_too_large_is_refused_before_running():
 
 def test_random_garbage_never_escapes_as_anything_but_config_error():
     rng = random.Random(7)
-    keys = ["simulation", "dt", "duration", "controller", "kind", "position", "p", "r", "alpha", "disturbance",
-            "channel", "amplitude", "plant", "m", "observer", "kd", "enabled", "initial", "attitude", "zzz"]
+    keys = [
+        "simulation",
+        "dt",
+        "duration",
+        "controller",
+        "kind",
+        "position",
+        "p",
+        "r",
+        "alpha",
+        "disturbance",
+        "channel",
+        "amplitude",
+        "plant",
+        "m",
+        "observer",
+        "kd",
+        "enabled",
+        "initial",
+        "attitude",
+        "zzz",
+    ]
     values = [0, -1, 1, 2.5, 7, 6, 1e308, -1e-308, "x", "ftsc", "tsmc", True, None, [], [1, 2, 3], {}, [{}], math.nan]
 
     def tree(depth):
@@ -242,11 +290,26 @@ def test_a_dict_or_text_without_a_name_is_named_scenario():
 FILTER = {"omega": 50.0, "zeta": 1.0}
 TSMC_POSITION = {"alpha": 1.5, "beta": 0.1, "q_over_p": 0.8, "k1": 1.0, "k2": 0.5, "e_min": 1e-6}
 PID_ATTITUDE = {"kp": 100.0, "ki": 0.0, "kd": 20.0}
-HELIX = {"kind": "helix", "center": [0.0, 0.0, 2.0], "radius": 1.0, "omega": 0.5, "phase": 0.0, "climb_rate": 0.0,
-         "yaw": 0.0, "yaw_rate": 0.0, "yaw_mode": "constant"}  # fmt: skip
+HELIX = {
+    "kind": "helix",
+    "center": [0.0, 0.0, 2.0],
+    "radius": 1.0,
+    "omega": 0.5,
+    "phase": 0.0,
+    "climb_rate": 0.0,
+    "yaw": 0.0,
+    "yaw_rate": 0.0,
+    "yaw_mode": "constant",
+}
 # a Case I with its own filter and reference: what a kind change must not keep
-TUNED = Scenario.builtin("case1").replace({"controller.filter.omega": 30.0, "controller.position.alpha": 1.2,
-                                           "reference.position": [1.0, 1.0, 1.0], "simulation.duration": 0.2})  # fmt: skip
+TUNED = Scenario.builtin("case1").replace(
+    {
+        "controller.filter.omega": 30.0,
+        "controller.position.alpha": 1.2,
+        "reference.position": [1.0, 1.0, 1.0],
+        "simulation.duration": 0.2,
+    }
+)
 
 
 def _same_table(got: dict, want: dict) -> None:
@@ -256,7 +319,9 @@ def _same_table(got: dict, want: dict) -> None:
 
 
 def test_kind_in_a_dict_or_toml_takes_that_kinds_defaults():
-    sc = Scenario({"controller": {"kind": "tsmc", "position": {"k2": 0.7}}, "reference": {"kind": "helix", "radius": 2.0}})
+    sc = Scenario(
+        {"controller": {"kind": "tsmc", "position": {"k2": 0.7}}, "reference": {"kind": "helix", "radius": 2.0}}
+    )
     _same_table(sc["controller.position"], {**TSMC_POSITION, "k2": 0.7})
     _same_table(sc["controller.filter"], FILTER)
     _same_table(sc["reference"], {**HELIX, "radius": 2.0})
@@ -264,7 +329,9 @@ def test_kind_in_a_dict_or_toml_takes_that_kinds_defaults():
     toml = Scenario.from_toml_string(text)
     _same_table(toml["controller.attitude"], PID_ATTITUDE)
     _same_table(toml["controller.filter"], {**FILTER, "zeta": 0.8})
-    assert {k: v for k, v in toml["reference"].items() if k != "kind"} == {k: v for k, v in HELIX.items() if k != "kind"}
+    assert {k: v for k, v in toml["reference"].items() if k != "kind"} == {
+        k: v for k, v in HELIX.items() if k != "kind"
+    }
 
 
 def test_replace_with_a_new_kind_replaces_the_whole_table():
@@ -274,8 +341,10 @@ def test_replace_with_a_new_kind_replaces_the_whole_table():
     helix = TUNED.replace({"reference.kind": "helix"})
     _same_table(helix["reference"], HELIX)
     # the other fields of the same call land on the new table, in any order
-    for changes in ({"controller.kind": "pid", "controller.filter.omega": 40.0, "controller.attitude.kd": 25.0},
-                    {"controller.attitude.kd": 25.0, "controller.filter.omega": 40.0, "controller.kind": "pid"}):  # fmt: skip
+    for changes in (
+        {"controller.kind": "pid", "controller.filter.omega": 40.0, "controller.attitude.kd": 25.0},
+        {"controller.attitude.kd": 25.0, "controller.filter.omega": 40.0, "controller.kind": "pid"},
+    ):
         pid = TUNED.replace(changes)
         _same_table(pid["controller.attitude"], {**PID_ATTITUDE, "kd": 25.0})
         _same_table(pid["controller.filter"], {**FILTER, "omega": 40.0})

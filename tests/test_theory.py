@@ -102,8 +102,12 @@ def test_table_for_case1(paper_runs):
     np.testing.assert_allclose(tab["T_r"], tab["T_r1"] + tab["T_r2"])
     # position channels use the position gains: x from its own formula
     g = r.scenario["controller.position"]
-    assert tab["x", "T_r1"] == pytest.approx(theory.reaching_time_bound(r.sliding[0, 0], g["tau"], g["r"], g["p"], g["kn"]))
-    assert tab["x", "T_r2"] == pytest.approx(theory.manifold_time_bound(r.error[0, 0], g["alpha"], g["beta"], g["gamma"]))
+    assert tab["x", "T_r1"] == pytest.approx(
+        theory.reaching_time_bound(r.sliding[0, 0], g["tau"], g["r"], g["p"], g["kn"])
+    )
+    assert tab["x", "T_r2"] == pytest.approx(
+        theory.manifold_time_bound(r.error[0, 0], g["alpha"], g["beta"], g["gamma"])
+    )
     # simulated entry: inside the band from t_e on, outside just before
     for k, ch in enumerate(tab.index):
         te, band = tab[ch, "t_e"], tab[ch, "e_band"]

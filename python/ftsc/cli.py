@@ -69,37 +69,77 @@ def _vary(text: str) -> tuple[str, str]:
 def _parser() -> argparse.ArgumentParser:
     from ._core import __version__
 
-    p = argparse.ArgumentParser(prog="ftsc", description="Finite-time synergetic control of quadrotors: simulate, compare, reproduce the paper.")
+    p = argparse.ArgumentParser(
+        prog="ftsc", description="Finite-time synergetic control of quadrotors: simulate, compare, reproduce the paper."
+    )
     p.add_argument("--version", action="version", version=f"ftsc {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
     rp = sub.add_parser("reproduce", help="run the paper's cases; write figures, metrics.csv, theory.csv, report.md")
     rp.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"output directory (default: {DEFAULT_OUT})")
-    rp.add_argument("--format", type=_formats, default=["png"], metavar="FMT", help="figure formats, comma-separated: png, pdf, svg (default: png)")
+    rp.add_argument(
+        "--format",
+        type=_formats,
+        default=["png"],
+        metavar="FMT",
+        help="figure formats, comma-separated: png, pdf, svg (default: png)",
+    )
     rp.add_argument("--dpi", type=int, default=150, help="PNG resolution (default: 150)")
     rp.add_argument("--quiet", "-q", action="store_true", help="print only the summary")
 
     run = sub.add_parser("run", help="run one scenario (built-in name or TOML file) and print its metrics")
     run.add_argument("scenario", metavar="SCENARIO", help="built-in name (see `ftsc list`) or path to a .toml file")
-    run.add_argument("--out", default=None, metavar="DIR", help="write the result (.npz), scenario (.toml) and metrics (.csv) here")
+    run.add_argument(
+        "--out", default=None, metavar="DIR", help="write the result (.npz), scenario (.toml) and metrics (.csv) here"
+    )
     run.add_argument("--plot", action="store_true", help=f"also write the figures (to --out, default {DEFAULT_OUT})")
-    run.add_argument("--set", dest="overrides", type=_override, action="append", default=[], metavar="PATH=VALUE", help="change a field, e.g. --set controller.position.alpha=2 (repeatable)")
+    run.add_argument(
+        "--set",
+        dest="overrides",
+        type=_override,
+        action="append",
+        default=[],
+        metavar="PATH=VALUE",
+        help="change a field, e.g. --set controller.position.alpha=2 (repeatable)",
+    )
     run.add_argument("--format", type=_formats, default=["png"], metavar="FMT", help="figure formats (default: png)")
     run.add_argument("--dpi", type=int, default=150, help="PNG resolution (default: 150)")
 
     mc = sub.add_parser("montecarlo", help="run a Monte Carlo batch of a scenario; print a summary, save the table")
-    mc.add_argument("scenario", metavar="SCENARIO", help="built-in name or .toml file (its [montecarlo] table gives the defaults)")
+    mc.add_argument(
+        "scenario", metavar="SCENARIO", help="built-in name or .toml file (its [montecarlo] table gives the defaults)"
+    )
     mc.add_argument("--n", type=int, default=None, help="number of runs (default: montecarlo.n of the file)")
     mc.add_argument("--seed", type=int, default=None, help="seed (default: montecarlo.seed of the file, else 0)")
-    mc.add_argument("--vary", type=_vary, action="append", default=[], metavar="PATH=DIST",
-                    help="e.g. --vary plant.m='relative(0.2)' --vary controller.position.alpha='uniform(1,2)' (repeatable; replaces the file's table)")
+    mc.add_argument(
+        "--vary",
+        type=_vary,
+        action="append",
+        default=[],
+        metavar="PATH=DIST",
+        help="e.g. --vary plant.m='relative(0.2)' --vary controller.position.alpha='uniform(1,2)' (repeatable; replaces the file's table)",
+    )
     mc.add_argument("--out", default=None, metavar="FILE", help="write the table: .parquet, .csv or .npz")
-    mc.add_argument("--threads", type=int, default=None, help="threads per chunk (default: all cores; 1 per task with --dask)")
-    mc.add_argument("--chunk-size", type=int, default=None, help="runs per chunk (progress and Ctrl-C act between chunks)")
-    mc.add_argument("--dask", default=None, metavar="local|ADDRESS", help="hand chunks to Dask: 'local' starts a LocalCluster, else a scheduler address")
+    mc.add_argument(
+        "--threads", type=int, default=None, help="threads per chunk (default: all cores; 1 per task with --dask)"
+    )
+    mc.add_argument(
+        "--chunk-size", type=int, default=None, help="runs per chunk (progress and Ctrl-C act between chunks)"
+    )
+    mc.add_argument(
+        "--dask",
+        default=None,
+        metavar="local|ADDRESS",
+        help="hand chunks to Dask: 'local' starts a LocalCluster, else a scheduler address",
+    )
     mc.add_argument("--metric", default="IAE.x", help="metric column for the summary and the figure (default: IAE.x)")
-    mc.add_argument("--plot", default=None, metavar="PNG", help="write a robustness figure (histograms, scatter against the first varied field)")
+    mc.add_argument(
+        "--plot",
+        default=None,
+        metavar="PNG",
+        help="write a robustness figure (histograms, scatter against the first varied field)",
+    )
     mc.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     sub.add_parser("list", help="list the built-in scenarios")
@@ -191,8 +231,14 @@ def _plot_run(result: Any, out: Path, formats: Sequence[str], dpi: int) -> list[
         ("overview", lambda: plot.overview(result)),
         ("position", lambda: plot.position(result, title=f"Position tracking — {result.name}")),
         ("attitude", lambda: plot.attitude(result, title=f"Attitude — {result.name}")),
-        ("position_control", lambda: plot.position_control(result, title=f"Position controller outputs — {result.name}")),
-        ("attitude_control", lambda: plot.attitude_control(result, title=f"Attitude controller outputs — {result.name}")),
+        (
+            "position_control",
+            lambda: plot.position_control(result, title=f"Position controller outputs — {result.name}"),
+        ),
+        (
+            "attitude_control",
+            lambda: plot.attitude_control(result, title=f"Attitude controller outputs — {result.name}"),
+        ),
         ("trajectory", lambda: plot.trajectory(result, title=f"3-D trajectory — {result.name}")),
     ]
     if plot._moving_reference(result):
@@ -201,13 +247,23 @@ def _plot_run(result: Any, out: Path, formats: Sequence[str], dpi: int) -> list[
     if sc["disturbance"] or sc["observer.position.enabled"] or sc["observer.attitude.enabled"]:
         # wind acts through drag and model mismatch through the plant: neither is in
         # the recorded d, but the observers estimate their lumped effect
-        windy = sc["plant.model"] == "rigid-body" and (any(sc["wind.mean"]) or sc["wind.gusts"] or sc["wind.turbulence.intensity"] != "none")
+        windy = sc["plant.model"] == "rigid-body" and (
+            any(sc["wind.mean"]) or sc["wind.gusts"] or sc["wind.turbulence.intensity"] != "none"
+        )
         dtitle = f"Disturbance and its estimate — {result.name}"
         if sc["plant.model"] == "rigid-body":
-            dtitle += "\n" + ("$\\hat D$ lumps wind drag and model error; $d$ is the explicit disturbance only" if windy
-                              else "$\\hat D$ lumps the rigid-body and parameter model error; $d$ is the explicit disturbance only")
+            dtitle += "\n" + (
+                "$\\hat D$ lumps wind drag and model error; $d$ is the explicit disturbance only"
+                if windy
+                else "$\\hat D$ lumps the rigid-body and parameter model error; $d$ is the explicit disturbance only"
+            )
         figures.append(("disturbance", lambda: plot.disturbance(result, title=dtitle)))
-    if sc["controller.kind"] == "ftsc" and result.success and sc["plant.model"] == "paper" and not plot._moving_reference(result):
+    if (
+        sc["controller.kind"] == "ftsc"
+        and result.success
+        and sc["plant.model"] == "paper"
+        and not plot._moving_reference(result)
+    ):
         # the bounds of docs/semantics.md §13 are for model (4) and a set-point; on the
         # rigid body, in wind or along a trajectory they do not apply, so they are not drawn
         figures.append(("convergence", lambda: plot.convergence(result, theory.settling_time_bound(result))))
@@ -241,7 +297,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - t0
     desc = sc["description"]
     print(f"{result.name}: {desc}" if desc else result.name)
-    print(f"{len(result)} samples, t = 0…{result.t[-1]:g} s, {result.steps} steps in {elapsed * 1e3:.0f} ms, {result.message}")
+    print(
+        f"{len(result)} samples, t = 0…{result.t[-1]:g} s, {result.steps} steps in {elapsed * 1e3:.0f} ms, {result.message}"
+    )
     print()
     _print_metrics(result)
     files: list[Path] = []
@@ -272,15 +330,27 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
                 print("ftsc montecarlo: --dask needs dask.distributed: pip install 'ftsc[dask]'", file=sys.stderr)
                 return 2
             if args.dask == "local":
-                cluster = stack.enter_context(distributed.LocalCluster(host="127.0.0.1", dashboard_address=None, processes=True))
+                cluster = stack.enter_context(
+                    distributed.LocalCluster(host="127.0.0.1", dashboard_address=None, processes=True)
+                )
                 client = stack.enter_context(distributed.Client(cluster))
             else:
                 client = stack.enter_context(distributed.Client(args.dask))
             executor = client.get_executor()
-            print(f"ftsc montecarlo: dask scheduler {client.scheduler.address}, {len(client.scheduler_info()['workers'])} workers")
+            print(
+                f"ftsc montecarlo: dask scheduler {client.scheduler.address}, {len(client.scheduler_info()['workers'])} workers"
+            )
         t0 = time.perf_counter()
-        res = monte_carlo(args.scenario, n=args.n, seed=args.seed, vary=vary, threads=args.threads, executor=executor,
-                          chunk_size=args.chunk_size, progress=not args.no_progress)
+        res = monte_carlo(
+            args.scenario,
+            n=args.n,
+            seed=args.seed,
+            vary=vary,
+            threads=args.threads,
+            executor=executor,
+            chunk_size=args.chunk_size,
+            progress=not args.no_progress,
+        )
         elapsed = time.perf_counter() - t0
     print(res.report(by=args.metric))
     print(f"{len(res)} runs in {elapsed:.2f} s ({len(res) / elapsed if elapsed else float('nan'):.0f} runs/s)")

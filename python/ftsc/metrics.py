@@ -230,7 +230,9 @@ def compute(
         return {k: np.array(v, dtype=np.float64) for k, v in result.metrics.items()}
     mask = _window(result.t, t_from, t_to)
     if not mask.any():
-        raise ValueError(f"no recorded sample in the window [{t_from}, {t_to}] (run covers {result.t[0]}…{result.t[-1]} s)")
+        raise ValueError(
+            f"no recorded sample in the window [{t_from}, {t_to}] (run covers {result.t[0]}…{result.t[-1]} s)"
+        )
     t = result.t[mask]
     e = result.error[mask]
     u = np.hstack([result.virtual_control, result.torque])[mask]
@@ -297,7 +299,5 @@ def compare(
         raise ValueError("compare() needs at least one result")
     per_run = {col: compute(r, t_from, t_to) for col, r in runs}
     index = [(m, ch) for m in names for ch in schema.metric_channels(m)]
-    columns = {
-        col: np.concatenate([per_run[col][m] for m in names]) if names else np.zeros(0) for col, _ in runs
-    }
+    columns = {col: np.concatenate([per_run[col][m] for m in names]) if names else np.zeros(0) for col, _ in runs}
     return Table(columns, index=index, index_name=("metric", "channel"))

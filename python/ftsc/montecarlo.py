@@ -177,9 +177,7 @@ def _progress(total: int, enabled: bool):
     return tqdm(total=total, unit="run", desc="monte carlo", smoothing=0.1)
 
 
-def _run_chunks(
-    executor: cf.Executor, tasks: list[tuple[Any, ...]], bar: Any
-) -> tuple[list[dict[str, Any]], bool]:
+def _run_chunks(executor: cf.Executor, tasks: list[tuple[Any, ...]], bar: Any) -> tuple[list[dict[str, Any]], bool]:
     """Submits one :func:`run_chunk` per task and collects the chunks as they
     finish. Ctrl-C cancels the chunks not started and returns what finished, with
     ``partial = True``."""
@@ -213,9 +211,7 @@ def _local_executor(workers: int) -> Iterator[cf.Executor]:
         pool.shutdown(wait=False, cancel_futures=True)
 
 
-def _assemble(
-    chunks: list[dict[str, Any]], inputs: _Inputs, partial: bool, keep: list[str]
-) -> MonteCarloResult:
+def _assemble(chunks: list[dict[str, Any]], inputs: _Inputs, partial: bool, keep: list[str]) -> MonteCarloResult:
     """The chunks, in run order, as one :class:`MonteCarloResult`."""
     chunks = sorted(chunks, key=lambda c: c["start"])
     vary = inputs.vary
@@ -224,7 +220,9 @@ def _assemble(
     run = np.concatenate(runs) if runs else np.zeros(0, dtype=np.int64)
     values = np.concatenate([c["values"] for c in chunks]) if chunks else np.zeros((0, len(vary)))
     codes = np.concatenate([c["status"] for c in chunks]) if chunks else np.zeros(0, dtype=np.uint8)
-    metrics = np.concatenate([c["metrics"] for c in chunks]) if chunks else np.zeros((0, n_metrics, len(schema.CHANNELS)))
+    metrics = (
+        np.concatenate([c["metrics"] for c in chunks]) if chunks else np.zeros((0, n_metrics, len(schema.CHANNELS)))
+    )
     table: dict[str, np.ndarray] = {"run": run}
     for j, v in enumerate(vary):
         table[v["path"]] = values[:, j]

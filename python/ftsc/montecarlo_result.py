@@ -84,7 +84,9 @@ class MonteCarloResult:
 
     def scenario_of(self, run: int) -> Scenario:
         """The sampled scenario of run `run` (``ftsc.simulate`` of it reproduces the run)."""
-        _, sc_json, message = _core.monte_carlo_sample(self.scenario.to_json(), json.dumps(self.vary), self.seed, int(run))
+        _, sc_json, message = _core.monte_carlo_sample(
+            self.scenario.to_json(), json.dumps(self.vary), self.seed, int(run)
+        )
         if sc_json is None:
             raise ConfigError(f"run {run}: {message}")
         return Scenario(json.loads(sc_json))
@@ -166,7 +168,13 @@ class MonteCarloResult:
 
     def _meta(self) -> str:
         return json.dumps(
-            {"scenario": self.scenario.to_dict(), "vary": self.vary, "seed": self.seed, "n": self.n, "partial": self.partial}
+            {
+                "scenario": self.scenario.to_dict(),
+                "vary": self.vary,
+                "seed": self.seed,
+                "n": self.n,
+                "partial": self.partial,
+            }
         )
 
     def save(self, path: str | os.PathLike[str]) -> Path:

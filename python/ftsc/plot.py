@@ -199,28 +199,84 @@ def _legend(fig: Any, ax: Any, ncols: int | None = None) -> None:
         fig.legend(handles, labels, loc="outside lower center", ncols=ncols or min(4, len(handles)))
 
 
-def position(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "Position tracking", t_range=None, figsize=None):
+def position(
+    results: Any,
+    labels: Sequence[str] | None = None,
+    *,
+    title: str | None = "Position tracking",
+    t_range=None,
+    figsize=None,
+):
     """Position tracking, x, y, z against the reference (paper Figs. 3 and 8)."""
-    return _stack(_runs(results, labels), "position", TEX_LABELS["position"], ref="position_ref", title=title, t_range=t_range, figsize=figsize)
+    return _stack(
+        _runs(results, labels),
+        "position",
+        TEX_LABELS["position"],
+        ref="position_ref",
+        title=title,
+        t_range=t_range,
+        figsize=figsize,
+    )
 
 
-def attitude(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "Attitude convergence", t_range=None, figsize=None):
+def attitude(
+    results: Any,
+    labels: Sequence[str] | None = None,
+    *,
+    title: str | None = "Attitude convergence",
+    t_range=None,
+    figsize=None,
+):
     """Attitude φ, θ, ψ against the filtered attitude reference (paper Figs. 4 and 9).
     φ_d and θ_d come from each run's own position loop, so they are drawn per run."""
-    return _stack(_runs(results, labels), "attitude", TEX_LABELS["attitude"], ref="attitude_ref", title=title, t_range=t_range, figsize=figsize)
+    return _stack(
+        _runs(results, labels),
+        "attitude",
+        TEX_LABELS["attitude"],
+        ref="attitude_ref",
+        title=title,
+        t_range=t_range,
+        figsize=figsize,
+    )
 
 
-def position_control(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "Position controller outputs", t_range=None, figsize=None):
+def position_control(
+    results: Any,
+    labels: Sequence[str] | None = None,
+    *,
+    title: str | None = "Position controller outputs",
+    t_range=None,
+    figsize=None,
+):
     """The position controller's outputs Ux, Uy, Uz (paper Figs. 5 and 10)."""
-    return _stack(_runs(results, labels), "virtual_control", TEX_LABELS["virtual_control"], ref=None, title=title, t_range=t_range, figsize=figsize)
+    return _stack(
+        _runs(results, labels),
+        "virtual_control",
+        TEX_LABELS["virtual_control"],
+        ref=None,
+        title=title,
+        t_range=t_range,
+        figsize=figsize,
+    )
 
 
-def attitude_control(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "Attitude controller outputs", t_range=None, figsize=None):
+def attitude_control(
+    results: Any,
+    labels: Sequence[str] | None = None,
+    *,
+    title: str | None = "Attitude controller outputs",
+    t_range=None,
+    figsize=None,
+):
     """The attitude controller's outputs τx, τy, τz (paper Figs. 6 and 11)."""
-    return _stack(_runs(results, labels), "torque", TEX_LABELS["torque"], ref=None, title=title, t_range=t_range, figsize=figsize)
+    return _stack(
+        _runs(results, labels), "torque", TEX_LABELS["torque"], ref=None, title=title, t_range=t_range, figsize=figsize
+    )
 
 
-def trajectory(results: Any, labels: Sequence[str] | None = None, *, title: str | None = "3-D trajectory", figsize=None):
+def trajectory(
+    results: Any, labels: Sequence[str] | None = None, *, title: str | None = "3-D trajectory", figsize=None
+):
     """The 3-D flight path of each run, with its start and the set-point (paper Fig. 7)."""
     runs = _runs(results, labels)
     import matplotlib.pyplot as plt
@@ -243,12 +299,23 @@ def trajectory(results: Any, labels: Sequence[str] | None = None, *, title: str 
                 ax.plot(*refs[0].T, label="reference", **REFERENCE)
             else:
                 for i, (lab, r) in enumerate(runs):
-                    ax.plot(*r.position_ref.T, color=COLORS[i % len(COLORS)], linestyle=REFERENCE["linestyle"],
-                            linewidth=0.9, label=f"reference ({lab})")
+                    ax.plot(
+                        *r.position_ref.T,
+                        color=COLORS[i % len(COLORS)],
+                        linestyle=REFERENCE["linestyle"],
+                        linewidth=0.9,
+                        label=f"reference ({lab})",
+                    )
         targets = {tuple(np.round(r.position_ref[-1], 12)) for _, r in runs}
         for k, tgt in enumerate(targets):
-            ax.scatter(*tgt, color="0.15", marker="*", s=70, depthshade=False,
-                       label=("end of reference" if moving else "set-point") if k == 0 else None)
+            ax.scatter(
+                *tgt,
+                color="0.15",
+                marker="*",
+                s=70,
+                depthshade=False,
+                label=("end of reference" if moving else "set-point") if k == 0 else None,
+            )
         ax.set_xlabel(TEX_LABELS["position"][0])
         ax.set_ylabel(TEX_LABELS["position"][1])
         ax.set_zlabel(TEX_LABELS["position"][2])
@@ -275,23 +342,63 @@ def _draw_path(ax: Any, runs: list[tuple[str, Any]], dims: tuple[int, ...], *, l
         p = r.position
         ax.plot(*(p[:, d] for d in dims), color=c, label=lab, zorder=_zorder(i, n))
         if not shared:
-            ax.plot(*(r.position_ref[:, d] for d in dims), color=c, linestyle=REFERENCE["linestyle"], linewidth=0.9,
-                    alpha=0.8, label=f"reference ({lab})", zorder=_zorder(i, n) + 0.05)
+            ax.plot(
+                *(r.position_ref[:, d] for d in dims),
+                color=c,
+                linestyle=REFERENCE["linestyle"],
+                linewidth=0.9,
+                alpha=0.8,
+                label=f"reference ({lab})",
+                zorder=_zorder(i, n) + 0.05,
+            )
     if shared:
         ax.plot(*(refs[0][:, d] for d in dims), label="reference", zorder=2.0 + n * 0.1 + 0.5, **REFERENCE)
     kw3 = {"depthshade": False} if len(dims) == 3 else {}
     for i, (lab, r) in enumerate(runs):
         c = COLORS[i % len(COLORS)]
         first = i == 0
-        ax.scatter(*(r.position[0, d] for d in dims), color=c, marker="o", s=28, zorder=5,
-                   label="start" if first else None, edgecolors="0.15", linewidths=0.6, **kw3)
-        ax.scatter(*(r.position[-1, d] for d in dims), color=c, marker="s", s=28, zorder=5,
-                   label=f"end, t = {r.t[-1]:g} s" if first else None, edgecolors="0.15", linewidths=0.6, **kw3)
+        ax.scatter(
+            *(r.position[0, d] for d in dims),
+            color=c,
+            marker="o",
+            s=28,
+            zorder=5,
+            label="start" if first else None,
+            edgecolors="0.15",
+            linewidths=0.6,
+            **kw3,
+        )
+        ax.scatter(
+            *(r.position[-1, d] for d in dims),
+            color=c,
+            marker="s",
+            s=28,
+            zorder=5,
+            label=f"end, t = {r.t[-1]:g} s" if first else None,
+            edgecolors="0.15",
+            linewidths=0.6,
+            **kw3,
+        )
     for k, ref in enumerate(refs[:1] if shared else refs):
-        ax.scatter(*(ref[0, d] for d in dims), facecolors="none", edgecolors="0.15", marker="o", s=60, zorder=4,
-                   label="reference start" if k == 0 else None, **kw3)
-        ax.scatter(*(ref[-1, d] for d in dims), color="0.15", marker="*", s=70, zorder=4,
-                   label="reference end" if k == 0 else None, **kw3)
+        ax.scatter(
+            *(ref[0, d] for d in dims),
+            facecolors="none",
+            edgecolors="0.15",
+            marker="o",
+            s=60,
+            zorder=4,
+            label="reference start" if k == 0 else None,
+            **kw3,
+        )
+        ax.scatter(
+            *(ref[-1, d] for d in dims),
+            color="0.15",
+            marker="*",
+            s=70,
+            zorder=4,
+            label="reference end" if k == 0 else None,
+            **kw3,
+        )
     names = TEX_LABELS["position"]
     ax.set_xlabel(names[dims[0]])
     ax.set_ylabel(names[dims[1]])
@@ -302,19 +409,31 @@ def _draw_path(ax: Any, runs: list[tuple[str, Any]], dims: tuple[int, ...], *, l
         for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
             axis.set_major_locator(MaxNLocator(5))
         # equal scales, so a circle looks round (a flat axis keeps a minimum height)
-        spans = [max(np.ptp(np.concatenate([r.position[:, d] for _, r in runs] + [ref[:, d] for ref in refs])), 1e-9) for d in dims]
+        spans = [
+            max(np.ptp(np.concatenate([r.position[:, d] for _, r in runs] + [ref[:, d] for ref in refs])), 1e-9)
+            for d in dims
+        ]
         top = max(spans)
         ax.set_box_aspect([max(s, 0.25 * top) for s in spans])
         if spans[2] < 0.25 * top:
-            ax.text2D(0.02, 0.98, "z scale exaggerated", transform=ax.transAxes, ha="left", va="top", fontsize=7, color="0.3")
+            ax.text2D(
+                0.02, 0.98, "z scale exaggerated", transform=ax.transAxes, ha="left", va="top", fontsize=7, color="0.3"
+            )
     else:
         ax.set_aspect("equal", adjustable="datalim")
     if legend:
         ax.legend(loc="best")
 
 
-def path(results: Any, ax: Any = None, labels: Sequence[str] | None = None, *, view: str = "both",
-         title: str | None = None, figsize=None):
+def path(
+    results: Any,
+    ax: Any = None,
+    labels: Sequence[str] | None = None,
+    *,
+    view: str = "both",
+    title: str | None = None,
+    figsize=None,
+):
     """The flown path against the reference path, for trajectory references
     (``helix``, ``figure8``, ``lissajous``, ``waypoints``): a top view (x–y, equal
     scales) and a 3-D view, flown paths solid, the reference dashed, starts as
@@ -389,7 +508,11 @@ def disturbance(
         chans = [0, 1, 2] + [
             k
             for k in (3, 4, 5)
-            if any(np.max(np.abs(r.disturbance[:, k])) > _NEGLIGIBLE or np.max(np.abs(r.disturbance_estimate[:, k])) > _NEGLIGIBLE for _, r in runs)
+            if any(
+                np.max(np.abs(r.disturbance[:, k])) > _NEGLIGIBLE
+                or np.max(np.abs(r.disturbance_estimate[:, k])) > _NEGLIGIBLE
+                for _, r in runs
+            )
         ]
     else:
         chans = [names.index(c) if isinstance(c, str) else int(c) for c in channels]
@@ -404,10 +527,23 @@ def disturbance(
                 ax.plot(runs[0][1].t, ds[0], label="disturbance $d$", zorder=2.0 + n * 0.1 + 0.5, **REFERENCE)
             else:
                 for i, (lab, r) in enumerate(runs):
-                    ax.plot(r.t, ds[i], color=COLORS[i % len(COLORS)], linestyle=REFERENCE["linestyle"], linewidth=0.9, label=f"$d$ ({lab})")
+                    ax.plot(
+                        r.t,
+                        ds[i],
+                        color=COLORS[i % len(COLORS)],
+                        linestyle=REFERENCE["linestyle"],
+                        linewidth=0.9,
+                        label=f"$d$ ({lab})",
+                    )
             for i, (lab, r) in enumerate(runs):
                 if _has_observer(r, group):
-                    ax.plot(r.t, r.disturbance_estimate[:, k], color=COLORS[i % len(COLORS)], label=rf"$\hat D$ ({lab})", zorder=_zorder(i, n))
+                    ax.plot(
+                        r.t,
+                        r.disturbance_estimate[:, k],
+                        color=COLORS[i % len(COLORS)],
+                        label=rf"$\hat D$ ({lab})",
+                        zorder=_zorder(i, n),
+                    )
             ax.set_ylabel(TEX_LABELS["disturbance"][k])
             _time_window(ax, runs, t_range)
         axes[-1, 0].set_xlabel(TIME_LABEL)
@@ -462,7 +598,9 @@ def convergence(result: Any, bounds: Any, *, title: str | None = None, figsize=N
                     row = rows[k]
                     y = np.abs(signal[:, k])
                     sym = syms[k]
-                    ax.semilogy(result.t, np.where(y > 0, y, np.nan), color=c, label=f"${tag}_{{{sym}}}$", linewidth=1.0)
+                    ax.semilogy(
+                        result.t, np.where(y > 0, y, np.nan), color=c, label=f"${tag}_{{{sym}}}$", linewidth=1.0
+                    )
                     tb = float(row[bcol])
                     if np.isfinite(tb) and tb <= t_end:
                         ax.axvline(tb, color=c, linestyle=(0, (4, 2)), linewidth=0.9)
@@ -473,7 +611,15 @@ def convergence(result: Any, bounds: Any, *, title: str | None = None, figsize=N
                         ax.plot([tsim], [row[bandcol]], marker="o", color=c, markersize=4, linestyle="none")
                 notes = [f"${bname}$ = {tb:.2f} s (${','.join(chs)}$)" for tb, chs in off_scale.items()]
                 if notes:
-                    ax.text(0.98, 0.04, "beyond the run:\n" + "\n".join(notes), transform=ax.transAxes, ha="right", va="bottom", fontsize=7)
+                    ax.text(
+                        0.98,
+                        0.04,
+                        "beyond the run:\n" + "\n".join(notes),
+                        transform=ax.transAxes,
+                        ha="right",
+                        va="bottom",
+                        fontsize=7,
+                    )
                 ax.set_xlim(result.t[0], t_end)
                 ax.legend(loc="upper right", ncols=3)
         for col, grp in enumerate(("position", "attitude")):
@@ -482,8 +628,23 @@ def convergence(result: Any, bounds: Any, *, title: str | None = None, figsize=N
         axes[0, 0].set_ylabel(r"$|s|$")
         axes[1, 0].set_ylabel(f"$|e|$ [{schema.UNITS['position'][0]}] or [{schema.UNITS['attitude'][0]}]")
         key = [
-            Line2D([], [], color="0.2", linestyle=(0, (4, 2)), linewidth=0.9, label=r"theory bound ($T_{r1}$ for $|s|$, $T_r$ for $|e|$)"),
-            Line2D([], [], color="0.2", marker="o", markersize=4, linestyle="none", label="simulated: enters the band and stays"),
+            Line2D(
+                [],
+                [],
+                color="0.2",
+                linestyle=(0, (4, 2)),
+                linewidth=0.9,
+                label=r"theory bound ($T_{r1}$ for $|s|$, $T_r$ for $|e|$)",
+            ),
+            Line2D(
+                [],
+                [],
+                color="0.2",
+                marker="o",
+                markersize=4,
+                linestyle="none",
+                label="simulated: enters the band and stays",
+            ),
         ]
         fig.legend(handles=key, loc="outside lower center", ncols=2)
         fig.suptitle(title or f"Convergence vs. theory bounds ({result.name})")
@@ -578,8 +739,15 @@ def overview(result: Any, *, title: str | None = None, t_range=None, figsize=Non
     return fig
 
 
-def montecarlo(result: Any, metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z"), against: str | None = None, *,
-               bins: int = 40, title: str | None = None, figsize=None):
+def montecarlo(
+    result: Any,
+    metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z"),
+    against: str | None = None,
+    *,
+    bins: int = 40,
+    title: str | None = None,
+    figsize=None,
+):
     """Robustness of a Monte Carlo batch (:class:`ftsc.MonteCarloResult`): a
     histogram of each metric column over the successful runs and, with `against`
     (a varied field path), each metric against that field, failed runs marked."""
@@ -597,21 +765,36 @@ def montecarlo(result: Any, metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z")
             ax.set_ylabel("runs")
             if against:
                 ax = axes[1, j]
-                ax.scatter(result[against][ok], result[m][ok], s=6, color=CHANNEL_COLORS[j % len(CHANNEL_COLORS)], label=schema.OK)
+                ax.scatter(
+                    result[against][ok],
+                    result[m][ok],
+                    s=6,
+                    color=CHANNEL_COLORS[j % len(CHANNEL_COLORS)],
+                    label=schema.OK,
+                )
                 bad = ~ok
                 if np.any(bad):
                     lo = np.nanmin(result[m][ok]) if np.any(ok) else 0.0
-                    ax.scatter(result[against][bad], np.full(int(bad.sum()), lo), marker="x", s=14, color="0.2",
-                               label=f"failed ({int(bad.sum())})")
+                    ax.scatter(
+                        result[against][bad],
+                        np.full(int(bad.sum()), lo),
+                        marker="x",
+                        s=14,
+                        color="0.2",
+                        label=f"failed ({int(bad.sum())})",
+                    )
                 ax.set_xlabel(column_label(against, tex_units=True))
                 ax.set_ylabel(column_label(m, tex_units=True))
                 ax.legend(loc="best")
-        fig.suptitle(title or f"{result.scenario.name}: {len(result)} runs, seed {result.seed}, "
-                     f"{result.failure_rate:.1%} failed")
+        fig.suptitle(
+            title or f"{result.scenario.name}: {len(result)} runs, seed {result.seed}, {result.failure_rate:.1%} failed"
+        )
     return fig
 
 
-def save(fig: Any, path: str | os.PathLike[str], formats: Sequence[str] | str | None = None, dpi: int = 150) -> list[Path]:
+def save(
+    fig: Any, path: str | os.PathLike[str], formats: Sequence[str] | str | None = None, dpi: int = 150
+) -> list[Path]:
     """Writes `fig` to `path`; with `formats` (e.g. ``("png", "pdf", "svg")``) once
     per format, replacing the suffix of `path`. PNG at `dpi` (150 by default);
     PDF and SVG are vector. Returns the paths written."""

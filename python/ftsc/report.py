@@ -199,11 +199,15 @@ def _claim1(book: _Book, case1: list[str], labels: dict[str, str]) -> Claim:
             )
     sf, stt = book(f, "settling_time", YAW), book(t, "settling_time", YAW)
     if math.isfinite(sf) and math.isfinite(stt) and sf > stt:
-        c.notes.append(f"Against FTSC: TSMC settles the yaw ψ slightly sooner ({_fmt(stt)} s vs {_fmt(sf)} s); the claim is about position tracking.")
+        c.notes.append(
+            f"Against FTSC: TSMC settles the yaw ψ slightly sooner ({_fmt(stt)} s vs {_fmt(sf)} s); the claim is about position tracking."
+        )
     if "case1-pid" in case1:
         sp = [book("case1-pid", "settling_time", ch) for ch in POSITION]
         c.notes.append(
-            "Context (not part of the claim): the PID baseline settles x/y/z in {} s.".format("/".join(_fmt(v) for v in sp))
+            "Context (not part of the claim): the PID baseline settles x/y/z in {} s.".format(
+                "/".join(_fmt(v) for v in sp)
+            )
         )
     return c
 
@@ -246,7 +250,9 @@ def _claim2(book: _Book, labels: dict[str, str]) -> Claim:
     )
     rt = book.results[t]
     phi_amp = float(np.max(np.abs(rt.attitude[rt.t >= T_STEADY, 0])))
-    c.notes.append(f"TSMC's switching shows in the flight itself: a roll oscillation of ±{phi_amp:.2g} rad that persists to the end of the run (Fig. 4).")
+    c.notes.append(
+        f"TSMC's switching shows in the flight itself: a roll oscillation of ±{phi_amp:.2g} rad that persists to the end of the run (Fig. 4)."
+    )
     c.notes.append(
         "The sign function of TSMC also switches *within* an RK4 step (the controller is evaluated at every stage, docs/semantics.md §9); "
         "the recorded signals, taken at step starts, do not see that part (τz looks constant at rest), so the index is a lower bound for TSMC."
@@ -260,7 +266,10 @@ def _claim3(book: _Book) -> Claim:
     ok = all(b < a for a, b in zip(iae[n], iae[d]))
     ratio = [a / b for a, b in zip(iae[n], iae[d])]
     summary = "IAE over t ≥ {:g} s x/y/z: without DO {} vs with DO {} ({}× lower)".format(
-        T_DISTURBANCE, "/".join(_fmt(v) for v in iae[n]), "/".join(_fmt(v) for v in iae[d]), "/".join(f"{v:.3g}" for v in ratio)
+        T_DISTURBANCE,
+        "/".join(_fmt(v) for v in iae[n]),
+        "/".join(_fmt(v) for v in iae[d]),
+        "/".join(f"{v:.3g}" for v in ratio),
     )
     rows = (
         [("IAE", ch, T_DISTURBANCE) for ch in POSITION]
@@ -281,13 +290,26 @@ def _claim3(book: _Book) -> Claim:
     eff = [book(d, "effort", u, T_DISTURBANCE) / book(n, "effort", u, T_DISTURBANCE) for u in CONTROLS[:3]]
     more = [f"{_SYM[u]} ({_fmt(x)}×)" for u, x in zip(CONTROLS[:3], eff) if x > 1.05]
     if more:
-        c.notes.append(f"The price: after t = {T_DISTURBANCE:g} s the DO run spends more control effort on {', '.join(more)}.")
+        c.notes.append(
+            f"The price: after t = {T_DISTURBANCE:g} s the DO run spends more control effort on {', '.join(more)}."
+        )
     return c
 
 
 # --- theory ---------------------------------------------------------------------------------
 def _theory_section(rows: list[dict[str, Any]], run: str) -> str:
-    header = ["channel", "s(0)", "T_r1 [s]", "t_s sim [s]", "s: sim vs T_r1", "e(0)", "T_r2 [s]", "T_r [s]", "t_e sim [s]", "e: sim vs T_r"]
+    header = [
+        "channel",
+        "s(0)",
+        "T_r1 [s]",
+        "t_s sim [s]",
+        "s: sim vs T_r1",
+        "e(0)",
+        "T_r2 [s]",
+        "T_r [s]",
+        "t_e sim [s]",
+        "e: sim vs T_r",
+    ]
     body = [
         [
             _SYM[r["channel"]],
@@ -347,7 +369,14 @@ FIGURES: tuple[tuple[str, str, str, str], ...] = (
 )
 
 
-def _write_figures(groups: dict[str, list[Any]], bounds: list[dict[str, Any]], out: Path, formats: Sequence[str], dpi: int, log: Callable[[str], None]) -> list[tuple[str, list[Path]]]:
+def _write_figures(
+    groups: dict[str, list[Any]],
+    bounds: list[dict[str, Any]],
+    out: Path,
+    formats: Sequence[str],
+    dpi: int,
+    log: Callable[[str], None],
+) -> list[tuple[str, list[Path]]]:
     # every figure is saved and closed at once, so any backend will do (the CLI
     # picks Agg); nothing is shown
     import matplotlib.pyplot as plt
@@ -382,7 +411,11 @@ def _report(
 ) -> str:
     runs_table = _table(
         ["run", "legend", "controller", "description"],
-        [[f"`{r.name}`", labels[r.name], str(r.scenario["controller.kind"]), r.scenario["description"]] for g in groups.values() for r in g],
+        [
+            [f"`{r.name}`", labels[r.name], str(r.scenario["controller.kind"]), r.scenario["description"]]
+            for g in groups.values()
+            for r in g
+        ],
     )
     claims_table = _table(
         ["#", "claim (paper)", "verdict", "numbers"],
@@ -412,12 +445,22 @@ def _report(
         parts += [f"### Claim {c.number}: {c.statement} — **{c.verdict}**", "", f"Decision rule: {c.rule}.", ""]
         parts += [_claim_table(book, c, labels, ratio[c.number]), ""]
         parts += [f"- {n}" for n in c.notes] + [""]
-    parts += ["## Theory bounds against the simulation (docs/semantics.md §13)", "", _theory_section(theory_rows, "case1"), ""]
+    parts += [
+        "## Theory bounds against the simulation (docs/semantics.md §13)",
+        "",
+        _theory_section(theory_rows, "case1"),
+        "",
+    ]
     parts += ["## Figures", ""]
     for caption, paths in figures:
         png = next((p for p in paths if p.suffix == ".png"), paths[0])
         rel = os.path.relpath(png, out)
-        parts += [f"**{caption}**", "", f"![{caption}]({rel})" if png.suffix in (".png", ".svg") else f"[{caption}]({rel})", ""]
+        parts += [
+            f"**{caption}**",
+            "",
+            f"![{caption}]({rel})" if png.suffix in (".png", ".svg") else f"[{caption}]({rel})",
+            "",
+        ]
     parts += [
         "## Metric conventions (docs/semantics.md §12)",
         "",

@@ -86,9 +86,19 @@ class SimResult:
         self.message = message or (schema.OK if success else "did not finish")
 
     @classmethod
-    def _from_core(cls, raw: dict[str, Any], scenario: Scenario, success: bool = True, message: str = "") -> "SimResult":
-        return cls(raw["data"], raw["metrics"], scenario, steps=raw["steps"], step=raw["step"], set_point=raw["set_point"],
-                   success=success, message=message)
+    def _from_core(
+        cls, raw: dict[str, Any], scenario: Scenario, success: bool = True, message: str = ""
+    ) -> "SimResult":
+        return cls(
+            raw["data"],
+            raw["metrics"],
+            scenario,
+            steps=raw["steps"],
+            step=raw["step"],
+            set_point=raw["set_point"],
+            success=success,
+            message=message,
+        )
 
     # --- derived signals ----------------------------------------------------------
     @property
@@ -181,5 +191,13 @@ def load(path: str | os.PathLike[str]) -> SimResult:
         metrics = {k[len("metric.") :]: z[k] for k in z.files if k.startswith("metric.")}
         step = z["step"] if "step" in z.files else None
         set_point = z["set_point"] if "set_point" in z.files else None
-        return SimResult(z["data"], metrics, scenario, steps=status["steps"], step=step, set_point=set_point,
-                         success=status["success"], message=status["message"])
+        return SimResult(
+            z["data"],
+            metrics,
+            scenario,
+            steps=status["steps"],
+            step=step,
+            set_point=set_point,
+            success=status["success"],
+            message=status["message"],
+        )

@@ -74,7 +74,11 @@ def _coerce(path: str, default: Any, value: Any) -> Any:
     if isinstance(default, list) and path in _FREE_LENGTH:
         return _free_list(path, default, value)
     if isinstance(default, list):
-        if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (Sequence,)) and not hasattr(value, "__len__"):
+        if (
+            isinstance(value, (str, bytes, Mapping))
+            or not isinstance(value, (Sequence,))
+            and not hasattr(value, "__len__")
+        ):
             raise _fail(path, value, f"must be an array of {len(default)} numbers")
         items = list(value)
         if len(items) != len(default):
@@ -160,7 +164,9 @@ def _table_list(path: str, value: Any) -> list[dict[str, Any]]:
 _KINDED: tuple[str, ...] = tuple(
     t
     for t, per_kind in _DEFAULTS.items()
-    if f"{t}.kind" in schema.CHOICES and isinstance(per_kind, dict) and set(schema.CHOICES[f"{t}.kind"]) <= set(per_kind)
+    if f"{t}.kind" in schema.CHOICES
+    and isinstance(per_kind, dict)
+    and set(schema.CHOICES[f"{t}.kind"]) <= set(per_kind)
 )
 
 
@@ -384,7 +390,9 @@ def _builtin(name: str) -> Scenario:
         names = [e.name[:-5] for e in _scenario_dir().iterdir() if e.name.endswith(".toml")]
         close = difflib.get_close_matches(name, names, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ConfigError(f"unknown scenario {name!r}{hint} (built-in: {', '.join(sorted(names))}; or give a path to a .toml file)")
+        raise ConfigError(
+            f"unknown scenario {name!r}{hint} (built-in: {', '.join(sorted(names))}; or give a path to a .toml file)"
+        )
     with entry.open("rb") as f:
         return _from_toml_file(f, name, f"built-in scenario {name!r}")
 

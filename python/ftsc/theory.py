@@ -75,7 +75,7 @@ def reaching_time_bound(s0: float, tau: float, r: int, p: int, kn: float, epsilo
     """``T_r1`` of (31) for one channel, from ``s(0)`` (docs/semantics.md §13)."""
     a1 = 2.0 * kn
     a3 = (r + p) / (2.0 * p)
-    a2 = (tau ** (-r / p) - epsilon) * 2.0 ** a3
+    a2 = (tau ** (-r / p) - epsilon) * 2.0**a3
     return lemma_time(a1, a2, a3, 0.5 * s0 * s0)
 
 
@@ -106,7 +106,10 @@ def ftsc_gains(scenario: Any) -> dict[str, dict[str, float]]:
     kind = sc["controller.kind"]
     if kind != "ftsc":
         raise ValueError(f"the theory bounds are for the FTSC design; this scenario's controller is {kind!r}")
-    return {g: {k: sc[f"controller.{g}.{k}"] for k in ("alpha", "beta", "gamma", "p", "r", "tau", "kn")} for g in ("position", "attitude")}
+    return {
+        g: {k: sc[f"controller.{g}.{k}"] for k in ("alpha", "beta", "gamma", "p", "r", "tau", "kn")}
+        for g in ("position", "attitude")
+    }
 
 
 def _epsilon(epsilon: Any) -> list[float]:
