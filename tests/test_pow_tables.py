@@ -11,7 +11,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "rust" / "ftsc-core" / "tools" / "gen_pow_tables.py"
-TABLES = ROOT / "rust" / "ftsc-core" / "src" / "pow_tables.rs"
+TABLES = ROOT / "rust" / "ftsc-core" / "src" / "numerics" / "pow_tables.rs"
 
 
 def _generator():
@@ -23,7 +23,7 @@ def _generator():
 
 def test_committed_tables_are_the_generated_ones():
     assert TABLES.read_text() == _generator().main(), (
-        "regenerate: python rust/ftsc-core/tools/gen_pow_tables.py > rust/ftsc-core/src/pow_tables.rs"
+        "regenerate: python rust/ftsc-core/tools/gen_pow_tables.py > rust/ftsc-core/src/numerics/pow_tables.rs"
     )
 
 

@@ -4,8 +4,8 @@
 //! wind with moderate Dryden turbulence (issue #5: at most 1.5× the paper plant's
 //! cost per step): `cargo bench -p ftsc-core --bench closed_loop`.
 use criterion::{criterion_group, criterion_main, Criterion};
-use ftsc_core::batch::{Distribution, Sampler, Variation};
-use ftsc_core::closed_loop::{simulate_block, BLOCK};
+use ftsc_core::{Distribution, Sampler, Variation};
+use ftsc_core::{simulate_block, BLOCK};
 use ftsc_core::{simulate_with, Scenario};
 use std::hint::black_box;
 

@@ -8,7 +8,7 @@
 //! `#[target_feature]` functions, as the closed loop dispatches at run time;
 //! `cargo bench` with `RUSTFLAGS="-C target-cpu=native"` builds all rows for the host.
 use criterion::{criterion_group, criterion_main, Criterion};
-use ftsc_core::math_lanes;
+use ftsc_core::numerics::math_lanes;
 use std::hint::black_box;
 
 const GROUPS: usize = 16;

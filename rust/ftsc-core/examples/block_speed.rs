@@ -1,7 +1,7 @@
 //! Runs per second of metrics-only `case2-do` runs (mass ±20 %), one at a time
 //! against blocks of eight: `cargo run --release -p ftsc-core --example block_speed`.
-use ftsc_core::batch::{Distribution, Sampler, Variation};
-use ftsc_core::closed_loop::{simulate_block, simulate_with, BLOCK};
+use ftsc_core::{Distribution, Sampler, Variation};
+use ftsc_core::{simulate_block, simulate_with, BLOCK};
 use ftsc_core::Scenario;
 use std::time::Instant;
 
@@ -23,7 +23,7 @@ fn main() {
     println!("one thread: single runs {single:.0} runs/s, blocks of {BLOCK} {block:.0} runs/s");
     for threads in [1, 2] {
         let t0 = Instant::now();
-        let out = ftsc_core::batch::run_range(&s, 0, 0, 400, threads, None).unwrap();
+        let out = ftsc_core::run_range(&s, 0, 0, 400, threads, None).unwrap();
         let rate = out.len() as f64 / t0.elapsed().as_secs_f64();
         println!("run_range on {threads} thread(s): {rate:.0} runs/s");
     }

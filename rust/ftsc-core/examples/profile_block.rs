@@ -1,8 +1,8 @@
 //! One block of eight metrics-only `case2-do` runs (mass ±20 %), for instruction
 //! counts that do not depend on the machine's load:
 //! `valgrind --tool=callgrind target/release/examples/profile_block [duration_s]`.
-use ftsc_core::batch::{Distribution, Sampler, Variation};
-use ftsc_core::closed_loop::{simulate_block, BLOCK};
+use ftsc_core::{Distribution, Sampler, Variation};
+use ftsc_core::{simulate_block, BLOCK};
 use ftsc_core::Scenario;
 
 fn main() {

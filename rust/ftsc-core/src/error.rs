@@ -3,15 +3,15 @@
 
 use std::fmt;
 
-use crate::closed_loop::Run;
+use crate::simulation::run::Run;
 
 /// Where a run went non-finite, with the partial result up to that point.
 #[derive(Debug, Clone)]
 pub struct Divergence {
     /// Time (s) of the first state that is not finite or exceeds
-    /// [`crate::closed_loop::DIVERGENCE_LIMIT`].
+    /// [`crate::simulation::closed_loop::DIVERGENCE_LIMIT`].
     pub t: f64,
-    /// That state: `P, η, Ṗ, η̇` (SPEC §3).
+    /// That state: `P, η, Ṗ, η̇` (docs/semantics.md §3).
     pub state: [f64; 12],
     /// Everything recorded before it.
     pub partial: Run,

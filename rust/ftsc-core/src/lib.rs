@@ -1,44 +1,41 @@
 //! # ftsc-core
 //!
 //! Finite-time synergetic control (FTSC) of a quadrotor, after Chen, Wang and Hu,
-//! to the project's `SPEC.md`: the paper's plant (4), the rotor-speed inverter
-//! (6)/(7), the terminal synergetic controller (21)/(25), the position–attitude
-//! decoupling (5), an attitude command filter, disturbance observers (9)–(12), a
-//! TSMC baseline and classic RK4 over the augmented closed-loop state.
+//! to the project's closed-loop semantics (`docs/semantics.md`): the paper's plant
+//! (4) and a rigid body, the rotor-speed inverter (7) and rotor forces (6), the
+//! terminal synergetic controller (21)/(25), the position–attitude decoupling (5),
+//! an attitude command filter, disturbance observers (9)–(12), TSMC and PID
+//! baselines, exogenous inputs, and classic RK4 over the augmented closed-loop
+//! state; Monte Carlo batches on top.
 //!
-//! Pure Rust: no Python here (the `ftsc-py` crate binds it).
+//! Pure Rust: no Python here (the `ftsc-py` crate binds it). The folders follow the
+//! design (`docs/architecture.md`): [`numerics`] → [`scenario`] → `model`,
+//! `control`, `inputs` → `simulation` → `batch`.
 //!
 //! ```
-//! use ftsc_core::{scenario::Scenario, closed_loop::simulate};
+//! use ftsc_core::{simulate, Scenario};
 //! let sc = Scenario::paper("case1").unwrap();
 //! let run = simulate(&sc).unwrap();
 //! assert!(run.metrics.final_error[0].abs() < 1e-2);
 //! ```
 
-pub mod actuators;
-pub mod batch;
-pub mod closed_loop;
-pub mod controller;
-pub mod decoupling;
-pub mod disturbance;
+pub(crate) mod batch;
+pub(crate) mod control;
 pub mod error;
-pub mod filter;
-pub mod integrate;
-pub mod lanes;
-pub mod math;
-pub mod math_lanes;
-pub mod metrics;
-pub mod observer;
-pub mod plant;
-mod pow_tables;
-pub mod reference;
-pub mod rigid_body;
-pub mod rng;
+pub(crate) mod inputs;
+pub(crate) mod model;
+pub mod numerics;
 pub mod scenario;
 pub mod schema;
-pub mod sensors;
-pub mod wind;
+pub(crate) mod simulation;
 
-pub use closed_loop::{simulate, simulate_with, Run};
-pub use error::Error;
+pub use batch::distribution::Distribution;
+pub use batch::runner::{run_one, run_range, RunOutcome, Status, TrajectorySpec};
+pub use batch::sampler::{run_seed, Sampler, Variation};
+pub use error::{Divergence, Error, Result};
 pub use scenario::Scenario;
+pub use simulation::block::{compatible, simulate_block, BLOCK};
+pub use simulation::closed_loop::DIVERGENCE_LIMIT;
+pub use simulation::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
+pub use simulation::run::{Run, Signal, N_COLUMNS, SIGNALS};
+pub use simulation::{record_bytes, simulate, simulate_with, MAX_RECORD_BYTES};

@@ -9,9 +9,12 @@
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use crate::batch::Status;
-use crate::closed_loop::{BLOCK, DIVERGENCE_LIMIT, MAX_RECORD_BYTES, N_COLUMNS, SIGNALS};
-use crate::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
+use crate::batch::runner::Status;
+use crate::simulation::block::BLOCK;
+use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
+use crate::simulation::run::{N_COLUMNS, SIGNALS};
+use crate::simulation::MAX_RECORD_BYTES;
+use crate::simulation::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
 use crate::scenario::{
     Channel, ControllerSpec, DisturbanceKind, Intensity, PlantModel, PlantSpec, ReferenceSpec, WaypointOrder, YawMode,
 };

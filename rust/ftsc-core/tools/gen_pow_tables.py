@@ -1,6 +1,6 @@
-"""Generate ``src/pow_tables.rs``: the tables of the fractional power in ``math``.
+"""Generate ``src/numerics/pow_tables.rs``: the tables of the fractional power in ``math``.
 
-    python rust/ftsc-core/tools/gen_pow_tables.py > rust/ftsc-core/src/pow_tables.rs
+    python rust/ftsc-core/tools/gen_pow_tables.py > rust/ftsc-core/src/numerics/pow_tables.rs
 
 Every entry is computed in 60-digit decimal arithmetic and rounded once to the
 nearest double (``float(Decimal)`` is correctly rounded), so the tables do not

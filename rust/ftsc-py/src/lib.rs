@@ -4,9 +4,7 @@
 //! core validates values); results come back as numpy arrays. Every core error maps
 //! to an exception defined in `ftsc.errors`; long runs release the GIL.
 
-use ftsc_core::batch::{self, Sampler, TrajectorySpec, Variation};
-use ftsc_core::metrics::Metrics;
-use ftsc_core::closed_loop::{Run, N_COLUMNS};
+use ftsc_core::{run_range, Metrics, Run, Sampler, TrajectorySpec, Variation, N_COLUMNS};
 use ftsc_core::{Error, Scenario};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1};
@@ -127,7 +125,7 @@ fn monte_carlo_chunk<'py>(
     let s = sampler(scenario_json, vary_json)?;
     let traj = (trajectory_every > 0).then_some(TrajectorySpec { every: trajectory_every });
     let outcomes = py
-        .detach(|| batch::run_range(&s, seed, start, stop, threads, traj))
+        .detach(|| run_range(&s, seed, start, stop, threads, traj))
         .map_err(|e| to_py_err(py, e))?;
     let m = outcomes.len();
     let nv = s.len();

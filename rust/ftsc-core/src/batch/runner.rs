@@ -1,0 +1,212 @@
+//! Running a batch: runs spread over threads with rayon, in blocks of
+//! [`BLOCK`] side by side where the samples allow it, every failure caught and
+//! marked so the batch goes on. Run `i` is bit-identical to a single
+//! [`crate::simulate`] of its sampled scenario whatever the thread count, the
+//! chunking or the block it ran in (docs/semantics.md §22).
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::batch::sampler::Sampler;
+use crate::error::{Error, Result};
+use crate::scenario::Scenario;
+use crate::simulation::block::{compatible, simulate_block, BLOCK};
+use crate::simulation::metrics::Metrics;
+use crate::simulation::run::{Run, N_COLUMNS};
+use crate::simulation::simulate_with;
+
+/// Outcome of one run of a batch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Status {
+    Ok = 0,
+    /// The sampled scenario is not valid (e.g. a gain drawn out of range).
+    Invalid = 1,
+    /// The run diverged.
+    Diverged = 2,
+    /// An internal error (a bug): reported, never propagated.
+    Failed = 3,
+}
+
+impl Status {
+    pub const NAMES: [&'static str; 4] = ["ok", "invalid", "diverged", "failed"];
+}
+
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    pub values: Vec<f64>,
+    pub status: Status,
+    pub message: String,
+    /// All NaN unless the run succeeded.
+    pub metrics: Metrics,
+    /// Recorded rows (row-major, `N_COLUMNS` wide), when trajectories are asked for.
+    pub trajectory: Option<Vec<f64>>,
+}
+
+/// What to keep of each run's trajectory: every `every`-th recorded sample.
+#[derive(Clone, Copy, Debug)]
+pub struct TrajectorySpec {
+    pub every: u64,
+}
+
+fn nan_metrics() -> Metrics {
+    let n = [f64::NAN; 6];
+    Metrics { iae: n, ise: n, itae: n, final_error: n, overshoot: n, settling_time: n, effort: n, chattering: n }
+}
+
+fn failed(values: Vec<f64>, status: Status, message: String) -> RunOutcome {
+    RunOutcome { values, status, message, metrics: nan_metrics(), trajectory: None }
+}
+
+fn panic_message(panic: Box<dyn std::any::Any + Send>) -> String {
+    let what = panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into());
+    format!("internal error (please report): {what}")
+}
+
+/// The outcome of one simulation result.
+fn outcome(values: Vec<f64>, result: Result<Run>, traj: Option<TrajectorySpec>) -> RunOutcome {
+    match result {
+        Ok(r) => {
+            let trajectory = traj.map(|t| {
+                r.data
+                    .chunks_exact(N_COLUMNS)
+                    .step_by(t.every as usize)
+                    .flatten()
+                    .copied()
+                    .collect::<Vec<f64>>()
+            });
+            RunOutcome { values, status: Status::Ok, message: String::new(), metrics: r.metrics, trajectory }
+        }
+        Err(e @ Error::Diverged(_)) => failed(values, Status::Diverged, e.to_string()),
+        Err(e) => failed(values, Status::Invalid, e.to_string()),
+    }
+}
+
+/// Run `run` of a batch on its own: sample, simulate, and catch everything.
+pub fn run_one(sampler: &Sampler, seed: u64, run: u64, traj: Option<TrajectorySpec>) -> RunOutcome {
+    let (values, sc) = sampler.sample(seed, run);
+    let sc = match sc {
+        Ok(sc) => sc,
+        Err(e) => return failed(values, Status::Invalid, e.to_string()),
+    };
+    match catch_unwind(AssertUnwindSafe(|| simulate_with(&sc, traj.is_some()))) {
+        Ok(result) => outcome(values, result, traj),
+        Err(panic) => failed(values, Status::Failed, panic_message(panic)),
+    }
+}
+
+/// Runs `start..start + BLOCK` side by side when all samples are valid and
+/// compatible (the usual case: only values vary), else one by one. Either way the
+/// outcomes are the same bits.
+fn run_block(sampler: &Sampler, seed: u64, start: u64) -> Vec<RunOutcome> {
+    let samples: Vec<(Vec<f64>, Result<Scenario>)> = (start..start + BLOCK as u64).map(|i| sampler.sample(seed, i)).collect();
+    let scs: Option<Vec<&Scenario>> = samples.iter().map(|(_, sc)| sc.as_ref().ok()).collect();
+    let scs = match scs {
+        Some(scs) if scs.iter().all(|s| compatible(scs[0], s)) => scs,
+        _ => return (start..start + BLOCK as u64).map(|i| run_one(sampler, seed, i, None)).collect(),
+    };
+    let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| scs[k]);
+    match catch_unwind(AssertUnwindSafe(|| simulate_block(&refs))) {
+        Ok(results) => samples.into_iter().zip(results).map(|((values, _), r)| outcome(values, r, None)).collect(),
+        Err(_) => (start..start + BLOCK as u64).map(|i| run_one(sampler, seed, i, None)).collect(),
+    }
+}
+
+/// Runs `start..stop` on `threads` threads (0: all cores). Metrics-only runs go in
+/// blocks of [`BLOCK`] (the remainder one by one). The outcomes come back in run
+/// order, the same bits whatever the threads or the range boundaries.
+pub fn run_range(
+    sampler: &Sampler,
+    seed: u64,
+    start: u64,
+    stop: u64,
+    threads: usize,
+    traj: Option<TrajectorySpec>,
+) -> Result<Vec<RunOutcome>> {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::config("threads", threads, format!("could not start the thread pool: {e}")))?;
+    if traj.is_some() {
+        return Ok(pool.install(|| (start..stop).into_par_iter().map(|i| run_one(sampler, seed, i, traj)).collect()));
+    }
+    let blocks = (stop - start) / BLOCK as u64;
+    let tail = start + blocks * BLOCK as u64;
+    Ok(pool.install(|| {
+        let mut out: Vec<RunOutcome> =
+            (0..blocks).into_par_iter().flat_map_iter(|b| run_block(sampler, seed, start + b * BLOCK as u64)).collect();
+        out.extend((tail..stop).into_par_iter().map(|i| run_one(sampler, seed, i, None)).collect::<Vec<_>>());
+        out
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::batch::distribution::Distribution;
+    use crate::batch::sampler::Variation;
+    use crate::simulation::simulate;
+
+    fn mass_sampler(fraction: f64) -> Sampler {
+        let mut base = Scenario::paper("case2-do").unwrap();
+        base.simulation.duration = 0.2;
+        Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction } }]).unwrap()
+    }
+
+    fn bits(m: &Metrics) -> String {
+        format!("{m:?}")
+    }
+
+    #[test]
+    fn runs_are_identical_whatever_the_threads_and_chunks() {
+        let s = mass_sampler(0.2);
+        let one = run_range(&s, 3, 0, 12, 1, None).unwrap();
+        let two = run_range(&s, 3, 0, 12, 2, None).unwrap();
+        let mut chunks = run_range(&s, 3, 0, 5, 2, None).unwrap();
+        chunks.extend(run_range(&s, 3, 5, 12, 1, None).unwrap());
+        for k in 0..12 {
+            assert_eq!(bits(&one[k].metrics), bits(&two[k].metrics));
+            assert_eq!(bits(&one[k].metrics), bits(&chunks[k].metrics));
+            assert_eq!(one[k].values, chunks[k].values);
+            assert_eq!(one[k].status, Status::Ok);
+        }
+        // run i is a single simulation of its sampled scenario
+        let (values, sc) = s.sample(3, 7);
+        assert_eq!(values, one[7].values);
+        let sc = sc.unwrap();
+        assert_eq!(sc.plant.m, Some(values[0]));
+        assert_eq!(sc.vehicle.m, 0.625, "the controller keeps the nominal model");
+        assert_eq!(bits(&simulate(&sc).unwrap().metrics), bits(&one[7].metrics));
+    }
+
+    #[test]
+    fn invalid_samples_and_divergence_are_marked_and_the_rest_complete() {
+        let mut base = Scenario::paper("case1").unwrap();
+        base.simulation.duration = 0.2;
+        let vary = vec![
+            // p drawn from {6, 7}: 6 is invalid
+            Variation { path: "controller.position.p".into(), dist: Distribution::Choice { values: vec![6.0, 7.0] } },
+            // a runaway attitude gain diverges
+            Variation { path: "controller.attitude.kn".into(), dist: Distribution::Choice { values: vec![1.0, 1e6] } },
+        ];
+        let s = Sampler::new(&base, vary).unwrap();
+        let out = run_range(&s, 0, 0, 40, 2, None).unwrap();
+        let count = |st| out.iter().filter(|o| o.status == st).count();
+        assert!(count(Status::Ok) > 0 && count(Status::Invalid) > 0 && count(Status::Diverged) > 0);
+        for o in &out {
+            match o.status {
+                Status::Ok => assert!(o.values == [7.0, 1.0] && o.metrics.iae[0].is_finite()),
+                Status::Invalid => {
+                    assert_eq!(o.values[0], 6.0);
+                    assert!(o.message.starts_with("controller.position.p = 6"), "{}", o.message);
+                }
+                Status::Diverged => assert!(o.values == [7.0, 1e6] && o.message.contains("diverged")),
+                Status::Failed => panic!("{}", o.message),
+            }
+        }
+    }
+}

@@ -1,0 +1,48 @@
+//! Blocks: [`BLOCK`] runs side by side on the lanes of one closed loop (struct
+//! of arrays), for Monte Carlo batches. Which scenarios may share a block
+//! ([`compatible`]) is decided here; lane `k` of a block is bit-identical to the
+//! single run of its scenario.
+
+use crate::inputs::disturbance::Disturbance;
+use crate::inputs::sensors::Sensors;
+use crate::inputs::wind::Exogenous;
+use crate::model::rotors::Rotors;
+use crate::scenario::{ReferenceSpec, Scenario};
+use crate::simulation::dispatch;
+use crate::error::Result;
+use crate::simulation::run::Run;
+
+/// Runs per block of [`simulate_block`].
+pub const BLOCK: usize = 8;
+
+/// Whether scenarios can share a block: the same controller kind, plant model,
+/// reference structure, integration grid and control rate, observer, saturation
+/// and lag switches, actuator pass-through, and disturbance, wind and sensor
+/// structure. Values (gains, parameters, amplitudes, initial state, references,
+/// seeds) may differ.
+pub fn compatible(a: &Scenario, b: &Scenario) -> bool {
+    std::mem::discriminant(&a.controller) == std::mem::discriminant(&b.controller)
+        && a.plant.model == b.plant.model
+        && ReferenceSpec::same_structure(&a.reference, &b.reference)
+        && a.simulation.dt == b.simulation.dt
+        && a.n_steps() == b.n_steps()
+        && a.simulation.record_every == b.simulation.record_every
+        && a.control_every() == b.control_every()
+        && a.observer.position.enabled == b.observer.position.enabled
+        && a.observer.attitude.enabled == b.observer.attitude.enabled
+        && a.actuators.saturation == b.actuators.saturation
+        && (a.actuators.time_constant > 0.0) == (b.actuators.time_constant > 0.0)
+        && Rotors::<1>::passes_through(&a.actuators, &a.vehicle, &a.plant.vehicle(&a.vehicle))
+            == Rotors::<1>::passes_through(&b.actuators, &b.vehicle, &b.plant.vehicle(&b.vehicle))
+        && Disturbance::<1>::same_structure(&a.disturbance, &b.disturbance)
+        && Exogenous::<1>::same_structure((&a.wind, &a.random_disturbance), (&b.wind, &b.random_disturbance))
+        && Sensors::<1>::structure(&a.sensors) == Sensors::<1>::structure(&b.sensors)
+}
+
+/// Runs [`BLOCK`] validated, mutually [`compatible`] scenarios side by side,
+/// metrics only; lane `k` is bit-identical to `simulate_with(scs[k], false)`.
+pub fn simulate_block(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
+    debug_assert!(scs.iter().all(|s| compatible(scs[0], s)));
+    dispatch::dispatch_block(scs)
+}
+

@@ -1,0 +1,62 @@
+//! The closed loop compiled for the CPU at hand: the same source instantiated
+//! with the vector extensions enabled, chosen at run time. Only IEEE operations
+//! are used (the explicit fused multiply-adds of `math` are single correctly
+//! rounded operations, instructions here and a software routine on the
+//! baseline), so every path gives the same bits at every vector width.
+
+use crate::error::Result;
+use crate::scenario::Scenario;
+use crate::simulation::build::run_lanes;
+use crate::simulation::run::Run;
+
+/// `run_lanes` compiled for the CPU at hand: the same source instantiated with the
+/// vector extensions enabled (AVX-512 for blocks, AVX2 for both; a single run is
+/// fastest with AVX2) or for the baseline. Only IEEE operations are used (the
+/// explicit fused multiply-adds of `math` are single correctly rounded operations,
+/// instructions here and a software routine on the baseline), so every path gives
+/// the same bits at every vector width.
+pub(crate) fn dispatch_one(sc: &Scenario, record: bool) -> Result<Run> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2(scs: &[&Scenario; 1], record: bool) -> [Result<Run>; 1] {
+            run_lanes(scs, record)
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the feature was just detected on this CPU
+            let [out] = unsafe { avx2(&[sc], record) };
+            return out;
+        }
+    }
+    let [out] = run_lanes(&[sc], record);
+    out
+}
+
+/// [`dispatch_one`] for blocks of `N` lanes, metrics only: AVX-512 where the
+/// CPU has it.
+pub(crate) fn dispatch_block<const N: usize>(scs: &[&Scenario; N]) -> [Result<Run>; N] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+        fn avx512<const N: usize>(scs: &[&Scenario; N]) -> [Result<Run>; N] {
+            run_lanes(scs, false)
+        }
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2<const N: usize>(scs: &[&Scenario; N]) -> [Result<Run>; N] {
+            run_lanes(scs, false)
+        }
+        if std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx512dq")
+            && std::is_x86_feature_detected!("avx512vl")
+        {
+            // SAFETY: the features were just detected on this CPU
+            return unsafe { avx512(scs) };
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: as above
+            return unsafe { avx2(scs) };
+        }
+    }
+    run_lanes(scs, false)
+}
+

@@ -1,0 +1,48 @@
+//! Running a scenario: the closed loop integrated by RK4, its recording and
+//! metrics ([`simulate`], [`simulate_with`]), blocks of runs side by side, and the
+//! choice of compiled code for the CPU at hand.
+
+pub mod block;
+pub mod build;
+pub mod closed_loop;
+pub mod dispatch;
+pub mod metrics;
+pub mod run;
+#[cfg(test)]
+mod tests;
+
+use crate::error::{Error, Result};
+use crate::scenario::Scenario;
+use crate::simulation::run::{Run, N_COLUMNS};
+
+/// Largest recording [`simulate_with`] accepts, in bytes.
+pub const MAX_RECORD_BYTES: u64 = 4 << 30;
+
+/// Bytes the recording of a scenario takes.
+pub fn record_bytes(sc: &Scenario) -> u64 {
+    sc.record_rows() * (N_COLUMNS as u64) * 8
+}
+
+/// Runs a scenario. With `record` off only the metrics are kept.
+pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
+    sc.validate()?;
+    if record && record_bytes(sc) > MAX_RECORD_BYTES {
+        return Err(Error::config(
+            "simulation.record_every",
+            sc.simulation.record_every,
+            format!(
+                "the recording would take {:.1} GiB ({} steps); record less often (at most {} GiB)",
+                record_bytes(sc) as f64 / (1u64 << 30) as f64,
+                sc.n_steps(),
+                MAX_RECORD_BYTES >> 30
+            ),
+        ));
+    }
+    dispatch::dispatch_one(sc, record)
+}
+
+/// Runs a scenario and records its signals.
+pub fn simulate(sc: &Scenario) -> Result<Run> {
+    simulate_with(sc, true)
+}
+
