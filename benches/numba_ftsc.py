@@ -28,7 +28,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["run_case2_do", "run_batch_mass", "warmup", "case2_do_params"]
+__all__ = ["case2_do_params", "run_batch_mass", "run_case2_do", "warmup"]
 
 # ---- parameter vector layout --------------------------------------------------
 _M, _G = 0, 1
@@ -370,7 +370,7 @@ def _batch(base_prm, dist, masses, dt, n):
 def run_case2_do(dt: float = 1e-3, duration: float = 10.0) -> dict:
     """case2-do with every step recorded; keys as tests/reference_impl.simulate_reference."""
     prm, dist = case2_do_params()
-    n = int(round(duration / dt))
+    n = round(duration / dt)
     t, rec = _simulate_recorded(prm, dist, float(dt), n)
     return {
         "t": t,
@@ -394,7 +394,7 @@ def run_batch_mass(masses: np.ndarray, dt: float = 1e-3, duration: float = 10.0)
     """Monte Carlo over mass: (len(masses), 6) = [final e_x, e_y, e_z, IAE_x, IAE_y, IAE_z]."""
     prm, dist = case2_do_params()
     masses = np.ascontiguousarray(masses, dtype=np.float64)
-    n = int(round(duration / dt))
+    n = round(duration / dt)
     return _batch(prm, dist, masses, float(dt), n)
 
 

@@ -19,10 +19,9 @@ from __future__ import annotations
 import statistics
 import time
 
+import ftsc
 import numpy as np
 import pytest
-
-import ftsc
 
 N = 1000
 VARY = {"vehicle.m": ftsc.relative(0.2)}

@@ -6,9 +6,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import pytest
-
 import ftsc
+import pytest
 
 
 @pytest.fixture(scope="session")

@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-__all__ = ["simulate_reference", "reference_metrics", "_paper_case"]
+__all__ = ["_paper_case", "reference_metrics", "simulate_reference"]
 
 _CHANNELS = {"x": 0, "y": 1, "z": 2, "phi": 3, "theta": 4, "psi": 5}
 
@@ -152,7 +152,7 @@ class _Model:
         # --- integration (§9) ------------------------------------------------------
         sim = sc["simulation"]
         self.dt = float(sim["dt"])
-        self.n = int(round(float(sim["duration"]) / self.dt))
+        self.n = round(float(sim["duration"]) / self.dt)
         self.record_every = int(sim["record_every"])
 
         ini = sc["initial"]
@@ -444,7 +444,7 @@ def initial_state(M: _Model):
     epd = (Pd_[0] - Pr_d[0], Pd_[1] - Pr_d[1], Pd_[2] - Pr_d[2])
     Up, _ = group(ep, epd, Pr_dd, (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), (0.0, 0.0, 0.0), M.gp)
     _, phi_c, th_c = decouple(Up, psi_r, M.m, M.g)
-    return tuple(x) + (phi_c, th_c, 0.0, 0.0) + zp0 + za0
+    return (*x, phi_c, th_c, 0.0, 0.0, *zp0, *za0)
 
 
 # ----------------------------------------------------------------------------
@@ -478,7 +478,7 @@ def simulate_reference(sc: dict) -> dict:
     dt, n, R = M.dt, M.n, M.record_every
     x = initial_state(M)
 
-    rec = {k: [] for k in ("t", "position", "velocity", "attitude", "attitude_rate", "thrust") + _VEC_KEYS}
+    rec = {k: [] for k in ("t", "position", "velocity", "attitude", "attitude_rate", "thrust", *_VEC_KEYS)}
     _math_errors = (OverflowError, ValueError, ZeroDivisionError)
 
     def record(tk, xk):

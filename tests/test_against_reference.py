@@ -3,11 +3,10 @@ docs/semantics.md in ``reference_impl.py``: the paper's runs and randomized scen
 
 from __future__ import annotations
 
+import ftsc
 import numpy as np
 import pytest
 from reference_impl import _paper_case, reference_metrics, simulate_reference
-
-import ftsc
 
 SIGNALS = [name for name, _ in ftsc.SIGNALS]
 # rotor speeds are square roots of ω² and near-zero ω² amplifies round-off
@@ -53,25 +52,27 @@ def _random_scenario(seed: int) -> dict:
     u = lambda lo, hi, n=None: rng.uniform(lo, hi, n).tolist() if n else float(rng.uniform(lo, hi))  # noqa: E731
     p, r = [(7, 5), (5, 3), (9, 7), (3, 1), (9, 5), (11, 7)][rng.integers(6)]
     kind = ["ftsc", "ftsc", "tsmc"][seed % 3]
-    if kind == "ftsc":
-        gains = lambda: {
-            "alpha": u(0.8, 2.5),
-            "beta": u(0.05, 0.5),
-            "gamma": u(0.55, 0.95),
-            "p": p,
-            "r": r,
-            "tau": u(0.15, 0.8),
-            "kn": u(0.5, 2.0),
-        }  # noqa: E731
-    else:
-        gains = lambda: {
+
+    def gains() -> dict:
+        if kind == "ftsc":
+            return {
+                "alpha": u(0.8, 2.5),
+                "beta": u(0.05, 0.5),
+                "gamma": u(0.55, 0.95),
+                "p": p,
+                "r": r,
+                "tau": u(0.15, 0.8),
+                "kn": u(0.5, 2.0),
+            }
+        return {
             "alpha": u(1.0, 2.5),
             "beta": u(0.05, 0.3),
             "q_over_p": u(0.6, 0.9),
             "k1": u(0.5, 2.0),
             "k2": u(0.1, 0.5),
             "e_min": 1e-6,
-        }  # noqa: E731
+        }
+
     channels = ["x", "y", "z", "phi", "theta", "psi"]
     terms = []
     for _ in range(rng.integers(0, 4)):

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 import ftsc
+import numpy as np
 
 
 def test_case1_settles_within_2cm_and_yaw_converges(paper_runs):

@@ -13,10 +13,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import ftsc
 import numpy as np
 import pytest
-
-import ftsc
 from ftsc import cli, report
 
 ROOT = Path(__file__).resolve().parents[1]

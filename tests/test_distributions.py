@@ -6,9 +6,8 @@ from __future__ import annotations
 
 import math
 
-import pytest
-
 import ftsc
+import pytest
 from ftsc import ConfigError
 from ftsc.distributions import parse, vary_spec
 

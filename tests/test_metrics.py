@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import math
 
+import ftsc
 import numpy as np
 import pytest
-
-import ftsc
 from ftsc import metrics as M
 
 

@@ -7,13 +7,12 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import ftsc
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-from matplotlib.figure import Figure
-
-import ftsc
 from ftsc import plot
+from matplotlib.figure import Figure
 
 
 @pytest.fixture(autouse=True)
@@ -98,7 +97,7 @@ def test_attitude_draws_each_runs_own_reference(case1):
     texts = _legend_texts(fig)
     assert "reference (FTSC)" in texts and "reference (TSMC)" in texts
     phi = fig.axes[0]
-    ref_tsmc = [ln for ln in phi.get_lines() if ln.get_label() == "reference (TSMC)"][0]
+    ref_tsmc = next(ln for ln in phi.get_lines() if ln.get_label() == "reference (TSMC)")
     np.testing.assert_array_equal(ref_tsmc.get_ydata(), case1[1].attitude_ref[:, 0])
 
 
@@ -128,7 +127,7 @@ def test_trajectory_is_3d(case1):
     assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("$x$ [m]", "$y$ [m]", "$z$ [m]")
     lines = [ln for ln in ax.get_lines() if ln.get_label() in ("FTSC", "TSMC")]
     assert len(lines) == 2
-    x, y, z = lines[0].get_data_3d()
+    *_, z = lines[0].get_data_3d()
     np.testing.assert_array_equal(z, case1[0].position[:, 2])
     assert "set-point" in _legend_texts(fig)
 
@@ -142,7 +141,7 @@ def test_disturbance_figure(case2):
     assert "disturbance $d$" in texts
     assert r"$\hat D$ (FTSC + DO)" in texts
     # only the run with an observer draws an estimate
-    assert not any("$\\hat D$ (FTSC)" == t for t in texts)
+    assert not any(t == "$\\hat D$ (FTSC)" for t in texts)
     for k, ax in enumerate(fig.axes):
         est = [ln for ln in ax.get_lines() if ln.get_label().startswith(r"$\hat D$")]
         assert len(est) == 1

@@ -9,9 +9,8 @@ import ast
 import re
 from pathlib import Path
 
-import pytest
-
 import ftsc
+import pytest
 from ftsc import schema
 
 PACKAGE = Path(ftsc.__file__).resolve().parent
@@ -63,7 +62,7 @@ def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
         path.append(node)
         for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == 1:
-                return path[path.index(nxt) :] + [nxt]
+                return [*path[path.index(nxt) :], nxt]
             if nxt not in state and (found := visit(nxt)):
                 return found
         path.pop()
@@ -103,9 +102,9 @@ def test_no_import_cycle_between_the_modules():
 def _string_collections(tree: ast.AST) -> list[tuple[int, tuple[str, ...]]]:
     out = []
     for node in ast.walk(tree):
-        if isinstance(node, (ast.Tuple, ast.List, ast.Set)) and node.elts:
-            if all(isinstance(e, ast.Constant) and isinstance(e.value, str) for e in node.elts):
-                out.append((node.lineno, tuple(e.value for e in node.elts)))
+        strings = isinstance(node, (ast.Tuple, ast.List, ast.Set)) and node.elts
+        if strings and all(isinstance(e, ast.Constant) and isinstance(e.value, str) for e in node.elts):
+            out.append((node.lineno, tuple(e.value for e in node.elts)))
     return out
 
 

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
+import ftsc
 import numpy as np
 import pytest
-
-import ftsc
 
 
 def test_shapes_and_labels(paper_runs):
@@ -70,7 +69,7 @@ def test_divergence_stops_with_time_state_and_partial_result():
     res = e.result
     assert isinstance(res, ftsc.SimResult) and not res.success
     assert res.message == str(e)
-    assert 0 < len(res) and res.t[-1] < e.t
+    assert len(res) > 0 and res.t[-1] < e.t
     assert np.all(np.isfinite(res.position))
     assert isinstance(e, RuntimeError)
 

@@ -6,12 +6,10 @@ import json
 import math
 import random
 
+import ftsc
 import numpy as np
 import pytest
-
-import ftsc
-from ftsc import ConfigError, Scenario
-from ftsc import _core
+from ftsc import ConfigError, Scenario, _core
 
 
 def test_builtin_names_and_descriptions():

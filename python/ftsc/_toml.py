@@ -15,7 +15,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["tomllib", "dumps"]
+__all__ = ["dumps", "tomllib"]
 
 
 def _value(v: Any) -> str:

@@ -27,7 +27,7 @@ from typing import Any
 from . import _core, schema
 from .errors import ConfigError
 
-__all__ = ["Distribution", "uniform", "normal", "relative", "choice", "parse", "vary_spec"]
+__all__ = ["Distribution", "choice", "normal", "parse", "relative", "uniform", "vary_spec"]
 
 
 def _num(x: float) -> str:

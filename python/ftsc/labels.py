@@ -17,24 +17,24 @@ from typing import Any
 from . import schema
 
 __all__ = [
-    "LABELS",
-    "TEX_SYMBOLS",
-    "TEX_LABELS",
-    "TIME_LABEL",
     "CHANNEL_SYMBOLS",
-    "CONTROL_SYMBOLS",
     "CHANNEL_UNITS",
+    "CONTROL_SYMBOLS",
     "CONTROL_UNITS",
-    "METRIC_UNITS",
     "FIELD_UNITS",
+    "LABELS",
+    "METRIC_UNITS",
+    "TEX_LABELS",
+    "TEX_SYMBOLS",
+    "TIME_LABEL",
+    "channel_unit",
+    "column_label",
+    "field_unit",
+    "metric_unit",
+    "panel_label",
+    "run_labels",
     "tex",
     "tex_symbol",
-    "panel_label",
-    "channel_unit",
-    "metric_unit",
-    "field_unit",
-    "column_label",
-    "run_labels",
 ]
 
 #: Per signal, each channel's symbol with its unit, e.g. ``"x [m]"`` (from the core).

@@ -44,20 +44,20 @@ from . import schema
 from .table import Table
 
 __all__ = [
-    "METRICS",
     "CONTROL_METRICS",
-    "trapezoid",
+    "METRICS",
+    "compare",
+    "compute",
+    "effort",
+    "final_error",
     "iae",
     "ise",
     "itae",
-    "effort",
-    "final_error",
     "overshoot",
     "settling_time",
-    "total_variation",
     "step_sizes",
-    "compute",
-    "compare",
+    "total_variation",
+    "trapezoid",
 ]
 
 #: Metric names, in the core's order; those over the control channels (Ux, Uy, Uz,

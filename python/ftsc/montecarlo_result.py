@@ -19,7 +19,7 @@ from .errors import ConfigError
 from .scenario import Scenario
 from .table import Table
 
-__all__ = ["MonteCarloResult", "load_montecarlo", "METRIC_COLUMNS"]
+__all__ = ["METRIC_COLUMNS", "MonteCarloResult", "load_montecarlo"]
 
 #: Flat metric columns of the table: ``IAE.x`` … ``chattering.tau_z``.
 METRIC_COLUMNS: tuple[str, ...] = schema.metric_columns()

@@ -43,20 +43,20 @@ from .labels import TEX_LABELS, TEX_SYMBOLS, TIME_LABEL, column_label, panel_lab
 from .table import Table
 
 __all__ = [
-    "position",
-    "attitude",
-    "position_control",
-    "attitude_control",
-    "trajectory",
-    "path",
-    "disturbance",
-    "convergence",
-    "overview",
-    "montecarlo",
-    "save",
-    "style",
     "COLORS",
     "STYLE",
+    "attitude",
+    "attitude_control",
+    "convergence",
+    "disturbance",
+    "montecarlo",
+    "overview",
+    "path",
+    "position",
+    "position_control",
+    "save",
+    "style",
+    "trajectory",
 ]
 
 #: Run colours (Okabe–Ito, colour-blind safe and distinct in greyscale print).
@@ -354,7 +354,7 @@ def _draw_path(ax: Any, runs: list[tuple[str, Any]], dims: tuple[int, ...], *, l
     if shared:
         ax.plot(*(refs[0][:, d] for d in dims), label="reference", zorder=2.0 + n * 0.1 + 0.5, **REFERENCE)
     kw3 = {"depthshade": False} if len(dims) == 3 else {}
-    for i, (lab, r) in enumerate(runs):
+    for i, (_, r) in enumerate(runs):
         c = COLORS[i % len(COLORS)]
         first = i == 0
         ax.scatter(
@@ -713,7 +713,7 @@ def overview(result: Any, *, title: str | None = None, t_range=None, figsize=Non
             for k in range(4):
                 ax.plot(r.t, r.rotor_speed[:, k], color=COLORS[k], label=_math("rotor_speed")[k], linewidth=1.0)
             if sc["actuators.saturation"]:
-                for lim, name in ((sc["actuators.omega_min"], "min"), (sc["actuators.omega_max"], "max")):
+                for lim in (sc["actuators.omega_min"], sc["actuators.omega_max"]):
                     ax.axhline(lim, color="0.3", linestyle=(0, (1, 2)), linewidth=0.9)
                 lo, hi = float(np.min(r.rotor_speed)), float(np.max(r.rotor_speed))
                 pad = 0.15 * max(hi - lo, 1.0)

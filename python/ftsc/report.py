@@ -32,7 +32,7 @@ from .labels import CHANNEL_SYMBOLS, CONTROL_SYMBOLS, channel_unit, run_labels
 from .scenario import Scenario, scenarios
 from .simulation import simulate
 
-__all__ = ["reproduce", "paper_runs", "Claim", "Reproduction", "T_DISTURBANCE", "T_STEADY", "CHATTER_RATIO", "RULES"]
+__all__ = ["CHATTER_RATIO", "RULES", "T_DISTURBANCE", "T_STEADY", "Claim", "Reproduction", "paper_runs", "reproduce"]
 
 #: Case II: the disturbance switches on at this time (s).
 T_DISTURBANCE = 3.0
@@ -496,7 +496,7 @@ def reproduce(
     names = paper_runs()
     groups = {case: [simulate(n) for n in runs] for case, runs in names.items()}
     book = _Book()
-    for case, results in groups.items():
+    for results in groups.values():
         for r in results:
             book.add(r.name, r, (T_DISTURBANCE, T_STEADY))
     for base in ("case1", "case1-tsmc"):
@@ -521,9 +521,9 @@ def reproduce(
     with th_path.open("w", newline="", encoding="utf-8") as f:
         cols = list(theory_rows[0])
         w = csv.writer(f)
-        w.writerow(["run"] + cols)
+        w.writerow(["run", *cols])
         for r in theory_rows:
-            w.writerow(["case1"] + [repr(r[c]) if isinstance(r[c], float) else r[c] for c in cols])
+            w.writerow(["case1", *(repr(r[c]) if isinstance(r[c], float) else r[c] for c in cols)])
     files.append(th_path)
     say(f"  theory   {th_path}")
 

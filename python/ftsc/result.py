@@ -16,7 +16,7 @@ from .plot import overview
 from .scenario import Scenario
 from .table import Table
 
-__all__ = ["SimResult", "load", "SIGNALS", "LABELS"]
+__all__ = ["LABELS", "SIGNALS", "SimResult", "load"]
 
 #: Recorded signals and their widths, labels and flat column names (from the core).
 SIGNALS, LABELS, COLUMNS = schema.SIGNALS, schema.LABELS, schema.COLUMNS
@@ -86,9 +86,7 @@ class SimResult:
         self.message = message or (schema.OK if success else "did not finish")
 
     @classmethod
-    def _from_core(
-        cls, raw: dict[str, Any], scenario: Scenario, success: bool = True, message: str = ""
-    ) -> "SimResult":
+    def _from_core(cls, raw: dict[str, Any], scenario: Scenario, success: bool = True, message: str = "") -> SimResult:
         return cls(
             raw["data"],
             raw["metrics"],

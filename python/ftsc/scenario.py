@@ -20,14 +20,14 @@ import os
 from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
-from typing import Any, Union
+from typing import Any
 
 from . import _core, distributions, schema
 from ._toml import dumps as _toml_dumps
 from ._toml import tomllib
 from .errors import ConfigError
 
-__all__ = ["Scenario", "scenarios", "as_scenario", "ScenarioLike"]
+__all__ = ["Scenario", "ScenarioLike", "as_scenario", "scenarios"]
 
 _DEFAULTS: dict[str, Any] = json.loads(_core.defaults())
 
@@ -74,10 +74,8 @@ def _coerce(path: str, default: Any, value: Any) -> Any:
     if isinstance(default, list) and path in _FREE_LENGTH:
         return _free_list(path, default, value)
     if isinstance(default, list):
-        if (
-            isinstance(value, (str, bytes, Mapping))
-            or not isinstance(value, (Sequence,))
-            and not hasattr(value, "__len__")
+        if isinstance(value, (str, bytes, Mapping)) or (
+            not isinstance(value, (Sequence,)) and not hasattr(value, "__len__")
         ):
             raise _fail(path, value, f"must be an array of {len(default)} numbers")
         items = list(value)
@@ -244,13 +242,13 @@ class Scenario:
 
     # --- constructors -----------------------------------------------------------
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "Scenario":
+    def from_dict(cls, data: Mapping[str, Any]) -> Scenario:
         """A scenario from a dict of the TOML's shape; without ``name`` it is named
         ``"scenario"``."""
         return cls(data)
 
     @classmethod
-    def from_toml(cls, path: str | os.PathLike[str]) -> "Scenario":
+    def from_toml(cls, path: str | os.PathLike[str]) -> Scenario:
         """A scenario from a TOML file; without ``name`` it is named after the
         file's stem (``runs/gusty.toml`` → ``"gusty"``, docs/semantics.md §24)."""
         p = Path(path)
@@ -258,7 +256,7 @@ class Scenario:
             return _from_toml_file(f, p.stem, str(p))
 
     @classmethod
-    def from_toml_string(cls, text: str) -> "Scenario":
+    def from_toml_string(cls, text: str) -> Scenario:
         """A scenario from TOML text; without ``name`` it is named ``"scenario"``."""
         try:
             return cls(tomllib.loads(text))
@@ -266,7 +264,7 @@ class Scenario:
             raise ConfigError(f"not valid TOML: {e}") from None
 
     @classmethod
-    def builtin(cls, name: str) -> "Scenario":
+    def builtin(cls, name: str) -> Scenario:
         return _builtin(name)
 
     # --- views ------------------------------------------------------------------
@@ -302,7 +300,7 @@ class Scenario:
             node = node[int(part)] if isinstance(node, list) else node[part]
         return copy.deepcopy(node)
 
-    def replace(self, overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> "Scenario":
+    def replace(self, overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> Scenario:
         """A copy with fields changed by path.
 
         Parameters
@@ -383,7 +381,7 @@ def scenarios() -> dict[str, str]:
     return out
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _builtin(name: str) -> Scenario:
     entry = _scenario_dir() / f"{name}.toml"
     if not entry.is_file():
@@ -411,7 +409,7 @@ def _from_toml_file(f: Any, stem: str, where: str) -> Scenario:
         raise ConfigError(f"{where}: {e}") from None
 
 
-ScenarioLike = Union[str, os.PathLike, Scenario, Mapping[str, Any]]
+ScenarioLike = str | os.PathLike | Scenario | Mapping[str, Any]
 
 
 def as_scenario(scenario: ScenarioLike) -> Scenario:

@@ -191,7 +191,7 @@ class Table:
         keys = list(self._index)
         if len(keys) > _SHOWN_ROWS:
             half = _SHOWN_ROWS // 2
-            keys = keys[:half] + [None] + keys[-half:]
+            keys = [*keys[:half], None, *keys[-half:]]
         body = []
         for key in keys:
             if key is None:

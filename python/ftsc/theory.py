@@ -41,14 +41,14 @@ from .result import SimResult
 from .table import Table
 
 __all__ = [
-    "lemma_time",
-    "reaching_time_bound",
-    "manifold_time_bound",
+    "CHANNELS",
+    "bound_rows",
     "entry_time",
     "ftsc_gains",
+    "lemma_time",
+    "manifold_time_bound",
+    "reaching_time_bound",
     "settling_time_bound",
-    "bound_rows",
-    "CHANNELS",
 ]
 
 #: The channels of the bounds, x … ψ (the tracking channels).
