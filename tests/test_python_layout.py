@@ -140,3 +140,28 @@ def test_the_spelling_check_sees_a_hand_written_tuple():
     tree = ast.parse('CH = ("x", "y", "z", "phi", "theta", "psi")\nok = ("a", "b")\n')
     found = [s for _, s in _string_collections(tree) if len(s) >= 3 and set(s) <= SPELLED["channels"]]
     assert found == [("x", "y", "z", "phi", "theta", "psi")]
+
+
+def _stub_signatures() -> dict[str, list[tuple[str, str | None]]]:
+    tree = ast.parse((PACKAGE / "_core.pyi").read_text(encoding="utf-8"))
+    out = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            args = node.args.args
+            defaults = [None] * (len(args) - len(node.args.defaults)) + [ast.unparse(d) for d in node.args.defaults]
+            out[node.name] = [(a.arg, d) for a, d in zip(args, defaults)]
+    return out
+
+
+def test_the_stubs_are_the_cores_functions():
+    import inspect
+
+    from ftsc import _core
+
+    stubs = _stub_signatures()
+    assert set(stubs) == {n for n in dir(_core) if not n.startswith("_") and callable(getattr(_core, n))}
+    for name, params in stubs.items():
+        sig = inspect.signature(getattr(_core, name))
+        got = [(p.name, None if p.default is p.empty else repr(p.default)) for p in sig.parameters.values()]
+        assert got == params, name
+    assert "__version__: str" in (PACKAGE / "_core.pyi").read_text(encoding="utf-8")
