@@ -6,8 +6,6 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-import pytest
-
 SRC = Path(__file__).resolve().parents[1] / "rust" / "ftsc-core" / "src"
 
 #: The folders from the bottom up: a folder may use those before it, never after.
@@ -76,7 +74,9 @@ def _graph() -> dict[str, set[str]]:
         for used in _uses(text):
             parts = used.split("::")
             # the deepest module the path names
-            target = next(("::".join(parts[:k]) for k in range(len(parts), 0, -1) if "::".join(parts[:k]) in modules), None)
+            target = next(
+                ("::".join(parts[:k]) for k in range(len(parts), 0, -1) if "::".join(parts[:k]) in modules), None
+            )
             if target is not None and target != mod and not mod.startswith(target + "::"):
                 graph[mod].add(target)
     return graph
@@ -91,7 +91,7 @@ def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
         stack.append(node)
         for nxt in sorted(graph[node]):
             if state.get(nxt) == 1:
-                return stack[stack.index(nxt) :] + [nxt]
+                return [*stack[stack.index(nxt) :], nxt]
             if nxt not in state and (found := visit(nxt)):
                 return found
         stack.pop()
