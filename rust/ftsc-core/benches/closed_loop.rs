@@ -4,16 +4,18 @@
 //! wind with moderate Dryden turbulence (issue #5: at most 1.5× the paper plant's
 //! cost per step): `cargo bench -p ftsc-core --bench closed_loop`.
 use criterion::{criterion_group, criterion_main, Criterion};
-use ftsc_core::{Distribution, Sampler, Variation};
 use ftsc_core::{simulate_block, BLOCK};
 use ftsc_core::{simulate_with, Scenario};
+use ftsc_core::{Distribution, Sampler, Variation};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let sc = Scenario::paper("case2-do").unwrap();
     c.bench_function("case2-do recorded", |b| b.iter(|| simulate_with(black_box(&sc), true).unwrap()));
     c.bench_function("case2-do metrics only", |b| b.iter(|| simulate_with(black_box(&sc), false).unwrap()));
-    let s = Sampler::new(&sc, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }]).unwrap();
+    let s =
+        Sampler::new(&sc, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }])
+            .unwrap();
     let scs: Vec<Scenario> = (0..BLOCK as u64).map(|i| s.sample(0, i).1.unwrap()).collect();
     let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| &scs[k]);
     c.bench_function("case2-do block of 8, metrics only", |b| b.iter(|| simulate_block(black_box(&refs))));
@@ -24,7 +26,9 @@ fn bench(c: &mut Criterion) {
     });
     let scs: Vec<Scenario> = scs.iter().map(rigid_body_in_wind).collect();
     let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| &scs[k]);
-    c.bench_function("case2-do rigid body + lag + Dryden wind, block of 8", |b| b.iter(|| simulate_block(black_box(&refs))));
+    c.bench_function("case2-do rigid body + lag + Dryden wind, block of 8", |b| {
+        b.iter(|| simulate_block(black_box(&refs)))
+    });
 }
 
 /// `sc` on the rigid body with drag and rotor inertia, lagging motors and moderate

@@ -66,12 +66,8 @@ variants!(asin_lanes, |_y, x| math_lanes::asin_lanes(x));
 variants!(asin_scalar, |_y, x| x.map(math_lanes::asin));
 variants!(asin_libm, |_y, x| x.map(libm::asin));
 variants!(atan2_lanes, |y, x| math_lanes::atan2_lanes(y, x));
-variants!(atan2_scalar, |y, x| std::array::from_fn::<f64, 8, _>(|i| {
-    math_lanes::atan2(y[i], x[i])
-}));
-variants!(atan2_libm, |y, x| std::array::from_fn::<f64, 8, _>(|i| {
-    libm::atan2(y[i], x[i])
-}));
+variants!(atan2_scalar, |y, x| std::array::from_fn::<f64, 8, _>(|i| { math_lanes::atan2(y[i], x[i]) }));
+variants!(atan2_libm, |y, x| std::array::from_fn::<f64, 8, _>(|i| { libm::atan2(y[i], x[i]) }));
 
 fn bench(c: &mut Criterion) {
     let pi = std::f64::consts::PI;
@@ -93,78 +89,15 @@ fn bench(c: &mut Criterion) {
     type Pass = fn(&Groups, &Groups);
     type Wide = unsafe fn(&Groups, &Groups);
     let rows: [(&str, &Groups, &Groups, Pass, Wide, Wide); 9] = [
-        (
-            "sin_cos lanes",
-            &ang,
-            &ang,
-            sin_cos_lanes::plain,
-            sin_cos_lanes::avx2,
-            sin_cos_lanes::avx512,
-        ),
-        (
-            "sin_cos scalar",
-            &ang,
-            &ang,
-            sin_cos_scalar::plain,
-            sin_cos_scalar::avx2,
-            sin_cos_scalar::avx512,
-        ),
-        (
-            "sin_cos libm",
-            &ang,
-            &ang,
-            sin_cos_libm::plain,
-            sin_cos_libm::avx2,
-            sin_cos_libm::avx512,
-        ),
-        (
-            "asin lanes",
-            &unit,
-            &unit,
-            asin_lanes::plain,
-            asin_lanes::avx2,
-            asin_lanes::avx512,
-        ),
-        (
-            "asin scalar",
-            &unit,
-            &unit,
-            asin_scalar::plain,
-            asin_scalar::avx2,
-            asin_scalar::avx512,
-        ),
-        (
-            "asin libm",
-            &unit,
-            &unit,
-            asin_libm::plain,
-            asin_libm::avx2,
-            asin_libm::avx512,
-        ),
-        (
-            "atan2 lanes",
-            &ys,
-            &xs,
-            atan2_lanes::plain,
-            atan2_lanes::avx2,
-            atan2_lanes::avx512,
-        ),
-        (
-            "atan2 scalar",
-            &ys,
-            &xs,
-            atan2_scalar::plain,
-            atan2_scalar::avx2,
-            atan2_scalar::avx512,
-        ),
-        (
-            "atan2 libm",
-            &ys,
-            &xs,
-            atan2_libm::plain,
-            atan2_libm::avx2,
-            atan2_libm::avx512,
-        ),
+        ("sin_cos lanes", &ang, &ang, sin_cos_lanes::plain, sin_cos_lanes::avx2, sin_cos_lanes::avx512),
+        ("sin_cos scalar", &ang, &ang, sin_cos_scalar::plain, sin_cos_scalar::avx2, sin_cos_scalar::avx512),
+        ("sin_cos libm", &ang, &ang, sin_cos_libm::plain, sin_cos_libm::avx2, sin_cos_libm::avx512),
+        ("asin lanes", &unit, &unit, asin_lanes::plain, asin_lanes::avx2, asin_lanes::avx512),
+        ("asin scalar", &unit, &unit, asin_scalar::plain, asin_scalar::avx2, asin_scalar::avx512),
+        ("asin libm", &unit, &unit, asin_libm::plain, asin_libm::avx2, asin_libm::avx512),
+        ("atan2 lanes", &ys, &xs, atan2_lanes::plain, atan2_lanes::avx2, atan2_lanes::avx512),
+        ("atan2 scalar", &ys, &xs, atan2_scalar::plain, atan2_scalar::avx2, atan2_scalar::avx512),
+        ("atan2 libm", &ys, &xs, atan2_libm::plain, atan2_libm::avx2, atan2_libm::avx512),
     ];
     for (name, ys, xs, plain, avx2, avx512) in rows {
         g.bench_function(name, |b| b.iter(|| plain(black_box(ys), black_box(xs))));
@@ -174,15 +107,11 @@ fn bench(c: &mut Criterion) {
         }
         if has_avx2 {
             // SAFETY: AVX2 was detected on this CPU
-            g.bench_function(format!("{name} avx2"), |b| {
-                b.iter(|| unsafe { avx2(black_box(ys), black_box(xs)) })
-            });
+            g.bench_function(format!("{name} avx2"), |b| b.iter(|| unsafe { avx2(black_box(ys), black_box(xs)) }));
         }
         if has_avx512 {
             // SAFETY: the AVX-512 features were detected on this CPU
-            g.bench_function(format!("{name} avx512"), |b| {
-                b.iter(|| unsafe { avx512(black_box(ys), black_box(xs)) })
-            });
+            g.bench_function(format!("{name} avx512"), |b| b.iter(|| unsafe { avx512(black_box(ys), black_box(xs)) }));
         }
     }
     g.finish();

@@ -1,13 +1,15 @@
 //! Runs per second of metrics-only `case2-do` runs (mass ±20 %), one at a time
 //! against blocks of eight: `cargo run --release -p ftsc-core --example block_speed`.
-use ftsc_core::{Distribution, Sampler, Variation};
-use ftsc_core::{simulate_block, simulate_with, BLOCK};
 use ftsc_core::Scenario;
+use ftsc_core::{simulate_block, simulate_with, BLOCK};
+use ftsc_core::{Distribution, Sampler, Variation};
 use std::time::Instant;
 
 fn main() {
     let base = Scenario::paper("case2-do").unwrap();
-    let s = Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }]).unwrap();
+    let s =
+        Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }])
+            .unwrap();
     let scs: Vec<Scenario> = (0..64).map(|i| s.sample(0, i).1.unwrap()).collect();
     let t0 = Instant::now();
     for sc in &scs {

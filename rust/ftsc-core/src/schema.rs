@@ -10,14 +10,14 @@ use serde::Serialize;
 use serde_json::{json, Value};
 
 use crate::batch::runner::Status;
-use crate::simulation::block::BLOCK;
-use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
-use crate::simulation::run::{N_COLUMNS, SIGNALS};
-use crate::simulation::MAX_RECORD_BYTES;
-use crate::simulation::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
 use crate::scenario::{
     Channel, ControllerSpec, DisturbanceKind, Intensity, PlantModel, PlantSpec, ReferenceSpec, WaypointOrder, YawMode,
 };
+use crate::simulation::block::BLOCK;
+use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
+use crate::simulation::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
+use crate::simulation::run::{N_COLUMNS, SIGNALS};
+use crate::simulation::MAX_RECORD_BYTES;
 
 /// Metrics over the control channels; the others are over the tracking channels.
 pub const CONTROL_METRICS: [&str; 2] = ["effort", "chattering"];
@@ -39,7 +39,8 @@ const YAW_MODES: [YawMode; 2] = [YawMode::Constant, YawMode::Tangent];
 const WAYPOINT_ORDERS: [WaypointOrder; 2] = [WaypointOrder::MinJerk, WaypointOrder::MinSnap];
 const INTENSITIES: [Intensity; 4] = [Intensity::None, Intensity::Light, Intensity::Moderate, Intensity::Severe];
 const DISTURBANCE_KINDS: [DisturbanceKind; 2] = [DisturbanceKind::Constant, DisturbanceKind::Sine];
-const DISTURBANCE_CHANNELS: [Channel; 6] = [Channel::X, Channel::Y, Channel::Z, Channel::Phi, Channel::Theta, Channel::Psi];
+const DISTURBANCE_CHANNELS: [Channel; 6] =
+    [Channel::X, Channel::Y, Channel::Z, Channel::Phi, Channel::Theta, Channel::Psi];
 
 #[allow(dead_code)]
 fn exhaustive(p: PlantModel, y: YawMode, w: WaypointOrder, i: Intensity, d: DisturbanceKind, c: Channel) {
@@ -93,7 +94,11 @@ pub fn schema_json() -> String {
         .collect();
     let columns: Vec<String> = SIGNALS
         .iter()
-        .flat_map(|s| s.channels.iter().map(move |c| if s.width() == 1 { s.name.to_string() } else { format!("{}.{}", s.name, c.0) }))
+        .flat_map(|s| {
+            s.channels
+                .iter()
+                .map(move |c| if s.width() == 1 { s.name.to_string() } else { format!("{}.{}", s.name, c.0) })
+        })
         .collect();
     debug_assert_eq!(columns.len(), N_COLUMNS);
     let metrics: Vec<Value> = Metrics::NAMES
@@ -161,7 +166,8 @@ mod tests {
             ..PlantSpec::default()
         };
         let all: Vec<String> = serde_json::to_value(spec).unwrap().as_object().unwrap().keys().cloned().collect();
-        let bare: Vec<String> = serde_json::to_value(PlantSpec::default()).unwrap().as_object().unwrap().keys().cloned().collect();
+        let bare: Vec<String> =
+            serde_json::to_value(PlantSpec::default()).unwrap().as_object().unwrap().keys().cloned().collect();
         let mut optional: Vec<&String> = all.iter().filter(|k| !bare.contains(k)).collect();
         optional.sort();
         let mut want: Vec<&str> = PlantSpec::OVERRIDES.to_vec();

@@ -17,8 +17,7 @@ pyo3::import_exception!(ftsc.errors, DivergenceError);
 fn run_to_dict<'py>(py: Python<'py>, run: Run) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     let rows = run.rows;
-    let data = numpy::ndarray::Array2::from_shape_vec((rows, N_COLUMNS), run.data)
-        .expect("rows × columns matches the recorded length");
+    let data = Array2::from_shape_vec((rows, N_COLUMNS), run.data).expect("rows × columns matches the recorded length");
     out.set_item("data", data.into_pyarray(py))?;
     let metrics = PyDict::new(py);
     for (name, values) in run.metrics.arrays() {
@@ -90,15 +89,15 @@ fn record_rows(scenario_json: &str) -> PyResult<u64> {
 /// One of the paper's runs as built in Rust (`case1`, `case1-tsmc`, `case2`, `case2-do`).
 #[pyfunction]
 fn paper_scenario(name: &str) -> PyResult<String> {
-    Scenario::paper(name)
-        .map(|sc| sc.to_json())
-        .ok_or_else(|| ConfigError::new_err(format!("unknown paper scenario {name:?}; choose one of {:?}", Scenario::PAPER_NAMES)))
+    Scenario::paper(name).map(|sc| sc.to_json()).ok_or_else(|| {
+        ConfigError::new_err(format!("unknown paper scenario {name:?}; choose one of {:?}", Scenario::PAPER_NAMES))
+    })
 }
 
 fn sampler(scenario_json: &str, vary_json: &str) -> PyResult<Sampler> {
     let sc = parse(scenario_json)?;
-    let vary: Vec<Variation> = serde_json::from_str(vary_json)
-        .map_err(|e| ConfigError::new_err(format!("montecarlo.vary: {e}")))?;
+    let vary: Vec<Variation> =
+        serde_json::from_str(vary_json).map_err(|e| ConfigError::new_err(format!("montecarlo.vary: {e}")))?;
     Python::attach(|py| Sampler::new(&sc, vary).map_err(|e| to_py_err(py, e)))
 }
 
@@ -124,9 +123,7 @@ fn monte_carlo_chunk<'py>(
     }
     let s = sampler(scenario_json, vary_json)?;
     let traj = (trajectory_every > 0).then_some(TrajectorySpec { every: trajectory_every });
-    let outcomes = py
-        .detach(|| run_range(&s, seed, start, stop, threads, traj))
-        .map_err(|e| to_py_err(py, e))?;
+    let outcomes = py.detach(|| run_range(&s, seed, start, stop, threads, traj)).map_err(|e| to_py_err(py, e))?;
     let m = outcomes.len();
     let nv = s.len();
     let mut values = Vec::with_capacity(m * nv);
@@ -146,7 +143,10 @@ fn monte_carlo_chunk<'py>(
     out.set_item("values", Array2::from_shape_vec((m, nv), values).expect("m × n_vary").into_pyarray(py))?;
     out.set_item("status", PyArray1::from_vec(py, status))?;
     out.set_item("messages", messages)?;
-    out.set_item("metrics", Array3::from_shape_vec((m, n_metrics, 6), metrics).expect("m × metrics × 6").into_pyarray(py))?;
+    out.set_item(
+        "metrics",
+        Array3::from_shape_vec((m, n_metrics, 6), metrics).expect("m × metrics × 6").into_pyarray(py),
+    )?;
     if traj.is_some() {
         let rows = outcomes.iter().find_map(|o| o.trajectory.as_ref().map(|t| t.len() / N_COLUMNS));
         let rows = rows.unwrap_or(0);
@@ -163,7 +163,10 @@ fn monte_carlo_chunk<'py>(
                 None => data.extend(std::iter::repeat_n(f64::NAN, rows * N_COLUMNS)),
             }
         }
-        out.set_item("trajectories", Array3::from_shape_vec((m, rows, N_COLUMNS), data).expect("m × rows × columns").into_pyarray(py))?;
+        out.set_item(
+            "trajectories",
+            Array3::from_shape_vec((m, rows, N_COLUMNS), data).expect("m × rows × columns").into_pyarray(py),
+        )?;
     } else {
         out.set_item("trajectories", py.None())?;
     }
@@ -179,7 +182,12 @@ fn check_vary(scenario_json: &str, vary_json: &str) -> PyResult<()> {
 
 /// Run `run`'s sampled values and its scenario as JSON (or the reason it is invalid).
 #[pyfunction]
-fn monte_carlo_sample(scenario_json: &str, vary_json: &str, seed: u64, run: u64) -> PyResult<(Vec<f64>, Option<String>, String)> {
+fn monte_carlo_sample(
+    scenario_json: &str,
+    vary_json: &str,
+    seed: u64,
+    run: u64,
+) -> PyResult<(Vec<f64>, Option<String>, String)> {
     let s = sampler(scenario_json, vary_json)?;
     let (values, sc) = s.sample(seed, run);
     Ok(match sc {

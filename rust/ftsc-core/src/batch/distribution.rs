@@ -118,4 +118,3 @@ pub(crate) fn draw(d: &Distribution, nominal: f64, seed: u64, run: u64, stream: 
         }
     })
 }
-

@@ -71,12 +71,7 @@ fn outcome(values: Vec<f64>, result: Result<Run>, traj: Option<TrajectorySpec>) 
     match result {
         Ok(r) => {
             let trajectory = traj.map(|t| {
-                r.data
-                    .chunks_exact(N_COLUMNS)
-                    .step_by(t.every as usize)
-                    .flatten()
-                    .copied()
-                    .collect::<Vec<f64>>()
+                r.data.chunks_exact(N_COLUMNS).step_by(t.every as usize).flatten().copied().collect::<Vec<f64>>()
             });
             RunOutcome { values, status: Status::Ok, message: String::new(), metrics: r.metrics, trajectory }
         }
@@ -102,7 +97,8 @@ pub fn run_one(sampler: &Sampler, seed: u64, run: u64, traj: Option<TrajectorySp
 /// compatible (the usual case: only values vary), else one by one. Either way the
 /// outcomes are the same bits.
 fn run_block(sampler: &Sampler, seed: u64, start: u64) -> Vec<RunOutcome> {
-    let samples: Vec<(Vec<f64>, Result<Scenario>)> = (start..start + BLOCK as u64).map(|i| sampler.sample(seed, i)).collect();
+    let samples: Vec<(Vec<f64>, Result<Scenario>)> =
+        (start..start + BLOCK as u64).map(|i| sampler.sample(seed, i)).collect();
     let scs: Option<Vec<&Scenario>> = samples.iter().map(|(_, sc)| sc.as_ref().ok()).collect();
     let scs = match scs {
         Some(scs) if scs.iter().all(|s| compatible(scs[0], s)) => scs,
@@ -154,7 +150,8 @@ mod tests {
     fn mass_sampler(fraction: f64) -> Sampler {
         let mut base = Scenario::paper("case2-do").unwrap();
         base.simulation.duration = 0.2;
-        Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction } }]).unwrap()
+        Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction } }])
+            .unwrap()
     }
 
     fn bits(m: &Metrics) -> String {

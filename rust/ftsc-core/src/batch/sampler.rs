@@ -87,7 +87,9 @@ impl Sampler {
                     ))
                 }
             };
-            let integer = found.as_ref().is_some_and(|f| f.is_u64() && (v.path.ends_with("record_every") || v.path == "simulation.seed"));
+            let integer = found
+                .as_ref()
+                .is_some_and(|f| f.is_u64() && (v.path.ends_with("record_every") || v.path == "simulation.seed"));
             prepared.push(Prepared { path, dist: v.dist, nominal, integer });
         }
         Ok(Self { base: value, vary: prepared })
@@ -131,10 +133,13 @@ impl Sampler {
                 }
                 Value::from(x as u64)
             } else {
-                serde_json::Number::from_f64(x).map(Value::Number).ok_or_else(|| Error::config(&path, x, "must be a finite number"))?
+                serde_json::Number::from_f64(x)
+                    .map(Value::Number)
+                    .ok_or_else(|| Error::config(&path, x, "must be a finite number"))?
             };
         }
-        let sc: Scenario = serde_json::from_value(doc).map_err(|e| Error::Parse { path: String::new(), message: e.to_string() })?;
+        let sc: Scenario =
+            serde_json::from_value(doc).map_err(|e| Error::Parse { path: String::new(), message: e.to_string() })?;
         sc.validate()?;
         Ok(sc)
     }
@@ -171,10 +176,19 @@ mod tests {
         assert!(Sampler::new(&base, vary).is_err(), "a table is not numeric");
         let vary = vec![
             Variation { path: "controller.position.alpha".into(), dist: Distribution::Uniform { low: 1.0, high: 3.0 } },
-            Variation { path: "reference.yaw".into(), dist: Distribution::Normal { mean: 0.5, sd: 0.1, low: None, high: None } },
-            Variation { path: "initial.position.2".into(), dist: Distribution::Normal { mean: 0.0, sd: 1.0, low: Some(0.0), high: None } },
+            Variation {
+                path: "reference.yaw".into(),
+                dist: Distribution::Normal { mean: 0.5, sd: 0.1, low: None, high: None },
+            },
+            Variation {
+                path: "initial.position.2".into(),
+                dist: Distribution::Normal { mean: 0.0, sd: 1.0, low: Some(0.0), high: None },
+            },
             Variation { path: "plant.Ix".into(), dist: Distribution::Relative { fraction: 0.1 } },
-            Variation { path: "controller.position.p".into(), dist: Distribution::Choice { values: vec![7.0, 9.0, 11.0] } },
+            Variation {
+                path: "controller.position.p".into(),
+                dist: Distribution::Choice { values: vec![7.0, 9.0, 11.0] },
+            },
         ];
         let s = Sampler::new(&base, vary).unwrap();
         let n = 20_000;
@@ -197,8 +211,12 @@ mod tests {
     #[test]
     fn bad_specs_are_rejected() {
         let base = Scenario::default();
-        let bad = |path: &str, dist| Sampler::new(&base, vec![Variation { path: path.into(), dist }]).unwrap_err().to_string();
-        assert!(bad("vehicle.mass", Distribution::Relative { fraction: 0.1 }).starts_with("montecarlo.vary.vehicle.mass"));
+        let bad = |path: &str, dist| {
+            Sampler::new(&base, vec![Variation { path: path.into(), dist }]).unwrap_err().to_string()
+        };
+        assert!(
+            bad("vehicle.mass", Distribution::Relative { fraction: 0.1 }).starts_with("montecarlo.vary.vehicle.mass")
+        );
         assert!(bad("vehicle.m", Distribution::Uniform { low: 1.0, high: 1.0 }).contains("low < high"));
         assert!(bad("vehicle.m", Distribution::Relative { fraction: 1.5 }).contains("fraction < 1"));
         assert!(bad("vehicle.m", Distribution::Choice { values: vec![] }).contains("at least one"));

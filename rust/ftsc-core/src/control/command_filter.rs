@@ -15,10 +15,7 @@ pub struct CommandFilter<const N: usize> {
 
 impl<const N: usize> CommandFilter<N> {
     pub fn new(spec: &[FilterSpec; N]) -> Self {
-        Self {
-            omega_sq: gather(spec, |f| f.omega * f.omega),
-            two_zeta_omega: gather(spec, |f| 2.0 * f.zeta * f.omega),
-        }
+        Self { omega_sq: gather(spec, |f| f.omega * f.omega), two_zeta_omega: gather(spec, |f| 2.0 * f.zeta * f.omega) }
     }
 
     /// `ξ̈ = ω_c² (cmd − ξ) − 2 ζ_c ω_c ξ̇`

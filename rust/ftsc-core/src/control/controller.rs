@@ -239,7 +239,8 @@ impl<const N: usize, R: Reference<N>, L: ControlLaw<N>> Controller<N, R, L> {
     /// the controller's model, §8).
     #[inline(always)]
     pub fn derivative(&self, s: &[F<N>], c: &Control<N>, trig: &AttitudeTrig<N>, applied: &Wrench<N>, ds: &mut [F<N>]) {
-        let zp_dot = self.position_observer.derivative(&trig.thrust_acceleration(applied.thrust, self.m, self.g), &c.d_hat_p);
+        let zp_dot =
+            self.position_observer.derivative(&trig.thrust_acceleration(applied.thrust, self.m, self.g), &c.d_hat_p);
         let za_dot = self.attitude_observer.derivative(&self.known_attitude_acc(&c.drift, applied), &c.d_hat_a);
         ds[XI..XI + 2].copy_from_slice(&[s[XI_DOT], s[XI_DOT + 1]]);
         ds[XI_DOT..XI_DOT + 2].copy_from_slice(&c.xi_ddot);
@@ -268,7 +269,12 @@ impl<const N: usize, R: Reference<N>, L: ControlLaw<N>> Controller<N, R, L> {
             &trig.thrust_acceleration(applied.thrust, self.m, self.g),
             &y[6..9],
         );
-        let za = self.attitude_observer.discrete_step(z.decay_a, &s[Z_A..Z_A + 3], &self.known_attitude_acc(&c.drift, applied), &y[9..12]);
+        let za = self.attitude_observer.discrete_step(
+            z.decay_a,
+            &s[Z_A..Z_A + 3],
+            &self.known_attitude_acc(&c.drift, applied),
+            &y[9..12],
+        );
         for i in 0..2 {
             (s[XI + i], s[XI_DOT + i]) = z.filter.step(c.cmd[i], s[XI + i], s[XI_DOT + i]);
         }
@@ -276,7 +282,7 @@ impl<const N: usize, R: Reference<N>, L: ControlLaw<N>> Controller<N, R, L> {
         s[Z_A..Z_A + 3].copy_from_slice(&za);
         if L::INTEGRAL {
             for i in 0..6 {
-                s[E_INT + i] = s[E_INT + i] + c.e[i] * z.period;
+                s[E_INT + i] += c.e[i] * z.period;
             }
         }
     }

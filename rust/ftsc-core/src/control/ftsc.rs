@@ -81,7 +81,10 @@ mod tests {
 
     #[test]
     fn lanes_of_a_block_equal_single_lanes() {
-        let gp = [FtscGains::PAPER_POSITION, FtscGains { alpha: 2.5, gamma: 0.6, p: 9.0, r: 7.0, ..FtscGains::PAPER_POSITION }];
+        let gp = [
+            FtscGains::PAPER_POSITION,
+            FtscGains { alpha: 2.5, gamma: 0.6, p: 9.0, r: 7.0, ..FtscGains::PAPER_POSITION },
+        ];
         let ga = [FtscGains::PAPER_ATTITUDE, FtscGains { tau: 0.3, ..FtscGains::PAPER_ATTITUDE }];
         let block = Ftsc::new(&gp, &ga);
         let e = [F([0.3, -1.0]), F([0.0, 2.0]), F([1e-310, -4.0]), F([0.1, 0.2]), F([-0.3, 0.0]), F([1e300, 0.05])];

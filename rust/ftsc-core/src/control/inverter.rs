@@ -13,10 +13,22 @@ pub fn inverter(v: &Vehicle) -> Matrix4<f64> {
     let (kf, km, l) = (v.kf, v.km, v.l);
     let (kml, kfl) = (km * l, kf * l);
     Matrix4::new(
-        kml, 0.0, -2.0 * km, kfl, //
-        kml, 2.0 * km, 0.0, -kfl, //
-        kml, 0.0, 2.0 * km, kfl, //
-        kml, -2.0 * km, 0.0, -kfl,
+        kml,
+        0.0,
+        -2.0 * km,
+        kfl, //
+        kml,
+        2.0 * km,
+        0.0,
+        -kfl, //
+        kml,
+        0.0,
+        2.0 * km,
+        kfl, //
+        kml,
+        -2.0 * km,
+        0.0,
+        -kfl,
     ) / (4.0 * kf * km * l)
 }
 

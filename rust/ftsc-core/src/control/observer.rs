@@ -42,7 +42,11 @@ impl<const N: usize> Observer<N> {
     pub fn derivative(&self, known_acc: &[F<N>; 3], d_hat: &[F<N>; 3]) -> [F<N>; 3] {
         if self.enabled {
             // ẑ + k_d ẋ2 is D̂, already computed at this stage
-            [-self.kd * (known_acc[0] + d_hat[0]), -self.kd * (known_acc[1] + d_hat[1]), -self.kd * (known_acc[2] + d_hat[2])]
+            [
+                -self.kd * (known_acc[0] + d_hat[0]),
+                -self.kd * (known_acc[1] + d_hat[1]),
+                -self.kd * (known_acc[2] + d_hat[2]),
+            ]
         } else {
             [F::splat(0.0); 3]
         }

@@ -111,7 +111,9 @@ impl<const N: usize> Trajectory<N> {
             ReferenceSpec::Constant { .. } => return Self { kind: Kind::Fixed(Constant::from_spec(spec).sample) },
             ReferenceSpec::Step { .. } => Kind::Step(Step::from_spec(spec)),
             ReferenceSpec::Helix { .. } => Kind::Helix(Helix::from_spec(spec)),
-            ReferenceSpec::Lissajous { .. } | ReferenceSpec::Figure8 { .. } => Kind::Lissajous(Lissajous::from_spec(spec)),
+            ReferenceSpec::Lissajous { .. } | ReferenceSpec::Figure8 { .. } => {
+                Kind::Lissajous(Lissajous::from_spec(spec))
+            }
             ReferenceSpec::Waypoints { .. } => Kind::Waypoints(Spline::from_spec(spec)),
         };
         Self { kind }
@@ -236,7 +238,9 @@ impl<const N: usize> Step<N> {
         // start + Δσ while q >= 1/2, target − Δq after: exact at both ends
         let early = q.cmp(F::splat(0.5), |a, b| a >= b);
         let sigma = 1.0 - q;
-        let p = std::array::from_fn(|i| early.select(self.start[i] + self.delta[i] * sigma, self.target[i] - self.delta[i] * q));
+        let p = std::array::from_fn(|i| {
+            early.select(self.start[i] + self.delta[i] * sigma, self.target[i] - self.delta[i] * q)
+        });
         let v = std::array::from_fn(|i| self.delta[i] * ds);
         let a = std::array::from_fn(|i| self.delta[i] * dds);
         assemble(p, v, a)
@@ -267,7 +271,9 @@ impl<const N: usize> Helix<N> {
             ReferenceSpec::Helix { center, radius, omega, phase, climb_rate, yaw, yaw_rate, yaw_mode } => {
                 let (yaw0, rate) = match yaw_mode {
                     YawMode::Constant => (*yaw, *yaw_rate),
-                    YawMode::Tangent => (*yaw + (*phase + omega.signum() * std::f64::consts::FRAC_PI_2), *yaw_rate + *omega),
+                    YawMode::Tangent => {
+                        (*yaw + (*phase + omega.signum() * std::f64::consts::FRAC_PI_2), *yaw_rate + *omega)
+                    }
                 };
                 [center[0], center[1], center[2], *radius, *omega, *phase, *climb_rate, yaw0, rate]
             }
@@ -486,7 +492,9 @@ impl<const N: usize> Spline<N> {
         };
         for (lane, s) in spec.iter().enumerate() {
             let (points, times) = match s {
-                ReferenceSpec::Waypoints { points, times, order: o } if points.len() == n_pts && *o == order => (points, times),
+                ReferenceSpec::Waypoints { points, times, order: o } if points.len() == n_pts && *o == order => {
+                    (points, times)
+                }
                 _ => mismatch(),
             };
             assert_eq!(times.len(), n_pts, "validated: one time per waypoint");
@@ -624,8 +632,16 @@ mod tests {
             for i in 0..4 {
                 let fd_v = (pp1[i] - pm1[i]) / (2.0 * h1);
                 let fd_a = (pp2[i] - 2.0 * p[i] + pm2[i]) / (h2 * h2);
-                assert!((fd_v - v[i]).abs() <= tol_v, "t = {t}, axis {i}: velocity {} vs difference {fd_v} (tol {tol_v})", v[i]);
-                assert!((fd_a - a[i]).abs() <= tol_a, "t = {t}, axis {i}: acceleration {} vs difference {fd_a} (tol {tol_a})", a[i]);
+                assert!(
+                    (fd_v - v[i]).abs() <= tol_v,
+                    "t = {t}, axis {i}: velocity {} vs difference {fd_v} (tol {tol_v})",
+                    v[i]
+                );
+                assert!(
+                    (fd_a - a[i]).abs() <= tol_a,
+                    "t = {t}, axis {i}: acceleration {} vs difference {fd_a} (tol {tol_a})",
+                    a[i]
+                );
             }
             let (sy, cy) = math::sin_cos(p[3]);
             assert_eq!(s.sin_yaw.0[0].to_bits(), sy.to_bits());
@@ -639,10 +655,26 @@ mod tests {
     }
 
     fn step_spec(smoothing: f64) -> ReferenceSpec {
-        ReferenceSpec::Step { start: [0.5, -1.0, 0.2], start_yaw: -0.3, position: [2.0, 1.5, 3.0], yaw: 0.9, t0: 0.7, smoothing }
+        ReferenceSpec::Step {
+            start: [0.5, -1.0, 0.2],
+            start_yaw: -0.3,
+            position: [2.0, 1.5, 3.0],
+            yaw: 0.9,
+            t0: 0.7,
+            smoothing,
+        }
     }
     fn helix_spec(yaw_mode: YawMode, omega: f64) -> ReferenceSpec {
-        ReferenceSpec::Helix { center: [1.0, -2.0, 1.5], radius: 1.5, omega, phase: 0.4, climb_rate: 0.3, yaw: 0.2, yaw_rate: 0.1, yaw_mode }
+        ReferenceSpec::Helix {
+            center: [1.0, -2.0, 1.5],
+            radius: 1.5,
+            omega,
+            phase: 0.4,
+            climb_rate: 0.3,
+            yaw: 0.2,
+            yaw_rate: 0.1,
+            yaw_mode,
+        }
     }
     fn lissajous_spec() -> ReferenceSpec {
         ReferenceSpec::Lissajous {
@@ -690,7 +722,13 @@ mod tests {
         // helix: |p'''| <= r|ω|³, |p''''| <= r ω⁴ (the yaw is linear)
         for (mode, omega) in [(YawMode::Constant, 0.8), (YawMode::Tangent, 0.8), (YawMode::Tangent, -1.7)] {
             let r: f64 = 1.5;
-            check_fd(&one(helix_spec(mode, omega)), &grid(0.0, 12.0, 101), r * omega.abs().powi(3), r * omega.powi(4), 10.0);
+            check_fd(
+                &one(helix_spec(mode, omega)),
+                &grid(0.0, 12.0, 101),
+                r * omega.abs().powi(3),
+                r * omega.powi(4),
+                10.0,
+            );
         }
         // Lissajous: |A| f³ and |A| f⁴ per axis
         check_fd(&one(lissajous_spec()), &grid(0.0, 12.0, 101), 0.8 * 1.3f64.powi(3), 0.8 * 1.3f64.powi(4), 10.0);
@@ -730,7 +768,10 @@ mod tests {
         }
         assert_eq!(tr.step_target().unwrap().map(|x| x.0[0]), [1.0, 2.0, 3.0, 0.7]);
         assert!(matches!(tr.kind, Kind::Fixed(_)));
-        assert_eq!(format!("{:?}", Constant::<1>::new([F([1.0]), F([2.0]), F([3.0])], F([0.7])).sample(F([4.0]))), format!("{:?}", at(&tr, 0.0)));
+        assert_eq!(
+            format!("{:?}", Constant::<1>::new([F([1.0]), F([2.0]), F([3.0])], F([0.7])).sample(F([4.0]))),
+            format!("{:?}", at(&tr, 0.0))
+        );
     }
 
     #[test]
@@ -815,7 +856,9 @@ mod tests {
 
     #[test]
     fn waypoint_polynomials_interpolate_are_smooth_and_start_and_end_at_rest() {
-        let ReferenceSpec::Waypoints { points, times, .. } = waypoint_spec(WaypointOrder::MinJerk) else { unreachable!() };
+        let ReferenceSpec::Waypoints { points, times, .. } = waypoint_spec(WaypointOrder::MinJerk) else {
+            unreachable!()
+        };
         for order in [WaypointOrder::MinJerk, WaypointOrder::MinSnap] {
             let k = order.k();
             let tr = one(waypoint_spec(order));
@@ -840,7 +883,10 @@ mod tests {
                 for axis in 0..4 {
                     for m in 0..=(2 * k - 2) {
                         let (l, r) = (sp.derivative(0, i - 1, axis, m, 1.0), sp.derivative(0, i, axis, m, 0.0));
-                        assert!((l - r).abs() <= 1e-9 * (1.0 + l.abs().max(r.abs())), "{order:?} point {i} axis {axis} d^{m}: {l} vs {r}");
+                        assert!(
+                            (l - r).abs() <= 1e-9 * (1.0 + l.abs().max(r.abs())),
+                            "{order:?} point {i} axis {axis} d^{m}: {l} vs {r}"
+                        );
                     }
                     let m = 2 * k - 1;
                     jump = jump.max((sp.derivative(0, i - 1, axis, m, 1.0) - sp.derivative(0, i, axis, m, 0.0)).abs());
@@ -878,7 +924,11 @@ mod tests {
         type Poly = fn(f64) -> [f64; 3];
         // σ(τ), σ'(τ), σ''(τ)
         let jerk: Poly = |u| {
-            [10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5), 30.0 * u * u - 60.0 * u.powi(3) + 30.0 * u.powi(4), 60.0 * u - 180.0 * u * u + 120.0 * u.powi(3)]
+            [
+                10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5),
+                30.0 * u * u - 60.0 * u.powi(3) + 30.0 * u.powi(4),
+                60.0 * u - 180.0 * u * u + 120.0 * u.powi(3),
+            ]
         };
         let snap: Poly = |u| {
             [
@@ -888,7 +938,11 @@ mod tests {
             ]
         };
         for (order, poly) in [(WaypointOrder::MinJerk, jerk), (WaypointOrder::MinSnap, snap)] {
-            let tr = one(ReferenceSpec::Waypoints { points: Bounded::from_slice(&[p0, p1]), times: Bounded::from_slice(&[ta, tb]), order });
+            let tr = one(ReferenceSpec::Waypoints {
+                points: Bounded::from_slice(&[p0, p1]),
+                times: Bounded::from_slice(&[ta, tb]),
+                order,
+            });
             for t in grid(ta, tb, 64) {
                 let u = (t - ta) / big_t;
                 let [s, ds, dds] = poly(u);
@@ -908,7 +962,8 @@ mod tests {
         let mut w1 = waypoint_spec(WaypointOrder::MinSnap);
         if let ReferenceSpec::Waypoints { points, times, .. } = &mut w1 {
             *times = Bounded::from_slice(&[0.0, 2.0, 2.5, 4.5, 5.0]);
-            *points = Bounded::from_slice(&points.iter().map(|p| [p[1], p[0] * 2.0, p[2] + 1.0, -p[3]]).collect::<Vec<_>>());
+            *points =
+                Bounded::from_slice(&points.iter().map(|p| [p[1], p[0] * 2.0, p[2] + 1.0, -p[3]]).collect::<Vec<_>>());
         }
         let mut w0j = waypoint_spec(WaypointOrder::MinJerk);
         let mut w1j = w1;
@@ -918,13 +973,39 @@ mod tests {
             }
         }
         vec![
-            (ReferenceSpec::Constant { position: [1.0, 2.0, 3.0], yaw: 0.1 }, ReferenceSpec::Constant { position: [-1.0, 0.5, 2.0], yaw: -0.4 }),
-            (step_spec(0.5), ReferenceSpec::Step { start: [0.0; 3], start_yaw: 0.1, position: [1.0, 1.0, 1.0], yaw: -1.0, t0: 0.2, smoothing: 1.3 }),
+            (
+                ReferenceSpec::Constant { position: [1.0, 2.0, 3.0], yaw: 0.1 },
+                ReferenceSpec::Constant { position: [-1.0, 0.5, 2.0], yaw: -0.4 },
+            ),
+            (
+                step_spec(0.5),
+                ReferenceSpec::Step {
+                    start: [0.0; 3],
+                    start_yaw: 0.1,
+                    position: [1.0, 1.0, 1.0],
+                    yaw: -1.0,
+                    t0: 0.2,
+                    smoothing: 1.3,
+                },
+            ),
             // a raw step on one lane, smoothed on the other
             (step_spec(0.0), step_spec(0.3)),
             (helix_spec(YawMode::Constant, 0.8), helix_spec(YawMode::Tangent, -1.1)),
-            (lissajous_spec(), ReferenceSpec::Lissajous { center: [0.0; 3], amplitude: [1.0; 3], frequency: [0.2, 0.3, 0.4], phase: [0.0; 3], yaw: 0.0, yaw_rate: 0.5 }),
-            (figure8_spec(), ReferenceSpec::Figure8 { center: [0.0; 3], size: 2.5, omega: -0.3, yaw: 0.0, yaw_rate: 0.0 }),
+            (
+                lissajous_spec(),
+                ReferenceSpec::Lissajous {
+                    center: [0.0; 3],
+                    amplitude: [1.0; 3],
+                    frequency: [0.2, 0.3, 0.4],
+                    phase: [0.0; 3],
+                    yaw: 0.0,
+                    yaw_rate: 0.5,
+                },
+            ),
+            (
+                figure8_spec(),
+                ReferenceSpec::Figure8 { center: [0.0; 3], size: 2.5, omega: -0.3, yaw: 0.0, yaw_rate: 0.0 },
+            ),
             (waypoint_spec(WaypointOrder::MinSnap), w1),
             (w0j, w1j),
         ]
@@ -932,7 +1013,9 @@ mod tests {
 
     fn bits<const N: usize>(s: &RefSample<N>, k: usize) -> Vec<u64> {
         let mut v: Vec<u64> = Vec::new();
-        for f in s.position.iter().chain(&s.velocity).chain(&s.acceleration).chain(&s.yaw).chain([&s.sin_yaw, &s.cos_yaw]) {
+        for f in
+            s.position.iter().chain(&s.velocity).chain(&s.acceleration).chain(&s.yaw).chain([&s.sin_yaw, &s.cos_yaw])
+        {
             v.push(f.0[k].to_bits());
         }
         v
@@ -965,7 +1048,10 @@ mod tests {
             order: WaypointOrder::MinSnap,
         };
         assert!(!ReferenceSpec::same_structure(&short, &waypoint_spec(WaypointOrder::MinSnap)));
-        assert!(!ReferenceSpec::same_structure(&waypoint_spec(WaypointOrder::MinJerk), &waypoint_spec(WaypointOrder::MinSnap)));
+        assert!(!ReferenceSpec::same_structure(
+            &waypoint_spec(WaypointOrder::MinJerk),
+            &waypoint_spec(WaypointOrder::MinSnap)
+        ));
     }
 
     fn with(reference: ReferenceSpec) -> Scenario {
@@ -984,19 +1070,56 @@ mod tests {
             (step(|_, _, sm| *sm = -1.0), "reference.smoothing = -1: must be >= 0"),
             (step(|_, t0, _| *t0 = f64::NAN), "reference.t0 = NaN: must be a finite number"),
             (step(|st, _, _| st[1] = f64::INFINITY), "reference.start.1 = inf"),
-            ({ set_helix(&mut h, -1.0, 1.0, YawMode::Constant); h }, "reference.radius = -1: must be > 0"),
-            ({ set_helix(&mut h, 1.0, 0.0, YawMode::Tangent); h }, "reference.omega = 0: must be nonzero with reference.yaw_mode = \"tangent\""),
-            ({ set_helix(&mut h, 1.0, f64::NAN, YawMode::Constant); h }, "reference.omega = NaN"),
-            (ReferenceSpec::Figure8 { center: [0.0; 3], size: 0.0, omega: 1.0, yaw: 0.0, yaw_rate: 0.0 }, "reference.size = 0: must be > 0"),
             (
-                ReferenceSpec::Lissajous { center: [0.0; 3], amplitude: [1.0; 3], frequency: [1.0, 1.0, f64::NAN], phase: [0.0; 3], yaw: 0.0, yaw_rate: 0.0 },
+                {
+                    set_helix(&mut h, -1.0, 1.0, YawMode::Constant);
+                    h
+                },
+                "reference.radius = -1: must be > 0",
+            ),
+            (
+                {
+                    set_helix(&mut h, 1.0, 0.0, YawMode::Tangent);
+                    h
+                },
+                "reference.omega = 0: must be nonzero with reference.yaw_mode = \"tangent\"",
+            ),
+            (
+                {
+                    set_helix(&mut h, 1.0, f64::NAN, YawMode::Constant);
+                    h
+                },
+                "reference.omega = NaN",
+            ),
+            (
+                ReferenceSpec::Figure8 { center: [0.0; 3], size: 0.0, omega: 1.0, yaw: 0.0, yaw_rate: 0.0 },
+                "reference.size = 0: must be > 0",
+            ),
+            (
+                ReferenceSpec::Lissajous {
+                    center: [0.0; 3],
+                    amplitude: [1.0; 3],
+                    frequency: [1.0, 1.0, f64::NAN],
+                    phase: [0.0; 3],
+                    yaw: 0.0,
+                    yaw_rate: 0.0,
+                },
                 "reference.frequency.2 = NaN",
             ),
             (wp(&[[0.0; 4]], &[0.0]), "reference.points = [1 points]: must have at least 2 points"),
-            (wp(&[[0.0; 4], [1.0; 4]], &[0.0, 1.0, 2.0]), "reference.times = [3 times]: must have one time per point (reference.points has 2)"),
+            (
+                wp(&[[0.0; 4], [1.0; 4]], &[0.0, 1.0, 2.0]),
+                "reference.times = [3 times]: must have one time per point (reference.points has 2)",
+            ),
             (wp(&[[0.0; 4], [1.0, 1.0, 1.0, f64::NAN]], &[0.0, 1.0]), "reference.points.1.3 = NaN"),
-            (wp(&[[0.0; 4], [1.0; 4], [2.0; 4]], &[0.0, 3.0, 3.0]), "reference.times.2 = 3: must be > reference.times.1 = 3"),
-            (wp(&[[0.0; 4], [1.0; 4], [2.0; 4]], &[0.0, 3.0, 1.0]), "reference.times.2 = 1: must be > reference.times.1 = 3"),
+            (
+                wp(&[[0.0; 4], [1.0; 4], [2.0; 4]], &[0.0, 3.0, 3.0]),
+                "reference.times.2 = 3: must be > reference.times.1 = 3",
+            ),
+            (
+                wp(&[[0.0; 4], [1.0; 4], [2.0; 4]], &[0.0, 3.0, 1.0]),
+                "reference.times.2 = 1: must be > reference.times.1 = 3",
+            ),
         ];
         for (spec, want) in cases {
             let msg = with(spec).validate().unwrap_err().to_string();
@@ -1005,8 +1128,15 @@ mod tests {
         // parse errors: the order's names, the capacity, unknown keys
         let parse = |r: &str| Scenario::from_json(&format!(r#"{{"reference": {r}}}"#)).unwrap_err().to_string();
         let msg = parse(r#"{"kind": "waypoints", "order": "min-crackle"}"#);
-        assert!(msg.starts_with("reference") && msg.contains("min-crackle") && msg.contains("min-jerk") && msg.contains("min-snap"), "{msg}");
-        let many = format!(r#"{{"kind": "waypoints", "points": [{}]}}"#, vec!["[0,0,0,0]"; MAX_WAYPOINTS + 1].join(","));
+        assert!(
+            msg.starts_with("reference")
+                && msg.contains("min-crackle")
+                && msg.contains("min-jerk")
+                && msg.contains("min-snap"),
+            "{msg}"
+        );
+        let many =
+            format!(r#"{{"kind": "waypoints", "points": [{}]}}"#, vec!["[0,0,0,0]"; MAX_WAYPOINTS + 1].join(","));
         let msg = parse(&many);
         assert!(msg.starts_with("reference") && msg.contains("at most 32"), "{msg}");
         let msg = parse(r#"{"kind": "helix", "radiuss": 1}"#);
@@ -1053,7 +1183,9 @@ mod tests {
         }
         // "circle" is "helix"
         let sc = Scenario::from_json(r#"{"reference": {"kind": "circle", "radius": 2}}"#).unwrap();
-        assert!(matches!(sc.reference, ReferenceSpec::Helix { radius, climb_rate, .. } if radius == 2.0 && climb_rate == 0.0));
+        assert!(
+            matches!(sc.reference, ReferenceSpec::Helix { radius, climb_rate, .. } if radius == 2.0 && climb_rate == 0.0)
+        );
         assert!(sc.to_json().contains(r#""kind":"helix""#));
     }
 }

@@ -65,8 +65,8 @@ impl<const N: usize> Sensors<N> {
             let (a, b) = (2 * p, 2 * p + 1);
             if self.noisy[a] || self.noisy[b] {
                 let (na, nb) = normal_pair_lanes(&self.streams, 6 * j + p as u64);
-                e[a] = e[a] + self.sd[a] * na;
-                e[b] = e[b] + self.sd[b] * nb;
+                e[a] += self.sd[a] * na;
+                e[b] += self.sd[b] * nb;
             }
         }
         e
@@ -102,7 +102,8 @@ mod tests {
 
     #[test]
     fn seeded_and_lane_independent() {
-        let spec = SensorSpec { noise: SensorChannels { attitude: [0.01; 3], ..Default::default() }, ..Default::default() };
+        let spec =
+            SensorSpec { noise: SensorChannels { attitude: [0.01; 3], ..Default::default() }, ..Default::default() };
         let two = Sensors::new(&[spec, spec], &[1, 2]);
         let (a, b) = (Sensors::new(&[spec], &[1]), Sensors::new(&[spec], &[2]));
         for j in 0..10 {

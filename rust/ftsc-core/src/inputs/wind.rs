@@ -452,14 +452,8 @@ impl<const N: usize> Exogenous<N> {
         let t0 = k as f64 * dt;
         let t = [t0, t0 + 0.5 * dt, t0 + dt];
         let zero3 = [F::splat(0.0); 3];
-        let turbulence = match &mut self.turbulence {
-            Some((proc, grid)) => Some(grid.window(k, |i| proc.sample(i))),
-            None => None,
-        };
-        let random = match &mut self.random {
-            Some((proc, grid)) => Some(grid.window(k, |i| proc.sample(i))),
-            None => None,
-        };
+        let turbulence = self.turbulence.as_mut().map(|(proc, grid)| grid.window(k, |i| proc.sample(i)));
+        let random = self.random.as_mut().map(|(proc, grid)| grid.window(k, |i| proc.sample(i)));
         let mut gust = [zero3; 3];
         if !self.gusts.is_empty() {
             for (s, g) in gust.iter_mut().enumerate() {
@@ -581,7 +575,8 @@ mod tests {
 
     #[test]
     fn dryden_parameters_follow_mil_f_8785c() {
-        let spec = TurbulenceSpec { intensity: Intensity::Moderate, altitude: 100.0, airspeed: 0.0, sample_period: 0.01 };
+        let spec =
+            TurbulenceSpec { intensity: Intensity::Moderate, altitude: 100.0, airspeed: 0.0, sample_period: 0.01 };
         let p = Dryden::new(&spec, &[3.0, -4.0, 1.0]).unwrap();
         let h = 100.0 / 0.3048;
         let sw = 0.1 * 30.0 * 0.514_444_444_444_444_4;
@@ -797,8 +792,10 @@ mod tests {
         wind.gusts = vec![GustSpec { amplitude: [1.0, 0.5, 0.2], frequency: 2.0, phase: 0.1, t_on: 0.03 }];
         let mut other = turbulent(Intensity::Light, 50.0, 7.0, 0.005);
         other.gusts = vec![GustSpec { amplitude: [0.0, 1.0, 0.0], frequency: 5.0, phase: 0.0, t_on: 0.0 }];
-        let random = RandomDisturbanceSpec { sigma: [0.1, 0.2, 0.3, 0.01, 0.02, 0.0], bandwidth: 20.0, sample_period: 0.0 };
-        let random2 = RandomDisturbanceSpec { sigma: [1.0, 0.0, 0.0, 0.0, 0.0, 0.5], bandwidth: 3.0, sample_period: 0.0 };
+        let random =
+            RandomDisturbanceSpec { sigma: [0.1, 0.2, 0.3, 0.01, 0.02, 0.0], bandwidth: 20.0, sample_period: 0.0 };
+        let random2 =
+            RandomDisturbanceSpec { sigma: [1.0, 0.0, 0.0, 0.0, 0.0, 0.5], bandwidth: 3.0, sample_period: 0.0 };
         let dt = 1e-3;
         let n = 300u64;
         let run1 = |w: &WindSpec, r: &RandomDisturbanceSpec, seed: u64| -> Vec<u64> {
@@ -820,7 +817,8 @@ mod tests {
         let b = run1(&other, &random2, 123);
         // lanes of a block: each bit-identical to its single run, in either position
         let mut block = Exogenous::<2>::new(&[&wind, &other], &[&random, &random2], &[9, 123], dt);
-        let mut swapped = Exogenous::<3>::new(&[&other, &other, &wind], &[&random2, &random2, &random], &[0, 123, 9], dt);
+        let mut swapped =
+            Exogenous::<3>::new(&[&other, &other, &wind], &[&random2, &random2, &random], &[0, 123, 9], dt);
         let (mut ga, mut gb, mut sa, mut sb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for k in 0..n {
             let (s, w) = (block.step(k), swapped.step(k));
@@ -921,41 +919,5 @@ mod tests {
         assert!(sc.validate().is_err());
         sc.wind.turbulence.sample_period = 0.01;
         sc.validate().unwrap();
-    }
-
-    /// Cost per step (run with `--ignored --nocapture`).
-    #[test]
-    #[ignore]
-    fn cost_per_step() {
-        let mut wind = turbulent(Intensity::Moderate, 10.0, 0.0, 0.01);
-        wind.mean = [5.0, 0.0, 0.0];
-        let random = RandomDisturbanceSpec { sigma: [0.1; 6], bandwidth: 10.0, sample_period: 0.0 };
-        let dt = 1e-3;
-        let n = 2_000_000u64;
-        for (label, r) in [("wind", &CALM_RANDOM), ("wind + random", &random)] {
-            let mut g = Exogenous::<1>::new(&[&wind], &[r], &[1], dt);
-            let start = std::time::Instant::now();
-            let mut acc = 0.0;
-            for k in 0..n {
-                let s = std::hint::black_box(g.step(k));
-                let t = k as f64 * dt;
-                for tt in [t, t + 0.5 * dt, t + 0.5 * dt, t + dt] {
-                    acc += s.wind(tt)[0].0[0] + s.random_disturbance(tt)[0].0[0];
-                }
-            }
-            let ns = start.elapsed().as_nanos() as f64 / n as f64;
-            println!("N = 1, {label}: {ns:.1} ns per step ({acc})");
-            let mut g8 = Exogenous::<8>::new(&[&wind; 8], &[r; 8], &[1, 2, 3, 4, 5, 6, 7, 8], dt);
-            let start = std::time::Instant::now();
-            for k in 0..n / 4 {
-                let s = std::hint::black_box(g8.step(k));
-                let t = k as f64 * dt;
-                for tt in [t, t + 0.5 * dt, t + 0.5 * dt, t + dt] {
-                    acc += s.wind(tt)[0].0[0] + s.random_disturbance(tt)[0].0[0];
-                }
-            }
-            let ns = start.elapsed().as_nanos() as f64 / (n / 4) as f64 / 8.0;
-            println!("N = 8, {label}: {ns:.1} ns per step per lane ({acc})");
-        }
     }
 }

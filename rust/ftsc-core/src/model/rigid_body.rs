@@ -82,8 +82,8 @@
 //! `η̇ = ω + O(|η||ω|)`, so with `J_r = 0` and no drag the rigid body is model (4):
 //! `a1 q r ≈ a1 θ̇ψ̇`, and the translational equations are (4)'s exactly.
 
-use crate::numerics::lanes::{gather, F};
 use crate::model::plant::{AttitudeTrig, Plant, PlantInput, RotationalModel, NQ};
+use crate::numerics::lanes::{gather, F};
 use crate::numerics::math;
 use crate::scenario::{PlantSpec, Vehicle};
 
@@ -130,8 +130,16 @@ impl<const N: usize> RigidBody<N> {
     fn drag_acceleration(&self, t: &AttitudeTrig<N>, v: &[F<N>], wind: &[F<N>; 3]) -> [F<N>; 3] {
         let va = [v[0] - wind[0], v[1] - wind[1], v[2] - wind[2]];
         // rows of R (1)
-        let r0 = [t.ctheta * t.cpsi, t.sphi * t.stheta * t.cpsi - t.cphi * t.spsi, t.cphi * t.stheta * t.cpsi + t.sphi * t.spsi];
-        let r1 = [t.ctheta * t.spsi, t.sphi * t.stheta * t.spsi + t.cphi * t.cpsi, t.cphi * t.stheta * t.spsi - t.sphi * t.cpsi];
+        let r0 = [
+            t.ctheta * t.cpsi,
+            t.sphi * t.stheta * t.cpsi - t.cphi * t.spsi,
+            t.cphi * t.stheta * t.cpsi + t.sphi * t.spsi,
+        ];
+        let r1 = [
+            t.ctheta * t.spsi,
+            t.sphi * t.stheta * t.spsi + t.cphi * t.cpsi,
+            t.cphi * t.stheta * t.spsi - t.sphi * t.cpsi,
+        ];
         let r2 = [-t.stheta, t.sphi * t.ctheta, t.cphi * t.ctheta];
         // body-frame air velocity Rᵀ v_air, scaled by the linear drag per axis
         let mut fb = [F::<N>::default(); 3];
@@ -196,22 +204,26 @@ pub fn body_rates(eta: &[f64; 3], eta_dot: &[f64; 3]) -> [f64; 3] {
     [dphi - dpsi * stheta, dtheta * cphi + dpsi * ctheta * sphi, -dtheta * sphi + dpsi * ctheta * cphi]
 }
 
-
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::rotors::mixer;
-    use crate::numerics::rk4::rk4_step;
     use crate::model::paper::PaperPlant;
     use crate::model::plant::Wrench;
+    use crate::model::rotors::mixer;
+    use crate::numerics::rk4::rk4_step;
     use crate::scenario::PlantModel;
     use nalgebra::{Matrix3, Vector3, Vector4};
 
     const V: Vehicle = Vehicle::PAPER;
 
     fn spec(jr: f64, lin: [f64; 3], quad: f64) -> PlantSpec {
-        PlantSpec { model: PlantModel::RigidBody, rotor_inertia: jr, drag_linear: lin, drag_quadratic: quad, ..Default::default() }
+        PlantSpec {
+            model: PlantModel::RigidBody,
+            rotor_inertia: jr,
+            drag_linear: lin,
+            drag_quadratic: quad,
+            ..Default::default()
+        }
     }
 
     fn lanes1<const C: usize>(x: [f64; C]) -> [F<1>; C] {
@@ -250,7 +262,14 @@ mod tests {
         p.output(&q, &AttitudeTrig::new(&q[3..6])).map(|v| v.0[0])
     }
 
-    fn simulate(p: &impl Plant<1>, x0: [f64; NQ], u: &In, dt: f64, n: usize, mut each: impl FnMut(&[f64; NQ])) -> [f64; NQ] {
+    fn simulate(
+        p: &impl Plant<1>,
+        x0: [f64; NQ],
+        u: &In,
+        dt: f64,
+        n: usize,
+        mut each: impl FnMut(&[f64; NQ]),
+    ) -> [f64; NQ] {
         let f = |_t: f64, x: &[f64; NQ]| deriv(p, x, u);
         let mut x = x0;
         each(&x);
@@ -381,7 +400,8 @@ mod tests {
         let n = (10.0 / dt).round() as usize;
         let x = simulate(&rb, x0, &u, dt, n, |x| {
             let (s, h) = invariants(jr, omega_r, x);
-            let rel = [(s[0] - s0[0]) / s0[0], (s[1] - s0[1]) / s0[1], (h - h0).norm() / h0.norm(), (s[2] - s0[2]) / s0[2]];
+            let rel =
+                [(s[0] - s0[0]) / s0[0], (s[1] - s0[1]) / s0[1], (h - h0).norm() / h0.norm(), (s[2] - s0[2]) / s0[2]];
             for k in 0..4 {
                 drift[k] = drift[k].max(rel[k].abs());
             }
@@ -413,7 +433,8 @@ mod tests {
         let rb = RigidBody::new(&[V], &[spec(6e-5, [0.3, 0.2, 0.4], 0.05)]);
         let wh = (V.m * V.g / (4.0 * V.kf)).sqrt();
         let f = mixer(&V) * Vector4::from_element(wh * wh);
-        let u = In { thrust: f[0], torque: [f[1], f[2], f[3]], omega_r: wh - wh + wh - wh, wind: [0.0; 3], d: [0.0; 6] };
+        let u =
+            In { thrust: f[0], torque: [f[1], f[2], f[3]], omega_r: wh - wh + wh - wh, wind: [0.0; 3], d: [0.0; 6] };
         let x = [1.0, 2.0, 3.0, 0.0, 0.0, 0.8, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let dq = deriv(&rb, &x, &u);
         assert!(dq.iter().all(|x| x.abs() < 1e-12), "{dq:?}");
@@ -432,7 +453,8 @@ mod tests {
         let x = [0.0, 0.0, 0.0, 0.2, -0.3, 1.1, wind[0], wind[1], wind[2], 0.1, 0.2, -0.3];
         let u = In { thrust: 5.0, torque: [0.0; 3], omega_r: 0.0, wind, d: [0.1, 0.2, -0.3, 0.0, 0.0, 0.0] };
         let dq = deriv(&rb, &x, &u);
-        let want = rot(&x[3..6]) * Vector3::new(0.0, 0.0, 5.0 / V.m) - Vector3::new(0.0, 0.0, V.g) + Vector3::new(0.1, 0.2, -0.3);
+        let want = rot(&x[3..6]) * Vector3::new(0.0, 0.0, 5.0 / V.m) - Vector3::new(0.0, 0.0, V.g)
+            + Vector3::new(0.1, 0.2, -0.3);
         for i in 0..3 {
             assert!((dq[6 + i] - want[i]).abs() < 1e-14, "{dq:?} {want}");
         }
@@ -528,8 +550,20 @@ mod tests {
             [-1.0, 0.5, 7.0, -0.6, 0.4, -2.5, -0.2, 0.9, -0.1, -1.3, 0.8, 0.2],
         ];
         let us = [
-            In { thrust: 6.0, torque: [1e-3, -2e-3, 5e-4], omega_r: 40.0, wind: [1.0, -2.0, 0.3], d: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6] },
-            In { thrust: 7.5, torque: [-3e-3, 1e-3, -1e-4], omega_r: -25.0, wind: [-0.5, 0.2, 0.0], d: [-0.3, 0.1, 0.0, -0.2, 0.3, -0.1] },
+            In {
+                thrust: 6.0,
+                torque: [1e-3, -2e-3, 5e-4],
+                omega_r: 40.0,
+                wind: [1.0, -2.0, 0.3],
+                d: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6],
+            },
+            In {
+                thrust: 7.5,
+                torque: [-3e-3, 1e-3, -1e-4],
+                omega_r: -25.0,
+                wind: [-0.5, 0.2, 0.0],
+                d: [-0.3, 0.1, 0.0, -0.2, 0.3, -0.1],
+            },
         ];
         let two = RigidBody::new(&vs, &specs);
         let q: [F<2>; NQ] = std::array::from_fn(|i| F([xs[0][i], xs[1][i]]));

@@ -4,8 +4,8 @@
 
 use nalgebra::Matrix4;
 
-use crate::numerics::lanes::{gather, matrix4_lanes, mul4, F};
 use crate::model::plant::Wrench;
+use crate::numerics::lanes::{gather, matrix4_lanes, mul4, F};
 use crate::scenario::{ActuatorSpec, Vehicle};
 
 /// Equation (6): `[U_F, τx, τy, τz] = M [ω1², ω2², ω3², ω4²]`.
@@ -64,7 +64,11 @@ impl<const N: usize> Rotors<N> {
 
     /// Whether the applied wrench is the commanded one for this lane.
     pub fn passes_through(spec: &ActuatorSpec, model: &Vehicle, plant: &Vehicle) -> bool {
-        !spec.saturation && spec.time_constant == 0.0 && model.kf == plant.kf && model.km == plant.km && model.l == plant.l
+        !spec.saturation
+            && spec.time_constant == 0.0
+            && model.kf == plant.kf
+            && model.km == plant.km
+            && model.l == plant.l
     }
 
     pub fn lags(&self) -> bool {
@@ -200,10 +204,10 @@ mod tests {
         // the applied wrench is (6) at the rotors' speeds, and Ω_r = ω1 − ω2 + ω3 − ω4
         let speeds = [F([500.0]), F([600.0]), F([700.0]), F([800.0])];
         let act = a.actuate(&c, &w2, &speeds);
-        let m = mixer(&v) * nalgebra::Vector4::new(500.0f64.powi(2), 600.0f64.powi(2), 700.0f64.powi(2), 800.0f64.powi(2));
+        let m =
+            mixer(&v) * nalgebra::Vector4::new(500.0f64.powi(2), 600.0f64.powi(2), 700.0f64.powi(2), 800.0f64.powi(2));
         assert!((act.applied.thrust.0[0] - m[0]).abs() < 1e-12);
         assert!((act.applied.torque[2].0[0] - m[3]).abs() < 1e-15);
         assert_eq!(act.speed_sum.0[0], 500.0 - 600.0 + 700.0 - 800.0);
     }
 }
-

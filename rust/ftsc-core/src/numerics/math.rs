@@ -57,6 +57,8 @@ pub fn atan2(y: f64, x: f64) -> f64 {
 
 const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1; // high bits of ln 2 (exact products k·LN2_HI)
 const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+// fdlibm's invln2 as published (the double nearest 1/ln 2, which is also `LOG2_E`)
+#[allow(clippy::approx_constant)]
 const INV_LN2: f64 = 1.442_695_040_888_963_387_00;
 /// 1.5·2^52: adding it rounds to an integer held in the low mantissa bits.
 const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
@@ -526,7 +528,11 @@ mod tests {
             for a in 0..3 {
                 for k in 0..8 {
                     let (s, c) = sin_cos(eta[a].0[k]);
-                    assert_eq!((got[a].0 .0[k].to_bits(), got[a].1 .0[k].to_bits()), (s.to_bits(), c.to_bits()), "angle {a} lane {k}");
+                    assert_eq!(
+                        (got[a].0 .0[k].to_bits(), got[a].1 .0[k].to_bits()),
+                        (s.to_bits(), c.to_bits()),
+                        "angle {a} lane {k}"
+                    );
                 }
             }
         }

@@ -92,11 +92,7 @@ fn sin_cos_core(x: f64) -> (f64, f64) {
     let n_fixed = sel(
         ax < from_hi(0x4002_d97d),
         1.0,
-        sel(
-            ax < from_hi(0x400f_6a7b),
-            2.0,
-            sel(ax < from_hi(0x4015_fdbd), 3.0, 4.0),
-        ),
+        sel(ax < from_hi(0x400f_6a7b), 2.0, sel(ax < from_hi(0x4015_fdbd), 3.0, 4.0)),
     );
     // general path: n = rint(x·2/π) by the shift trick (no float→int conversion)
     let n_general = (x * INV_PIO2 + ROUND_SHIFT) - ROUND_SHIFT;
@@ -339,9 +335,7 @@ fn atan2_in_range(y: f64, x: f64) -> bool {
     let ay = y.abs();
     // |y| ≤ 2^63 |x| gives E(y) ≤ E(x) + 63, hence fdlibm's high-word test
     // hy ≤ hx + (64 << 20); an overflow to inf only widens it where fdlibm's holds too
-    (f64::MIN_POSITIVE..f64::INFINITY).contains(&ax)
-        & (ay < f64::INFINITY)
-        & (ay <= ax * 9_223_372_036_854_775_808.0)
+    (f64::MIN_POSITIVE..f64::INFINITY).contains(&ax) & (ay < f64::INFINITY) & (ay <= ax * 9_223_372_036_854_775_808.0)
 }
 
 /// fdlibm's `atan a` for `0 ≤ a < 2^66`: the range of `a` picks
@@ -355,34 +349,10 @@ fn atan_nonneg(a: f64) -> f64 {
     let r1 = a < 0.6875;
     let r2 = a < 1.1875;
     let r3 = a < 2.4375;
-    let num = sel(
-        r0,
-        a,
-        sel(r1, 2.0 * a - 1.0, sel(r2, a - 1.0, sel(r3, a - 1.5, -1.0))),
-    );
-    let den = sel(
-        r0,
-        1.0,
-        sel(r1, 2.0 + a, sel(r2, a + 1.0, sel(r3, 1.0 + 1.5 * a, a))),
-    );
-    let hi = sel(
-        r0,
-        0.0,
-        sel(
-            r1,
-            ATANHI[0],
-            sel(r2, ATANHI[1], sel(r3, ATANHI[2], ATANHI[3])),
-        ),
-    );
-    let lo = sel(
-        r0,
-        0.0,
-        sel(
-            r1,
-            ATANLO[0],
-            sel(r2, ATANLO[1], sel(r3, ATANLO[2], ATANLO[3])),
-        ),
-    );
+    let num = sel(r0, a, sel(r1, 2.0 * a - 1.0, sel(r2, a - 1.0, sel(r3, a - 1.5, -1.0))));
+    let den = sel(r0, 1.0, sel(r1, 2.0 + a, sel(r2, a + 1.0, sel(r3, 1.0 + 1.5 * a, a))));
+    let hi = sel(r0, 0.0, sel(r1, ATANHI[0], sel(r2, ATANHI[1], sel(r3, ATANHI[2], ATANHI[3]))));
+    let lo = sel(r0, 0.0, sel(r1, ATANLO[0], sel(r2, ATANLO[1], sel(r3, ATANLO[2], ATANLO[3]))));
     let t = num / den;
     let z = t * t;
     let w = z * z;
@@ -530,13 +500,7 @@ mod tests {
         }
         // the worst case for double: 6381956970095103·2^797 is far outside; within
         // the core range these are the closest to multiples of π/2 that fdlibm tests
-        for x in [
-            3.141592025756836,
-            3.141592033207416,
-            3.141592144966125,
-            3.141592979431152,
-            FRAC_PI_2,
-        ] {
+        for x in [3.141592025756836, 3.141592033207416, 3.141592144966125, 3.141592979431152, FRAC_PI_2] {
             v.extend(around(x, 4));
             v.extend(around(-x, 4));
         }
@@ -546,10 +510,7 @@ mod tests {
     fn check_sin_cos(x: f64, worst_std: &mut u64) {
         let (s, c) = sin_cos(x);
         let (ls, lc) = libm::sincos(x);
-        assert!(
-            same(s, ls) && same(c, lc),
-            "sin_cos({x:e}) = ({s:e}, {c:e}), libm ({ls:e}, {lc:e})"
-        );
+        assert!(same(s, ls) && same(c, lc), "sin_cos({x:e}) = ({s:e}, {c:e}), libm ({ls:e}, {lc:e})");
         let (mut us, mut uc) = ([0.0], [0.0]);
         if sin_cos_unreduced(&[x], &mut us, &mut uc) {
             assert!(same(us[0], ls) && same(uc[0], lc), "sin_cos_unreduced({x:e})");
@@ -572,12 +533,7 @@ mod tests {
         let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
         for _ in 0..200_000 {
             check_sin_cos(rng.range(-1.7e6, 1.7e6), &mut worst_std);
-            check_sin_cos(
-                10f64
-                    .powf(rng.range(-320.0, 6.3))
-                    .copysign(rng.next() - 0.5),
-                &mut worst_std,
-            );
+            check_sin_cos(10f64.powf(rng.range(-320.0, 6.3)).copysign(rng.next() - 0.5), &mut worst_std);
         }
         for x in sin_cos_edges().into_iter().chain(near_multiples()) {
             check_sin_cos(x, &mut worst_std);
@@ -612,11 +568,7 @@ mod tests {
         let mut worst_std = 0;
         let mut check = |x: f64| {
             let a = asin(x);
-            assert!(
-                same(a, libm::asin(x)),
-                "asin({x:e}) = {a:e}, libm {:e}",
-                libm::asin(x)
-            );
+            assert!(same(a, libm::asin(x)), "asin({x:e}) = {a:e}, libm {:e}", libm::asin(x));
             worst_std = worst_std.max(ulps(a, x.asin()));
         };
         let n = 1_000_000;
@@ -625,20 +577,10 @@ mod tests {
         }
         let mut rng = Rng(0x2545_F491_4F6C_DD1D);
         for _ in 0..100_000 {
-            check(
-                10f64
-                    .powf(rng.range(-320.0, 0.0))
-                    .copysign(rng.next() - 0.5),
-            );
+            check(10f64.powf(rng.range(-320.0, 0.0)).copysign(rng.next() - 0.5));
             check((1.0 - 10f64.powf(rng.range(-16.0, 0.0))).copysign(rng.next() - 0.5));
         }
-        for h in [
-            0x3e50_0000u64,
-            0x3fe0_0000,
-            0x3fef_3333,
-            0x3fef_3334,
-            0x3ff0_0000,
-        ] {
+        for h in [0x3e50_0000u64, 0x3fe0_0000, 0x3fef_3333, 0x3fef_3334, 0x3ff0_0000] {
             for x in around(from_hi(h), 3) {
                 check(x);
                 check(-x);
@@ -656,14 +598,7 @@ mod tests {
         assert_eq!(asin(1.0), FRAC_PI_2);
         assert_eq!(asin(-1.0), -FRAC_PI_2);
         assert_eq!(asin(0.5), std::f64::consts::FRAC_PI_6);
-        for x in [
-            1.0000000000000002,
-            -1.5,
-            1e300,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NAN,
-        ] {
+        for x in [1.0000000000000002, -1.5, 1e300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
             assert!(asin(x).is_nan(), "asin {x:e}");
         }
     }
@@ -760,20 +695,14 @@ mod tests {
             assert_eq!(atan2(y * 1024.0, x * 1024.0), a);
             // reflections: atan2(y, −x) = ±π − atan2(y, x), atan2(x, y) = π/2 − atan2(y, x) in the first quadrant
             let refl = STD_PI.copysign(y) - a;
-            assert!(
-                (atan2(y, -x) - refl).abs() <= 2.0 * f64::EPSILON * STD_PI,
-                "{y} {x}"
-            );
+            assert!((atan2(y, -x) - refl).abs() <= 2.0 * f64::EPSILON * STD_PI, "{y} {x}");
             if x > 0.0 && y > 0.0 {
                 assert!((atan2(x, y) - (FRAC_PI_2 - a)).abs() <= 4.0 * f64::EPSILON);
             }
             // the angle of (cos θ, sin θ) is θ
             let t = rng.range(-3.1, 3.1);
             let (s, c) = sin_cos(t);
-            assert!(
-                (atan2(s, c) - t).abs() <= 4.0 * f64::EPSILON * t.abs().max(1.0),
-                "{t}"
-            );
+            assert!((atan2(s, c) - t).abs() <= 4.0 * f64::EPSILON * t.abs().max(1.0), "{t}");
         }
     }
 
@@ -789,9 +718,7 @@ mod tests {
             // asin(sin t) = t: the error of sin t, magnified by 1/cos t
             let t = rng.range(-FRAC_PI_2, FRAC_PI_2);
             let (st, ct) = sin_cos(t);
-            let tol = (2.0 * f64::EPSILON * t.abs() / ct.abs())
-                .min(4e-8)
-                .max(2.0 * f64::EPSILON * t.abs());
+            let tol = (2.0 * f64::EPSILON * t.abs() / ct.abs()).min(4e-8).max(2.0 * f64::EPSILON * t.abs());
             assert!((asin(st) - t).abs() <= tol, "asin(sin {t}) = {}", asin(st));
         }
         for x in [-0.0, 0.0, 1e-300, -1e-9] {
@@ -801,20 +728,8 @@ mod tests {
 
     /// Inputs mixing the cores' ranges with everything that goes to `libm`.
     fn mixed(rng: &mut Rng) -> f64 {
-        const SPECIAL: [f64; 12] = [
-            0.0,
-            -0.0,
-            5e-324,
-            -1e-310,
-            1.0,
-            -1.0,
-            2e6,
-            -1e300,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NAN,
-            1.5,
-        ];
+        const SPECIAL: [f64; 12] =
+            [0.0, -0.0, 5e-324, -1e-310, 1.0, -1.0, 2e6, -1e300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 1.5];
         if rng.next() < 0.3 {
             SPECIAL[(rng.next() * SPECIAL.len() as f64) as usize]
         } else {
@@ -830,22 +745,9 @@ mod tests {
         let t = atan2_lanes(&y, &x);
         for k in 0..N {
             let (s1, c1) = sin_cos(x[k]);
-            assert!(
-                same(s[k], s1) && same(c[k], c1),
-                "N={N} sin_cos lane {k}: {:e}",
-                x[k]
-            );
-            assert!(
-                same(a[k], asin(x[k] * 0.3)),
-                "N={N} asin lane {k}: {:e}",
-                x[k] * 0.3
-            );
-            assert!(
-                same(t[k], atan2(y[k], x[k])),
-                "N={N} atan2 lane {k}: {:e} {:e}",
-                y[k],
-                x[k]
-            );
+            assert!(same(s[k], s1) && same(c[k], c1), "N={N} sin_cos lane {k}: {:e}", x[k]);
+            assert!(same(a[k], asin(x[k] * 0.3)), "N={N} asin lane {k}: {:e}", x[k] * 0.3);
+            assert!(same(t[k], atan2(y[k], x[k])), "N={N} atan2 lane {k}: {:e} {:e}", y[k], x[k]);
         }
     }
 
@@ -866,9 +768,6 @@ mod tests {
         assert!(a[5].is_nan() && (0..8).filter(|&k| k != 5).all(|k| a[k] == asin(y[k])));
         let (s, c) = sin_cos_lanes(&[1e7, 0.5, -3.0]);
         assert_eq!((s[0], c[2]), (libm::sin(1e7), libm::cos(-3.0)));
-        assert_eq!(
-            atan2_lanes(&[0.0, 1.0, -0.0], &[-1.0, 0.0, 2.0]),
-            [STD_PI, FRAC_PI_2, -0.0]
-        );
+        assert_eq!(atan2_lanes(&[0.0, 1.0, -0.0], &[-1.0, 0.0, 2.0]), [STD_PI, FRAC_PI_2, -0.0]);
     }
 }

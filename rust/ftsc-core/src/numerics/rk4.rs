@@ -56,7 +56,13 @@ where
 /// that a large right-hand side is inlined once rather than three times. The same
 /// operations in the same order: the same bits.
 #[inline(always)]
-pub fn rk4_step_lanes<const N: usize, const M: usize, S>(f: &S, t: f64, x: &[F<N>; M], k1: &[F<N>; M], dt: f64) -> [F<N>; M]
+pub fn rk4_step_lanes<const N: usize, const M: usize, S>(
+    f: &S,
+    t: f64,
+    x: &[F<N>; M],
+    k1: &[F<N>; M],
+    dt: f64,
+) -> [F<N>; M]
 where
     S: System<F<N>, M> + ?Sized,
 {
@@ -76,7 +82,7 @@ where
         if std::hint::black_box(s) < 3 {
             let (m, b) = (flat_mut(&mut mid), flat(&k));
             for i in 0..m.len() {
-                m[i] = m[i] + b[i];
+                m[i] += b[i];
             }
         }
     }

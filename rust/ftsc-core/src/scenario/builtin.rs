@@ -45,9 +45,11 @@ impl Scenario {
                     term(Channel::Z, DisturbanceKind::Sine, 3.0, 4.0),
                 ];
                 if name == "case2" {
-                    sc.description = "Case II: disturbance [2, 4 sin 5t, 3 sin 4t] from t = 3 s, FTSC without DO".into();
+                    sc.description =
+                        "Case II: disturbance [2, 4 sin 5t, 3 sin 4t] from t = 3 s, FTSC without DO".into();
                 } else {
-                    sc.description = "Case II: disturbance [2, 4 sin 5t, 3 sin 4t] from t = 3 s, FTSC with DO (kd = 50)".into();
+                    sc.description =
+                        "Case II: disturbance [2, 4 sin 5t, 3 sin 4t] from t = 3 s, FTSC with DO (kd = 50)".into();
                     sc.observer.position = ObserverSpec { enabled: true, kd: 50.0 };
                     sc.observer.attitude = ObserverSpec { enabled: true, kd: 50.0 };
                 }

@@ -151,7 +151,9 @@ impl ControllerSpec {
 
     pub fn filter(&self) -> &FilterSpec {
         match self {
-            ControllerSpec::Ftsc { filter, .. } | ControllerSpec::Tsmc { filter, .. } | ControllerSpec::Pid { filter, .. } => filter,
+            ControllerSpec::Ftsc { filter, .. }
+            | ControllerSpec::Tsmc { filter, .. }
+            | ControllerSpec::Pid { filter, .. } => filter,
         }
     }
 }

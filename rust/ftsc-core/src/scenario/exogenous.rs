@@ -183,7 +183,14 @@ pub struct DisturbanceTerm {
 
 impl Default for DisturbanceTerm {
     fn default() -> Self {
-        Self { channel: Channel::X, kind: DisturbanceKind::Constant, amplitude: 0.0, frequency: 0.0, phase: 0.0, t_on: 0.0 }
+        Self {
+            channel: Channel::X,
+            kind: DisturbanceKind::Constant,
+            amplitude: 0.0,
+            frequency: 0.0,
+            phase: 0.0,
+            t_on: 0.0,
+        }
     }
 }
 
@@ -219,7 +226,8 @@ impl WindSpec {
                 format!("the low-altitude Dryden model (MIL-F-8785C) holds from {lo} m to {hi} m (10 ft to 1000 ft)"),
             ));
         }
-        if !w.is_calm() && !(plant.model == PlantModel::RigidBody && plant.has_drag()) {
+        let feels_air = plant.model == PlantModel::RigidBody && plant.has_drag();
+        if !w.is_calm() && !feels_air {
             let (path, value) = if w.mean != [0.0; 3] {
                 ("wind.mean", format!("{:?}", w.mean))
             } else if !w.gusts.is_empty() {

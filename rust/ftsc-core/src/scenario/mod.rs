@@ -76,10 +76,8 @@ impl Scenario {
     /// defaults, unknown keys and wrong types are errors naming the field path.
     pub fn from_json(text: &str) -> Result<Scenario> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let sc: Scenario = serde_path_to_error::deserialize(de).map_err(|e| Error::Parse {
-            path: e.path().to_string(),
-            message: e.inner().to_string(),
-        })?;
+        let sc: Scenario = serde_path_to_error::deserialize(de)
+            .map_err(|e| Error::Parse { path: e.path().to_string(), message: e.inner().to_string() })?;
         sc.validate()?;
         Ok(sc)
     }
@@ -167,7 +165,8 @@ mod tests {
 
     #[test]
     fn out_of_range_values_are_rejected() {
-        let cases: Vec<(fn(&mut Scenario), &str)> = vec![
+        type Case = (fn(&mut Scenario), &'static str);
+        let cases: Vec<Case> = vec![
             (|s| s.simulation.dt = 0.0, "simulation.dt = 0: must be > 0"),
             (|s| s.simulation.record_every = 0, "simulation.record_every = 0"),
             (|s| s.vehicle.m = -1.0, "vehicle.m = -1: must be > 0"),

@@ -14,6 +14,8 @@ use crate::scenario::checks::{finite, finite3, positive};
 /// `docs/references.md`.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(tag = "kind", deny_unknown_fields)]
+// the waypoints are stored inline so that a scenario and its engine stay `Copy`
+#[allow(clippy::large_enum_variant)]
 pub enum ReferenceSpec {
     /// A set-point held from t = 0: `P_d`, `ψ_d` constant, derivatives zero.
     #[serde(rename = "constant")]
@@ -233,8 +235,18 @@ impl ReferenceSpec {
                 yaw: 0.0,
                 yaw_rate: 0.0,
             },
-            ReferenceSpec::Figure8 { center: default_curve_center(), size: default_one(), omega: default_curve_omega(), yaw: 0.0, yaw_rate: 0.0 },
-            ReferenceSpec::Waypoints { points: default_waypoint_points(), times: default_waypoint_times(), order: WaypointOrder::default() },
+            ReferenceSpec::Figure8 {
+                center: default_curve_center(),
+                size: default_one(),
+                omega: default_curve_omega(),
+                yaw: 0.0,
+                yaw_rate: 0.0,
+            },
+            ReferenceSpec::Waypoints {
+                points: default_waypoint_points(),
+                times: default_waypoint_times(),
+                order: WaypointOrder::default(),
+            },
         ]
     }
 
@@ -314,7 +326,11 @@ impl ReferenceSpec {
                         return Err(Error::config(
                             path,
                             t,
-                            format!("must be > reference.times.{} = {} (times strictly increasing, s)", k - 1, times[k - 1]),
+                            format!(
+                                "must be > reference.times.{} = {} (times strictly increasing, s)",
+                                k - 1,
+                                times[k - 1]
+                            ),
                         ));
                     }
                 }

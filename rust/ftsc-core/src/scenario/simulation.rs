@@ -50,10 +50,18 @@ impl Simulation {
         positive("simulation.dt", s.dt)?;
         positive("simulation.duration", s.duration)?;
         if s.dt > s.duration {
-            return Err(Error::config("simulation.dt", s.dt, format!("must not exceed simulation.duration = {}", s.duration)));
+            return Err(Error::config(
+                "simulation.dt",
+                s.dt,
+                format!("must not exceed simulation.duration = {}", s.duration),
+            ));
         }
         if s.duration / s.dt > 1e9 {
-            return Err(Error::config("simulation.dt", s.dt, "gives more than 1e9 steps; use a larger dt or a shorter duration"));
+            return Err(Error::config(
+                "simulation.dt",
+                s.dt,
+                "gives more than 1e9 steps; use a larger dt or a shorter duration",
+            ));
         }
         if s.record_every < 1 {
             return Err(Error::config("simulation.record_every", s.record_every, "must be an integer >= 1"));

@@ -108,7 +108,8 @@ impl Default for Vehicle {
 
 impl Vehicle {
     /// Table 1.
-    pub const PAPER: Self = Self { m: 0.625, l: 0.1275, kf: 2.103e-6, km: 2.091e-8, ix: 2.3e-3, iy: 2.4e-3, iz: 2.6e-3, g: 9.81 };
+    pub const PAPER: Self =
+        Self { m: 0.625, l: 0.1275, kf: 2.103e-6, km: 2.091e-8, ix: 2.3e-3, iy: 2.4e-3, iz: 2.6e-3, g: 9.81 };
 }
 
 /// Rotor-speed inverter and rotors (docs/semantics.md §4).
@@ -133,7 +134,15 @@ impl Default for ActuatorSpec {
 
 impl Vehicle {
     pub(crate) fn validate(&self, prefix: &str) -> Result<()> {
-        for (key, x) in [("m", self.m), ("L", self.l), ("kF", self.kf), ("kM", self.km), ("Ix", self.ix), ("Iy", self.iy), ("Iz", self.iz)] {
+        for (key, x) in [
+            ("m", self.m),
+            ("L", self.l),
+            ("kF", self.kf),
+            ("kM", self.km),
+            ("Ix", self.ix),
+            ("Iy", self.iy),
+            ("Iz", self.iz),
+        ] {
             positive(&format!("{prefix}.{key}"), x)?;
         }
         positive(&format!("{prefix}.g"), self.g)
@@ -172,7 +181,12 @@ impl PlantSpec {
 impl Initial {
     pub(crate) fn validate(&self) -> Result<()> {
         let i = self;
-        for (key, v) in [("position", i.position), ("velocity", i.velocity), ("attitude", i.attitude), ("attitude_rate", i.attitude_rate)] {
+        for (key, v) in [
+            ("position", i.position),
+            ("velocity", i.velocity),
+            ("attitude", i.attitude),
+            ("attitude_rate", i.attitude_rate),
+        ] {
             finite3(&format!("initial.{key}"), &v)?;
         }
         Ok(())

@@ -3,13 +3,13 @@
 //! ([`compatible`]) is decided here; lane `k` of a block is bit-identical to the
 //! single run of its scenario.
 
+use crate::error::Result;
 use crate::inputs::disturbance::Disturbance;
 use crate::inputs::sensors::Sensors;
 use crate::inputs::wind::Exogenous;
 use crate::model::rotors::Rotors;
 use crate::scenario::{ReferenceSpec, Scenario};
 use crate::simulation::dispatch;
-use crate::error::Result;
 use crate::simulation::run::Run;
 
 /// Runs per block of [`simulate_block`].
@@ -45,4 +45,3 @@ pub fn simulate_block(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
     debug_assert!(scs.iter().all(|s| compatible(scs[0], s)));
     dispatch::dispatch_block(scs)
 }
-

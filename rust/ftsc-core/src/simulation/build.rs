@@ -7,9 +7,9 @@ use crate::control::pid::Pid;
 use crate::control::tsmc::Tsmc;
 use crate::error::Result;
 use crate::inputs::reference::Trajectory;
+use crate::model;
 use crate::model::paper::PaperPlant;
 use crate::model::plant::NQ;
-use crate::model;
 use crate::model::rigid_body::RigidBody;
 use crate::numerics::lanes::F;
 use crate::scenario::{ControllerSpec, PlantModel, Scenario};
@@ -38,15 +38,18 @@ pub(crate) fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [
             match &first.controller {
                 ControllerSpec::Ftsc { .. } => {
                     let (p, a) = gains!(Ftsc);
-                    ClosedLoop::<N, NX, _, _, _>::new(scs, plant, reference, Ftsc::new(&p, &a)).run(&q0, dt, n, every, record)
+                    ClosedLoop::<N, NX, _, _, _>::new(scs, plant, reference, Ftsc::new(&p, &a))
+                        .run(&q0, dt, n, every, record)
                 }
                 ControllerSpec::Tsmc { .. } => {
                     let (p, a) = gains!(Tsmc);
-                    ClosedLoop::<N, NX, _, _, _>::new(scs, plant, reference, Tsmc::new(&p, &a)).run(&q0, dt, n, every, record)
+                    ClosedLoop::<N, NX, _, _, _>::new(scs, plant, reference, Tsmc::new(&p, &a))
+                        .run(&q0, dt, n, every, record)
                 }
                 ControllerSpec::Pid { .. } => {
                     let (p, a) = gains!(Pid);
-                    ClosedLoop::<N, NX_PID, _, _, _>::new(scs, plant, reference, Pid::new(&p, &a)).run(&q0, dt, n, every, record)
+                    ClosedLoop::<N, NX_PID, _, _, _>::new(scs, plant, reference, Pid::new(&p, &a))
+                        .run(&q0, dt, n, every, record)
                 }
             }
         }};
@@ -57,4 +60,3 @@ pub(crate) fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [
         PlantModel::RigidBody => with_law!(RigidBody::new(&vehicles, &scs.map(|s| s.plant))),
     }
 }
-

@@ -126,7 +126,12 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         Self {
             plant,
             controller: Controller::new(scs, reference, law),
-            rotors: Rotors::new(&scs.map(|s| s.actuators), &vehicles, &plants, first.plant.model == PlantModel::RigidBody),
+            rotors: Rotors::new(
+                &scs.map(|s| s.actuators),
+                &vehicles,
+                &plants,
+                first.plant.model == PlantModel::RigidBody,
+            ),
             disturbance: Disturbance::new(&scs.map(|s| &s.disturbance[..])),
             exogenous: Exogenous::from_scenarios(scs),
             sensors: Sensors::new(&scs.map(|s| s.sensors), &scs.map(|s| s.simulation.seed)),
@@ -136,7 +141,11 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
 
     /// The plant's output and what the controller measures of it.
     #[inline(always)]
-    fn measure(&self, q: &[F<N>; NQ], error: Option<&[F<N>; 12]>) -> (AttitudeTrig<N>, [F<N>; 12], [F<N>; 12], AttitudeTrig<N>) {
+    fn measure(
+        &self,
+        q: &[F<N>; NQ],
+        error: Option<&[F<N>; 12]>,
+    ) -> (AttitudeTrig<N>, [F<N>; 12], [F<N>; 12], AttitudeTrig<N>) {
         let trig = AttitudeTrig::new(&q[3..6]);
         let y_true = self.plant.output(q, &trig);
         match error {
@@ -186,7 +195,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         if let Some(exo) = inp.exo {
             let random = exo.random_disturbance(t);
             for i in 0..6 {
-                d[i] = d[i] + random[i];
+                d[i] += random[i];
             }
             wind = exo.wind(t);
         }
@@ -376,7 +385,9 @@ struct Step<'a, const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L:
     inp: &'a StepInputs<'a, N>,
 }
 
-impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> System<F<N>, X> for Step<'_, N, X, P, R, L> {
+impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> System<F<N>, X>
+    for Step<'_, N, X, P, R, L>
+{
     #[inline(always)]
     fn rhs(&self, t: f64, x: &[F<N>; X]) -> [F<N>; X] {
         self.cl.stage(t, x, self.inp).0

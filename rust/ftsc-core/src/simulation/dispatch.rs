@@ -59,4 +59,3 @@ pub(crate) fn dispatch_block<const N: usize>(scs: &[&Scenario; N]) -> [Result<Ru
     }
     run_lanes(scs, false)
 }
-

@@ -197,7 +197,8 @@ mod tests {
         // e(t) = e^(−t) on [0, 5], fine grid: IAE = 1 − e^−5, ISE = (1 − e^−10)/2
         let n = 50_000;
         let dt = 5.0 / n as f64;
-        let mut acc = MetricsAccumulator::new([-1.0, f64::NAN, 0.0, f64::NAN, f64::NAN, f64::NAN].map(|x| F([x])), [F([0.0]); 6]);
+        let mut acc =
+            MetricsAccumulator::new([-1.0, f64::NAN, 0.0, f64::NAN, f64::NAN, f64::NAN].map(|x| F([x])), [F([0.0]); 6]);
         for k in 0..=n {
             let t = k as f64 * dt;
             let e = [F([(-t).exp()]); 6];

@@ -45,4 +45,3 @@ pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
 pub fn simulate(sc: &Scenario) -> Result<Run> {
     simulate_with(sc, true)
 }
-

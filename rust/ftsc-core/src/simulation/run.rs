@@ -21,8 +21,14 @@ impl Signal {
 }
 
 const XYZ_M: [(&str, &str, &str); 3] = [("x", "x", "m"), ("y", "y", "m"), ("z", "z", "m")];
-const D6: [(&str, &str, &str); 6] =
-    [("x", "dx", "m/s²"), ("y", "dy", "m/s²"), ("z", "dz", "m/s²"), ("phi", "dφ", "rad/s²"), ("theta", "dθ", "rad/s²"), ("psi", "dψ", "rad/s²")];
+const D6: [(&str, &str, &str); 6] = [
+    ("x", "dx", "m/s²"),
+    ("y", "dy", "m/s²"),
+    ("z", "dz", "m/s²"),
+    ("phi", "dφ", "rad/s²"),
+    ("theta", "dθ", "rad/s²"),
+    ("psi", "dψ", "rad/s²"),
+];
 
 /// Recorded signals, in column order (docs/semantics.md §12).
 pub const SIGNALS: [Signal; 14] = [
@@ -30,9 +36,14 @@ pub const SIGNALS: [Signal; 14] = [
     Signal { name: "position", channels: &XYZ_M },
     Signal { name: "attitude", channels: &[("phi", "φ", "rad"), ("theta", "θ", "rad"), ("psi", "ψ", "rad")] },
     Signal { name: "velocity", channels: &[("x", "ẋ", "m/s"), ("y", "ẏ", "m/s"), ("z", "ż", "m/s")] },
-    Signal { name: "attitude_rate", channels: &[("phi", "φ̇", "rad/s"), ("theta", "θ̇", "rad/s"), ("psi", "ψ̇", "rad/s")] },
+    Signal {
+        name: "attitude_rate",
+        channels: &[("phi", "φ̇", "rad/s"), ("theta", "θ̇", "rad/s"), ("psi", "ψ̇", "rad/s")],
+    },
     Signal { name: "position_ref", channels: &[("x", "x_d", "m"), ("y", "y_d", "m"), ("z", "z_d", "m")] },
-    Signal { name: "attitude_ref", channels: &[("phi", "φ_d", "rad"), ("theta", "θ_d", "rad"), ("psi", "ψ_d", "rad")] },
+    Signal {
+        name: "attitude_ref", channels: &[("phi", "φ_d", "rad"), ("theta", "θ_d", "rad"), ("psi", "ψ_d", "rad")]
+    },
     Signal { name: "virtual_control", channels: &[("x", "Ux", "m/s²"), ("y", "Uy", "m/s²"), ("z", "Uz", "m/s²")] },
     Signal { name: "thrust", channels: &[("", "U_F", "N")] },
     Signal { name: "torque", channels: &[("x", "τx", "N·m"), ("y", "τy", "N·m"), ("z", "τz", "N·m")] },

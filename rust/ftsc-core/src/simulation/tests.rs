@@ -56,7 +56,8 @@ fn filter_starts_at_the_initial_command() {
     let row = &run.data[..N_COLUMNS];
     let up = &row[19..22]; // t, position, attitude, velocity, rate, refs, then U_p
     let l = |x: f64| F([x]);
-    let cmd = decouple(&[l(up[0]), l(up[1]), l(up[2])], l(sc.vehicle.m), l(sc.vehicle.g), l(0.5f64.sin()), l(0.5f64.cos()));
+    let cmd =
+        decouple(&[l(up[0]), l(up[1]), l(up[2])], l(sc.vehicle.m), l(sc.vehicle.g), l(0.5f64.sin()), l(0.5f64.cos()));
     let (phi, theta) = (cmd.phi.0[0], cmd.theta.0[0]);
     assert!((row[16] - phi).abs() < 1e-15 && (row[17] - theta).abs() < 1e-15);
     assert!(phi.abs() > 0.01 && theta.abs() > 0.01);
@@ -154,7 +155,11 @@ fn rigid_body_hovers_at_the_hover_rotor_speed_with_lagging_motors() {
     let hover = (v.m * v.g / (4.0 * v.kf)).sqrt();
     for row in run.data.chunks(N_COLUMNS) {
         for c in 1..13 {
-            assert!(row[c] == [1.0, 2.0, 3.0][..].get(c - 1).copied().unwrap_or(0.0) || (c > 3 && row[c].abs() < 1e-12), "col {c}: {}", row[c]);
+            assert!(
+                row[c] == [1.0, 2.0, 3.0][..].get(c - 1).copied().unwrap_or(0.0) || (c > 3 && row[c].abs() < 1e-12),
+                "col {c}: {}",
+                row[c]
+            );
         }
         for w in &row[26..30] {
             assert!((w - hover).abs() < 1e-9 * hover, "{w} vs {hover}");
