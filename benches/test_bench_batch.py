@@ -19,9 +19,10 @@ from __future__ import annotations
 import statistics
 import time
 
-import ftsc
 import numpy as np
 import pytest
+
+import ftsc
 
 N = 1000
 VARY = {"vehicle.m": ftsc.relative(0.2)}
@@ -57,22 +58,29 @@ def test_numba_prange_batch(benchmark, numba_loop):
 
 def test_paired_speedup_over_numba(benchmark, numba_loop):
     benchmark.group = GROUP + ", ftsc (2 threads) and numba alternating"
-    masses = 0.625 * np.random.default_rng(0).uniform(0.8, 1.2, N)
+    # numba flies the masses ftsc draws, so both do the same runs (checked below)
+    masses = _ftsc(2)["vehicle.m"]
     speedups: list[float] = []
+    outputs: dict[str, object] = {}
 
-    def timed(f) -> float:
+    def timed(name, f) -> float:
         t0 = time.perf_counter()
-        f()
+        outputs[name] = f()
         return time.perf_counter() - t0
 
     def pair() -> None:
         order = [("ftsc", lambda: _ftsc(2)), ("numba", lambda: numba_loop.run_batch_mass(masses))]
         if len(speedups) % 2:
             order.reverse()
-        took = {name: timed(f) for name, f in order}
+        took = {name: timed(name, f) for name, f in order}
         speedups.append(took["numba"] / took["ftsc"])
 
     benchmark.pedantic(pair, rounds=7, iterations=1, warmup_rounds=0)
+    # the same work: the two independent loops agree on every run's final error and IAE
+    res, numba_out = outputs["ftsc"], outputs["numba"]
+    assert res.failure_rate == 0.0 and len(res) == N
+    np.testing.assert_allclose(res.metric("final_error")[:, :3], numba_out[:, :3], atol=1e-8)
+    np.testing.assert_allclose(res.metric("IAE")[:, :3], numba_out[:, 3:], rtol=1e-7)
     benchmark.extra_info["speedup_median"] = statistics.median(speedups)
     benchmark.extra_info["speedups"] = [round(x, 3) for x in speedups]
     print(

@@ -13,9 +13,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-import ftsc
 import numpy as np
 import pytest
+
+import ftsc
 from ftsc import cli, report
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -298,7 +299,6 @@ def test_python_dash_m(tmp_path):
 DOCS = ROOT / "docs" / "figures"
 
 
-@pytest.mark.skipif(not (DOCS / "metrics.csv").is_file(), reason="no committed docs/figures")
 def test_committed_figures_are_current(reproduced):
     """docs/figures is `ftsc reproduce --out docs/figures`; if the core changed,
     regenerate it with that command."""
@@ -314,7 +314,6 @@ def test_committed_figures_are_current(reproduced):
     assert (DOCS / "report.md").read_text(encoding="utf-8") == (reproduced / "report.md").read_text(encoding="utf-8")
 
 
-@pytest.mark.skipif(not (ROOT / "docs" / "reproduce.md").is_file(), reason="no docs/reproduce.md")
 def test_docs_page_quotes_the_current_claims_table():
     page = (ROOT / "docs" / "reproduce.md").read_text(encoding="utf-8")
     generated = (DOCS / "report.md").read_text(encoding="utf-8")

@@ -6,6 +6,19 @@ arrays. Errors are ``ftsc.errors.ConfigError`` and ``ftsc.errors.DivergenceError
 
 from typing import Any
 
+__all__ = [
+    "__version__",
+    "check_vary",
+    "defaults",
+    "monte_carlo_chunk",
+    "monte_carlo_sample",
+    "paper_scenario",
+    "record_rows",
+    "schema",
+    "simulate",
+    "validate",
+]
+
 __version__: str
 
 def simulate(scenario_json: str, record: bool = True) -> dict[str, Any]:
