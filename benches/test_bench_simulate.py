@@ -7,9 +7,10 @@ the Rust core alone, `ftsc.simulate()` (Rust + Python front), and a plain numba
 
 from __future__ import annotations
 
-import ftsc
 import numpy as np
 import pytest
+
+import ftsc
 from ftsc import _core
 
 SCENARIO = ftsc.Scenario.builtin("case2-do")

@@ -6,8 +6,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import ftsc
 import pytest
+
+import ftsc
 
 
 @pytest.fixture(scope="session")

@@ -3,10 +3,11 @@ docs/semantics.md in ``reference_impl.py``: the paper's runs and randomized scen
 
 from __future__ import annotations
 
-import ftsc
 import numpy as np
 import pytest
 from reference_impl import _paper_case, reference_metrics, simulate_reference
+
+import ftsc
 
 SIGNALS = [name for name, _ in ftsc.SIGNALS]
 # rotor speeds are square roots of ω² and near-zero ω² amplifies round-off

@@ -9,9 +9,10 @@ import os
 import signal
 import threading
 
-import ftsc
 import numpy as np
 import pytest
+
+import ftsc
 from ftsc import ConfigError
 from ftsc.montecarlo_result import METRIC_COLUMNS
 

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import ftsc
 import numpy as np
+
+import ftsc
 
 
 def test_case1_settles_within_2cm_and_yaw_converges(paper_runs):

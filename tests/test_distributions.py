@@ -6,8 +6,9 @@ from __future__ import annotations
 
 import math
 
-import ftsc
 import pytest
+
+import ftsc
 from ftsc import ConfigError
 from ftsc.distributions import parse, vary_spec
 

@@ -14,10 +14,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import ftsc
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+
+import ftsc
 from ftsc import cli, plot
 from ftsc.metrics import METRICS
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import math
 
-import ftsc
 import numpy as np
 import pytest
+
+import ftsc
 from ftsc import metrics as M
 
 

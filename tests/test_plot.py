@@ -7,12 +7,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import ftsc
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-from ftsc import plot
 from matplotlib.figure import Figure
+
+import ftsc
+from ftsc import plot
 
 
 @pytest.fixture(autouse=True)

@@ -9,8 +9,9 @@ import ast
 import re
 from pathlib import Path
 
-import ftsc
 import pytest
+
+import ftsc
 from ftsc import schema
 
 PACKAGE = Path(ftsc.__file__).resolve().parent

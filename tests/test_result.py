@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import ftsc
 import numpy as np
 import pytest
+
+import ftsc
 
 
 def test_shapes_and_labels(paper_runs):

@@ -6,9 +6,10 @@ import json
 import math
 import random
 
-import ftsc
 import numpy as np
 import pytest
+
+import ftsc
 from ftsc import ConfigError, Scenario, _core
 
 
