@@ -160,7 +160,16 @@ def test_the_stubs_are_the_cores_functions():
     from ftsc import _core
 
     stubs = _stub_signatures()
-    assert set(stubs) == {n for n in dir(_core) if not n.startswith("_") and callable(getattr(_core, n))}
+    functions = {n for n in dir(_core) if not n.startswith("_") and callable(getattr(_core, n))}
+    classes = {n for n in functions if isinstance(getattr(_core, n), type)}
+    assert set(stubs) == functions - classes
+    # the classes' methods are checked by mypy's stubtest in .ci/run
+    stub_classes = {
+        n.name
+        for n in ast.parse((PACKAGE / "_core.pyi").read_text(encoding="utf-8")).body
+        if isinstance(n, ast.ClassDef)
+    }
+    assert stub_classes == classes
     for name, params in stubs.items():
         sig = inspect.signature(getattr(_core, name))
         got = [(p.name, None if p.default is p.empty else repr(p.default)) for p in sig.parameters.values()]

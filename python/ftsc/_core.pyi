@@ -4,9 +4,14 @@ Scenarios and variation lists cross as JSON text; results come back as numpy
 arrays. Errors are ``ftsc.errors.ConfigError`` and ``ftsc.errors.DivergenceError``.
 """
 
-from typing import Any
+from typing import Any, final
+
+import numpy as np
+import numpy.typing as npt
 
 __all__ = [
+    "ControllerStepper",
+    "PlantStepper",
     "__version__",
     "check_vary",
     "defaults",
@@ -64,3 +69,47 @@ def schema() -> str:
 
 def record_rows(scenario_json: str) -> int:
     """Number of rows the recording of a scenario has."""
+
+_Array = npt.NDArray[np.float64]
+
+@final
+class ControllerStepper:
+    """The controller of n vehicles, one per scenario JSON (docs/loop.md)."""
+
+    def __new__(cls, scenarios_json: list[str]) -> ControllerStepper: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def rotors_lag(self) -> bool: ...
+    def reset(self, t0: float, states: _Array) -> dict[str, _Array]:
+        """Starts over at `t0` from the true `states` (n, 12); returns the initial command."""
+    def step(
+        self, t: float, states: _Array, reference: _Array | None = None, rotor_speed: _Array | None = None
+    ) -> dict[str, _Array]:
+        """The command at `t` for the measured `states` (n, 12): ``{"rotor_speed": (n, 4),
+        "rotor_speed_squared": (n, 4), "thrust": (n,), "torque": (n, 3), "virtual_control": (n, 3),
+        "attitude_command": (n, 3), "attitude_ref": (n, 3), "disturbance_estimate": (n, 6),
+        "sliding": (n, 6), "error": (n, 6)}``."""
+
+@final
+class PlantStepper:
+    """The plant of n vehicles, one per scenario JSON (docs/loop.md)."""
+
+    def __new__(cls, scenarios_json: list[str]) -> PlantStepper: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def t(self) -> float: ...
+    def reset(self, states: _Array | None = None, rotor_speed: _Array | None = None) -> None: ...
+    def step_exact(self, thrust: _Array, torque: _Array, rotor_speed_squared: _Array, n_steps: int) -> None: ...
+    def step_rotor_speeds(self, rotor_speed: _Array, n_steps: int) -> None: ...
+    def step_wrench(self, thrust: _Array, torque: _Array, n_steps: int) -> None: ...
+    def state(self) -> _Array: ...
+    def measured(self) -> _Array: ...
+    def raw_state(self) -> _Array: ...
+    def inputs(self) -> dict[str, _Array]:
+        """``{"rotor_speed": (n, 4), "thrust": (n,), "torque": (n, 3), "disturbance": (n, 6), "wind": (n, 3)}``."""
+    def diverged(self) -> _Array:
+        """Per vehicle, the time it diverged (NaN: it did not)."""

@@ -28,6 +28,7 @@ pub mod numerics;
 pub mod scenario;
 pub mod schema;
 pub(crate) mod simulation;
+pub mod stepping;
 
 pub use batch::distribution::Distribution;
 pub use batch::runner::{run_one, run_range, RunOutcome, Status, TrajectorySpec};

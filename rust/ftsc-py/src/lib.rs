@@ -11,6 +11,8 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+mod stepping;
+
 pyo3::import_exception!(ftsc.errors, ConfigError);
 pyo3::import_exception!(ftsc.errors, DivergenceError);
 
@@ -30,7 +32,7 @@ fn run_to_dict<'py>(py: Python<'py>, run: Run) -> PyResult<Bound<'py, PyDict>> {
     Ok(out)
 }
 
-fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
+pub(crate) fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
     let message = err.to_string();
     match err {
         Error::Config { .. } | Error::Parse { .. } => ConfigError::new_err(message),
@@ -44,7 +46,7 @@ fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
     }
 }
 
-fn parse(scenario_json: &str) -> PyResult<Scenario> {
+pub(crate) fn parse(scenario_json: &str) -> PyResult<Scenario> {
     Python::attach(|py| Scenario::from_json(scenario_json).map_err(|e| to_py_err(py, e)))
 }
 
@@ -207,6 +209,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_vary, m)?)?;
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(record_rows, m)?)?;
+    m.add_class::<stepping::ControllerStepperPy>()?;
+    m.add_class::<stepping::PlantStepperPy>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -159,6 +159,13 @@ impl<const N: usize, R: Reference<N>, L: ControlLaw<N>> Controller<N, R, L> {
                 &moving
             }
         };
+        self.evaluate_at(r, s, y)
+    }
+
+    /// [`Self::evaluate`] against the reference sample `r` (the reference and its
+    /// derivatives at the time of the evaluation).
+    #[inline(always)]
+    pub fn evaluate_at(&self, r: &RefSample<N>, s: &[F<N>], y: &[F<N>; 12]) -> Control<N> {
         let xi = [s[XI], s[XI + 1]];
         let xi_dot = [s[XI_DOT], s[XI_DOT + 1]];
         let (e, e_dot) = Self::errors(r, y, &xi, &xi_dot);
@@ -216,12 +223,12 @@ impl<const N: usize, R: Reference<N>, L: ControlLaw<N>> Controller<N, R, L> {
         self.evaluate(t, s, y)
     }
 
-    /// The initial controller states on the true output `y` at t = 0: the filter
-    /// at rest at the initial command `cmd(0)`, `D̂(0) = 0` (§7, §8, §15).
-    pub fn initialise(&self, s: &mut [F<N>], y: &[F<N>; 12]) {
+    /// The initial controller states on the true output `y` at `t0`: the filter
+    /// at rest at the initial command `cmd(t0)`, `D̂(t0) = 0` (§7, §8, §15).
+    pub fn initialise(&self, t0: f64, s: &mut [F<N>], y: &[F<N>; 12]) {
         s[Z_P..Z_P + 3].copy_from_slice(&self.position_observer.initial_state(&y[6..9]));
         s[Z_A..Z_A + 3].copy_from_slice(&self.attitude_observer.initial_state(&y[9..12]));
-        let c = self.evaluate_outlined(F::splat(0.0), s, y);
+        let c = self.evaluate_outlined(F::splat(t0), s, y);
         s[XI] = c.cmd[0];
         s[XI + 1] = c.cmd[1];
     }

@@ -164,7 +164,8 @@ impl<const N: usize> Reference<N> for Trajectory<N> {
 
 /// Position and yaw samples `[x, y, z, ψ]` → a [`RefSample`].
 #[inline(always)]
-fn assemble<const N: usize>(p: [F<N>; 4], v: [F<N>; 4], a: [F<N>; 4]) -> RefSample<N> {
+/// The sample of `[x, y, z, ψ]`, its rate and its acceleration.
+pub(crate) fn assemble<const N: usize>(p: [F<N>; 4], v: [F<N>; 4], a: [F<N>; 4]) -> RefSample<N> {
     let (sin_yaw, cos_yaw) = math::sin_cos_f(p[3]);
     RefSample {
         position: [p[0], p[1], p[2]],

@@ -14,16 +14,15 @@
 use crate::control::controller::{self, Control, Controller, Discretisation};
 use crate::control::law::ControlLaw;
 use crate::error::{Divergence, Error, Result};
-use crate::inputs::disturbance::Disturbance;
 use crate::inputs::reference::Reference;
-use crate::inputs::sensors::Sensors;
-use crate::inputs::wind::{ExoStep, Exogenous};
-use crate::model::plant::{AttitudeTrig, Plant, PlantInput, Wrench, NQ};
+use crate::inputs::wind::ExoStep;
+use crate::model::plant::{Plant, Wrench, NQ};
 use crate::model::rotors::{rotor_speed, Rotors};
 use crate::numerics::lanes::F;
 use crate::numerics::rk4::{rk4_step_lanes, System};
-use crate::scenario::{PlantModel, Scenario};
+use crate::scenario::Scenario;
 use crate::simulation::metrics::MetricsAccumulator;
+use crate::simulation::plant_side::{PlantSide, VehicleRates};
 use crate::simulation::run::{Run, N_COLUMNS};
 
 const ROT: usize = 12; // ω1..ω4 of lagged rotors
@@ -102,12 +101,8 @@ struct Sampled<const N: usize> {
 }
 
 pub struct ClosedLoop<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw<N>> {
-    plant: P,
+    vehicle: PlantSide<N, P>,
     controller: Controller<N, R, L>,
-    rotors: Rotors<N>,
-    disturbance: Disturbance<N>,
-    exogenous: Exogenous<N>,
-    sensors: Sensors<N>,
     sampled: Option<Sampled<N>>,
 }
 
@@ -116,46 +111,12 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
     /// per-lane values).
     pub fn new(scs: &[&Scenario; N], plant: P, reference: R, law: L) -> Self {
         assert_eq!(X, CTRL + Controller::<N, R, L>::STATES, "state size of this law");
-        let vehicles = scs.map(|s| s.vehicle);
-        let plants = scs.map(|s| s.plant.vehicle(&s.vehicle));
         let first = scs[0];
         let sampled = (first.control_every() > 0).then(|| {
             let every = first.control_every();
             Sampled { every, z: Controller::<N, R, L>::discretise(scs, every as f64 * first.simulation.dt) }
         });
-        Self {
-            plant,
-            controller: Controller::new(scs, reference, law),
-            rotors: Rotors::new(
-                &scs.map(|s| s.actuators),
-                &vehicles,
-                &plants,
-                first.plant.model == PlantModel::RigidBody,
-            ),
-            disturbance: Disturbance::new(&scs.map(|s| &s.disturbance[..])),
-            exogenous: Exogenous::from_scenarios(scs),
-            sensors: Sensors::new(&scs.map(|s| s.sensors), &scs.map(|s| s.simulation.seed)),
-            sampled,
-        }
-    }
-
-    /// The plant's output and what the controller measures of it.
-    #[inline(always)]
-    fn measure(
-        &self,
-        q: &[F<N>; NQ],
-        error: Option<&[F<N>; 12]>,
-    ) -> (AttitudeTrig<N>, [F<N>; 12], [F<N>; 12], AttitudeTrig<N>) {
-        let trig = AttitudeTrig::new(&q[3..6]);
-        let y_true = self.plant.output(q, &trig);
-        match error {
-            None => (trig, y_true, y_true, trig),
-            Some(err) => {
-                let y: [F<N>; 12] = std::array::from_fn(|i| y_true[i] + err[i]);
-                let trig_c = if self.sensors.perturbs_attitude() { sensed_trig(&y) } else { trig };
-                (trig, y_true, y, trig_c)
-            }
-        }
+        Self { vehicle: PlantSide::new(scs, plant), controller: Controller::new(scs, reference, law), sampled }
     }
 
     /// The initial augmented state: the controller's from the true output (§15),
@@ -163,9 +124,9 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
     pub fn initial_state(&self, q0: &[F<N>; NQ]) -> [F<N>; X] {
         let mut x = [F::splat(0.0); X];
         x[..NQ].copy_from_slice(q0);
-        let (_, y, _, _) = self.measure(q0, None);
-        self.controller.initialise(&mut x[CTRL..], &y);
-        if self.rotors.lags() {
+        let (_, y, _, _) = self.vehicle.measure(q0, None);
+        self.controller.initialise(0.0, &mut x[CTRL..], &y);
+        if self.vehicle.rotors.lags() {
             let c = self.controller.evaluate_outlined(F::splat(0.0), &x[CTRL..], &y);
             x[ROT..ROT + 4].copy_from_slice(&Rotors::steady_speeds(&c.w2));
         }
@@ -178,7 +139,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
     fn stage(&self, t: f64, x: &[F<N>; X], inp: &StepInputs<N>) -> ([F<N>; X], Signals<N>) {
         let tl = F::splat(t);
         let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
-        let (trig, y_true, y, trig_c) = self.measure(q, inp.sensor_error);
+        let (trig, y_true, y, trig_c) = self.vehicle.measure(q, inp.sensor_error);
         let computed;
         let c = match inp.held {
             Some(held) => held,
@@ -188,23 +149,11 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
             }
         };
         let rotors: &[F<N>; 4] = x[ROT..ROT + 4].try_into().unwrap();
-        let act = self.rotors.actuate(&c.command, &c.w2, rotors);
-
-        let mut d = self.disturbance.at(t);
-        let mut wind = [F::splat(0.0); 3];
-        if let Some(exo) = inp.exo {
-            let random = exo.random_disturbance(t);
-            for i in 0..6 {
-                d[i] += random[i];
-            }
-            wind = exo.wind(t);
-        }
-        let input = PlantInput { wrench: act.applied, rotor_speed_sum: act.speed_sum, wind, d };
-        let dq = self.plant.derivative(q, &trig, &input);
+        let VehicleRates { dq, act, d, .. } = self.vehicle.rates(t, q, &trig, rotors, &c.command, &c.w2, inp.exo);
 
         let mut dx = [F::splat(0.0); X];
         dx[..NQ].copy_from_slice(&dq);
-        if self.rotors.lags() {
+        if self.vehicle.rotors.lags() {
             dx[ROT..ROT + 4].copy_from_slice(&act.rotor_rate);
         }
         if inp.held.is_none() {
@@ -244,10 +193,10 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
     #[inline(never)]
     fn update(&self, sampled: &Sampled<N>, t: f64, x: &mut [F<N>; X], error: Option<&[F<N>; 12]>) -> Control<N> {
         let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
-        let (_, _, y, trig_c) = self.measure(q, error);
+        let (_, _, y, trig_c) = self.vehicle.measure(q, error);
         let c = self.controller.evaluate_outlined(F::splat(t), &x[CTRL..], &y);
         let rotors: [F<N>; 4] = x[ROT..ROT + 4].try_into().unwrap();
-        let applied = self.rotors.actuate(&c.command, &c.w2, &rotors).applied;
+        let applied = self.vehicle.rotors.actuate(&c.command, &c.w2, &rotors).applied;
         self.controller.discrete_step(&sampled.z, &mut x[CTRL..], &c, &trig_c, &applied, &y);
         c
     }
@@ -268,19 +217,19 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         let mut failed: [Option<Box<Divergence>>; N] = std::array::from_fn(|_| None);
         let x0 = self.initial_state(q0);
         let mut x = x0;
-        let mut exogenous = self.exogenous.clone();
+        let mut exogenous = self.vehicle.exogenous.clone();
         let exo_on = exogenous.is_active();
-        let ideal = self.sensors.is_ideal();
+        let ideal = self.vehicle.sensors.is_ideal();
         let mut held: Option<Control<N>> = None;
         let mut k: u64 = 0;
         loop {
             let t = k as f64 * dt; // multiplied, not accumulated (docs/semantics.md §9)
             let mut sensor_error = None;
             match &self.sampled {
-                None if !ideal => sensor_error = Some(self.sensors.errors(k)),
+                None if !ideal => sensor_error = Some(self.vehicle.sensors.errors(k)),
                 None => {}
                 Some(sampled) if k % sampled.every == 0 => {
-                    let error = (!ideal).then(|| self.sensors.errors(k / sampled.every));
+                    let error = (!ideal).then(|| self.vehicle.sensors.errors(k / sampled.every));
                     held = Some(self.update(sampled, t, &mut x, error.as_ref()));
                 }
                 Some(_) => {}
@@ -371,12 +320,6 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
             }
         })
     }
-}
-
-/// The trigonometry of measured angles (a call: rare, and large inlined).
-#[inline(never)]
-fn sensed_trig<const N: usize>(y: &[F<N>; 12]) -> AttitudeTrig<N> {
-    AttitudeTrig::new(&y[3..6])
 }
 
 /// The right-hand side of one RK4 step: the closed loop with that step's inputs.

@@ -7,6 +7,7 @@ pub mod build;
 pub mod closed_loop;
 pub mod dispatch;
 pub mod metrics;
+pub mod plant_side;
 pub mod run;
 #[cfg(test)]
 mod tests;

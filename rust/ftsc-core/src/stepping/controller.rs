@@ -1,0 +1,432 @@
+//! The stepping controller (docs/loop.md): [`crate::control::controller`] for `n`
+//! vehicles at times the caller chooses.
+//!
+//! A call at `t` first advances the controller's states over the interval since
+//! the previous call, with that call's inputs held (the exact zero-order-hold
+//! discretisations of sampled control, docs/semantics.md §18), then evaluates the
+//! controller on the measured state at `t`. An interval equal (to 1e-9 relative)
+//! to the scenario's control period, or else to the previous interval, reuses
+//! that interval's discretisation, so a loop at a fixed rate computes exactly
+//! what [`crate::simulate`] computes in sampled mode. The observers see `B
+//! U_applied` of the scenario's rotors (§8, §16): the commanded speeds when the
+//! rotors follow at once, else the rotor speeds the caller measures (the
+//! commanded speeds when it gives none).
+
+use crate::control::controller::{Control, Controller, Discretisation};
+use crate::control::ftsc::Ftsc;
+use crate::control::law::ControlLaw;
+use crate::control::pid::Pid;
+use crate::control::tsmc::Tsmc;
+use crate::error::{Error, Result};
+use crate::inputs::reference::{assemble, Trajectory};
+use crate::model::plant::{AttitudeTrig, Wrench};
+use crate::model::rotors::Rotors;
+use crate::numerics::lanes::F;
+use crate::scenario::{ControllerSpec, PlantModel, Scenario};
+use crate::stepping::lanes::{block_scenarios, check_array, check_scenarios, gather, n_blocks, scatter, BLOCK};
+
+/// Values per vehicle of a reference given by the caller: `x, y, z, ẋ, ẏ, ż,
+/// ẍ, ÿ, z̈, ψ, ψ̇, ψ̈` (m, m/s, m/s², rad, rad/s, rad/s²).
+pub const REFERENCE_WIDTH: usize = 12;
+
+/// Intervals within this relative distance of a known period reuse its
+/// discretisation.
+const PERIOD_TOLERANCE: f64 = 1e-9;
+
+/// What the controller commands, per vehicle, as flat row-major arrays.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Commands {
+    pub n: usize,
+    /// Rotor speeds `ω_i = sqrt(max(ω_i², 0))` (n × 4, rad/s).
+    pub rotor_speed: Vec<f64>,
+    /// The clamped `ω_i²` of (7) (n × 4): what the rotors are asked for, exactly.
+    pub rotor_speed_squared: Vec<f64>,
+    /// Commanded thrust `U_F` (n, N) and torques `τ` (n × 3, N·m).
+    pub thrust: Vec<f64>,
+    pub torque: Vec<f64>,
+    /// `U_p = [Ux, Uy, Uz]` (n × 3, m/s²).
+    pub virtual_control: Vec<f64>,
+    /// `[φ_cmd, θ_cmd, ψ_d]` of (5) (n × 3, rad).
+    pub attitude_command: Vec<f64>,
+    /// The filtered attitude reference `[φ_d, θ_d, ψ_d]` (n × 3, rad).
+    pub attitude_ref: Vec<f64>,
+    /// `D̂` of both observers (n × 6).
+    pub disturbance_estimate: Vec<f64>,
+    /// The manifold `s` (n × 6) and the error `e = X − X_d` (n × 6).
+    pub sliding: Vec<f64>,
+    pub error: Vec<f64>,
+}
+
+impl Commands {
+    fn new(n: usize) -> Self {
+        Self {
+            n,
+            rotor_speed: vec![0.0; 4 * n],
+            rotor_speed_squared: vec![0.0; 4 * n],
+            thrust: vec![0.0; n],
+            torque: vec![0.0; 3 * n],
+            virtual_control: vec![0.0; 3 * n],
+            attitude_command: vec![0.0; 3 * n],
+            attitude_ref: vec![0.0; 3 * n],
+            disturbance_estimate: vec![0.0; 6 * n],
+            sliding: vec![0.0; 6 * n],
+            error: vec![0.0; 6 * n],
+        }
+    }
+
+    fn write<const N: usize>(&mut self, b: usize, c: &Control<N>) {
+        let n = self.n;
+        scatter(&Rotors::steady_speeds(&c.w2), &mut self.rotor_speed, n, b);
+        scatter(&c.w2, &mut self.rotor_speed_squared, n, b);
+        scatter(&[c.command.thrust], &mut self.thrust, n, b);
+        scatter(&c.command.torque, &mut self.torque, n, b);
+        scatter(&c.up, &mut self.virtual_control, n, b);
+        scatter(&[c.cmd[0], c.cmd[1], c.yaw_ref], &mut self.attitude_command, n, b);
+        scatter(&[c.xi[0], c.xi[1], c.yaw_ref], &mut self.attitude_ref, n, b);
+        let (p, a) = (&c.d_hat_p, &c.d_hat_a);
+        scatter(&[p[0], p[1], p[2], a[0], a[1], a[2]], &mut self.disturbance_estimate, n, b);
+        scatter(&c.s, &mut self.sliding, n, b);
+        scatter(&c.e, &mut self.error, n, b);
+    }
+}
+
+/// The inputs of the last evaluation, held over the next interval.
+#[derive(Clone, Copy, Debug)]
+struct Pending<const N: usize> {
+    c: Control<N>,
+    y: [F<N>; 12],
+    trig: AttitudeTrig<N>,
+    applied: Wrench<N>,
+}
+
+/// One block of lanes.
+#[derive(Clone, Debug)]
+struct Block<const N: usize, L: ControlLaw<N>> {
+    controller: Controller<N, Trajectory<N>, L>,
+    rotors: Rotors<N>,
+    scenarios: Vec<Scenario>,
+    /// The discretisation of the scenario's control period and of the last
+    /// interval of another length.
+    nominal: Option<Discretisation<N>>,
+    last: Option<Discretisation<N>>,
+    states: [F<N>; 16],
+    pending: Option<Pending<N>>,
+}
+
+/// The interval a call advances over, and which discretisation it uses.
+#[derive(Clone, Copy, Debug)]
+enum Interval {
+    Nominal,
+    Last,
+    New(f64),
+}
+
+impl<const N: usize, L: ControlLaw<N>> Block<N, L> {
+    fn new(scs: &[&Scenario; N], law: L, nominal: Option<f64>) -> Self {
+        let vehicles = scs.map(|s| s.vehicle);
+        let plants = scs.map(|s| s.plant.vehicle(&s.vehicle));
+        Self {
+            controller: Controller::new(scs, Trajectory::from_spec(&scs.map(|s| s.reference)), law),
+            rotors: Rotors::new(
+                &scs.map(|s| s.actuators),
+                &vehicles,
+                &plants,
+                scs[0].plant.model == PlantModel::RigidBody,
+            ),
+            scenarios: scs.iter().map(|s| (*s).clone()).collect(),
+            nominal: nominal.map(|p| Controller::<N, Trajectory<N>, L>::discretise(scs, p)),
+            last: None,
+            states: [F::splat(0.0); 16],
+            pending: None,
+        }
+    }
+
+    fn reset(&mut self, t0: f64, y: &[F<N>; 12]) -> Control<N> {
+        self.states = [F::splat(0.0); 16];
+        self.pending = None;
+        self.controller.initialise(t0, &mut self.states, y);
+        self.controller.evaluate_outlined(F::splat(t0), &self.states, y)
+    }
+
+    #[inline(always)]
+    fn step(
+        &mut self,
+        t: f64,
+        interval: Option<Interval>,
+        y: &[F<N>; 12],
+        reference: Option<[F<N>; REFERENCE_WIDTH]>,
+        speeds: Option<[F<N>; 4]>,
+    ) -> Control<N> {
+        if let (Some(p), Some(interval)) = (self.pending.take(), interval) {
+            let z = match interval {
+                Interval::Nominal => self.nominal.as_ref().expect("a nominal period"),
+                Interval::Last => self.last.as_ref().expect("a previous interval"),
+                Interval::New(period) => {
+                    let scs: [&Scenario; N] = std::array::from_fn(|k| &self.scenarios[k]);
+                    self.last.insert(Controller::<N, Trajectory<N>, L>::discretise(&scs, period))
+                }
+            };
+            self.controller.discrete_step(z, &mut self.states, &p.c, &p.trig, &p.applied, &p.y);
+        }
+        let c = match reference {
+            None => self.controller.evaluate(F::splat(t), &self.states, y),
+            Some(r) => {
+                let at = |i: usize| [r[i], r[i + 1], r[i + 2], r[9 + i / 3]];
+                self.controller.evaluate_at(&assemble(at(0), at(3), at(6)), &self.states, y)
+            }
+        };
+        let speeds = speeds.unwrap_or_else(|| Rotors::steady_speeds(&c.w2));
+        let applied = self.rotors.actuate(&c.command, &c.w2, &speeds).applied;
+        self.pending = Some(Pending { c, y: *y, trig: AttitudeTrig::new(&y[3..6]), applied });
+        c
+    }
+}
+
+/// All blocks of one law and lane count.
+#[derive(Clone, Debug)]
+struct Lanes<const N: usize, L: ControlLaw<N>> {
+    blocks: Vec<Block<N, L>>,
+}
+
+impl<const N: usize, L: ControlLaw<N>> Lanes<N, L> {
+    fn new(scs: &[Scenario], nominal: Option<f64>, law: impl Fn(&[&Scenario; N]) -> L) -> Self {
+        let blocks = (0..n_blocks::<N>(scs.len()))
+            .map(|b| {
+                let block = block_scenarios::<N>(scs, b);
+                Block::new(&block, law(&block), nominal)
+            })
+            .collect();
+        Self { blocks }
+    }
+
+    fn reset(&mut self, t0: f64, states: &[f64], out: &mut Commands) {
+        let n = out.n;
+        for (b, block) in self.blocks.iter_mut().enumerate() {
+            let c = block.reset(t0, &gather(states, n, b));
+            out.write(b, &c);
+        }
+    }
+
+    #[inline(always)]
+    fn step(&mut self, call: &Call, out: &mut Commands) {
+        let n = out.n;
+        for (b, block) in self.blocks.iter_mut().enumerate() {
+            let reference = call.reference.map(|r| gather::<N, REFERENCE_WIDTH>(r, n, b));
+            let speeds = call.rotor_speed.map(|r| gather::<N, 4>(r, n, b));
+            let c = block.step(call.t, call.interval, &gather(call.states, n, b), reference, speeds);
+            out.write(b, &c);
+        }
+    }
+}
+
+/// The arguments of one step, checked.
+struct Call<'a> {
+    t: f64,
+    interval: Option<Interval>,
+    states: &'a [f64],
+    reference: Option<&'a [f64]>,
+    rotor_speed: Option<&'a [f64]>,
+}
+
+/// Every law × one lane or blocks of eight.
+#[derive(Clone, Debug)]
+enum Engine {
+    Ftsc1(Lanes<1, Ftsc<1>>),
+    Ftsc8(Lanes<BLOCK, Ftsc<BLOCK>>),
+    Tsmc1(Lanes<1, Tsmc<1>>),
+    Tsmc8(Lanes<BLOCK, Tsmc<BLOCK>>),
+    Pid1(Lanes<1, Pid<1>>),
+    Pid8(Lanes<BLOCK, Pid<BLOCK>>),
+}
+
+macro_rules! each_engine {
+    ($engine:expr, $lanes:ident => $body:expr) => {
+        match $engine {
+            Engine::Ftsc1($lanes) => $body,
+            Engine::Ftsc8($lanes) => $body,
+            Engine::Tsmc1($lanes) => $body,
+            Engine::Tsmc8($lanes) => $body,
+            Engine::Pid1($lanes) => $body,
+            Engine::Pid8($lanes) => $body,
+        }
+    };
+}
+
+/// The gains of block `scs` of the law `$variant`.
+macro_rules! gains {
+    ($scs:expr, $variant:ident) => {{
+        let pick = |s: &&Scenario| match &s.controller {
+            ControllerSpec::$variant { position, attitude, .. } => (*position, *attitude),
+            _ => unreachable!("the vehicles share the controller kind (checked)"),
+        };
+        ($scs.map(|s| pick(&s).0), $scs.map(|s| pick(&s).1))
+    }};
+}
+
+/// The controller of `n` vehicles as a stepping object (module documentation).
+#[derive(Clone, Debug)]
+pub struct ControllerStepper {
+    n: usize,
+    engine: Engine,
+    /// The scenario's control period, if it has one.
+    nominal: Option<f64>,
+    /// The last interval of another length.
+    last_period: Option<f64>,
+    /// Time of the reset and of the last step.
+    t0: Option<f64>,
+    t_last: Option<f64>,
+    lags: bool,
+}
+
+impl ControllerStepper {
+    /// One vehicle per scenario; the scenarios must be valid and share one
+    /// structure (their values may differ).
+    pub fn new(scenarios: &[Scenario]) -> Result<Self> {
+        check_scenarios(scenarios)?;
+        let first = &scenarios[0];
+        let n = scenarios.len();
+        let every = first.control_every();
+        let nominal = (every > 0).then_some(every as f64 * first.simulation.dt);
+        let engine = match (&first.controller, n) {
+            (ControllerSpec::Ftsc { .. }, 1) => Engine::Ftsc1(Lanes::new(scenarios, nominal, |s| {
+                let (p, a) = gains!(s, Ftsc);
+                Ftsc::new(&p, &a)
+            })),
+            (ControllerSpec::Ftsc { .. }, _) => Engine::Ftsc8(Lanes::new(scenarios, nominal, |s| {
+                let (p, a) = gains!(s, Ftsc);
+                Ftsc::new(&p, &a)
+            })),
+            (ControllerSpec::Tsmc { .. }, 1) => Engine::Tsmc1(Lanes::new(scenarios, nominal, |s| {
+                let (p, a) = gains!(s, Tsmc);
+                Tsmc::new(&p, &a)
+            })),
+            (ControllerSpec::Tsmc { .. }, _) => Engine::Tsmc8(Lanes::new(scenarios, nominal, |s| {
+                let (p, a) = gains!(s, Tsmc);
+                Tsmc::new(&p, &a)
+            })),
+            (ControllerSpec::Pid { .. }, 1) => Engine::Pid1(Lanes::new(scenarios, nominal, |s| {
+                let (p, a) = gains!(s, Pid);
+                Pid::new(&p, &a)
+            })),
+            (ControllerSpec::Pid { .. }, _) => Engine::Pid8(Lanes::new(scenarios, nominal, |s| {
+                let (p, a) = gains!(s, Pid);
+                Pid::new(&p, &a)
+            })),
+        };
+        Ok(Self {
+            n,
+            engine,
+            nominal,
+            last_period: None,
+            t0: None,
+            t_last: None,
+            lags: first.actuators.time_constant > 0.0,
+        })
+    }
+
+    /// Number of vehicles.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Whether the scenario's rotors lag (then the observers want the measured
+    /// rotor speeds at each step).
+    pub fn rotors_lag(&self) -> bool {
+        self.lags
+    }
+
+    /// Starts over at `t0` from the vehicles' true `states` (n × 12): the filter at
+    /// rest at the initial command, `D̂ = 0`, `∫e = 0` (docs/semantics.md §15).
+    /// Returns that initial command (its rotor speeds are where lagging rotors
+    /// start).
+    pub fn reset(&mut self, t0: f64, states: &[f64]) -> Result<Commands> {
+        if !t0.is_finite() {
+            return Err(Error::config("t", t0, "must be finite"));
+        }
+        check_array("state", states, self.n, 12)?;
+        let mut out = Commands::new(self.n);
+        each_engine!(&mut self.engine, lanes => lanes.reset(t0, states, &mut out));
+        self.t0 = Some(t0);
+        self.t_last = None;
+        self.last_period = None;
+        Ok(out)
+    }
+
+    /// The command at `t` for the measured `states` (n × 12), after advancing the
+    /// controller's states over the interval since the previous step. `reference`
+    /// (n × [`REFERENCE_WIDTH`]) replaces the scenario's reference at `t`;
+    /// `rotor_speed` (n × 4, rad/s) are the rotor speeds measured at `t` (used
+    /// with lagging rotors). On an error nothing changes.
+    pub fn step(
+        &mut self,
+        t: f64,
+        states: &[f64],
+        reference: Option<&[f64]>,
+        rotor_speed: Option<&[f64]>,
+    ) -> Result<Commands> {
+        let t0 = self.t0.ok_or_else(|| Error::config("t", t, "call reset(state, t0) before step()"))?;
+        if !t.is_finite() {
+            return Err(Error::config("t", t, "must be finite"));
+        }
+        match self.t_last {
+            Some(prev) if !(t > prev) => {
+                return Err(Error::config("t", t, format!("must be > the previous step's t = {prev}")));
+            }
+            None if !(t >= t0) => {
+                return Err(Error::config("t", t, format!("must be >= the reset time t0 = {t0}")));
+            }
+            _ => {}
+        }
+        check_array("state", states, self.n, 12)?;
+        if let Some(r) = reference {
+            check_array("reference", r, self.n, REFERENCE_WIDTH)?;
+        }
+        if let Some(w) = rotor_speed {
+            check_array("rotor_speed", w, self.n, 4)?;
+            if let Some(at) = w.iter().position(|v| *v < 0.0) {
+                return Err(Error::config(
+                    format!("rotor_speed[{}][{}]", at / 4, at % 4),
+                    w[at],
+                    "must be >= 0 (rad/s)",
+                ));
+            }
+        }
+        let interval = self.t_last.map(|prev| self.interval(t - prev));
+        let call = Call { t, interval, states, reference, rotor_speed };
+        let mut out = Commands::new(self.n);
+        step_engine(&mut self.engine, &call, &mut out);
+        if let Some(Interval::New(period)) = interval {
+            self.last_period = Some(period);
+        }
+        self.t_last = Some(t);
+        Ok(out)
+    }
+
+    fn interval(&self, period: f64) -> Interval {
+        let near = |p: Option<f64>| p.is_some_and(|p| (period - p).abs() <= PERIOD_TOLERANCE * p);
+        if near(self.nominal) {
+            Interval::Nominal
+        } else if near(self.last_period) {
+            Interval::Last
+        } else {
+            Interval::New(period)
+        }
+    }
+}
+
+/// One step of every block, compiled for the CPU's vector extensions where it
+/// has them (the same bits on every path, as in [`crate::simulation::dispatch`]).
+fn step_engine(engine: &mut Engine, call: &Call, out: &mut Commands) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2(engine: &mut Engine, call: &Call, out: &mut Commands) {
+            each_engine!(engine, lanes => lanes.step(call, out))
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the features were just detected on this CPU
+            return unsafe { avx2(engine, call, out) };
+        }
+    }
+    each_engine!(engine, lanes => lanes.step(call, out))
+}

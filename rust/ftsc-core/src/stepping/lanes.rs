@@ -1,0 +1,84 @@
+//! `n` vehicles on lanes: one lane when `n = 1`, else blocks of [`BLOCK`] lanes,
+//! the last block padded with copies of the last vehicle (computed, never
+//! returned). Lanes are independent, so a vehicle's bits do not depend on its
+//! neighbours or on `n`.
+
+use crate::error::{Error, Result};
+use crate::numerics::lanes::F;
+use crate::scenario::Scenario;
+use crate::simulation::block::compatible;
+
+pub(crate) use crate::simulation::block::BLOCK;
+
+/// Number of blocks of `N` lanes that hold `n` vehicles.
+pub(crate) fn n_blocks<const N: usize>(n: usize) -> usize {
+    n.div_ceil(N)
+}
+
+/// Vehicle of lane `k` of block `b` (the padding repeats the last vehicle).
+#[inline(always)]
+pub(crate) fn vehicle<const N: usize>(n: usize, b: usize, k: usize) -> usize {
+    (b * N + k).min(n - 1)
+}
+
+/// The scenarios of block `b`.
+pub(crate) fn block_scenarios<const N: usize>(scs: &[Scenario], b: usize) -> [&Scenario; N] {
+    std::array::from_fn(|k| &scs[vehicle::<N>(scs.len(), b, k)])
+}
+
+/// Block `b`'s lanes of a flat `n × W` array.
+#[inline(always)]
+pub(crate) fn gather<const N: usize, const W: usize>(flat: &[f64], n: usize, b: usize) -> [F<N>; W] {
+    std::array::from_fn(|j| F::from_fn(|k| flat[W * vehicle::<N>(n, b, k) + j]))
+}
+
+/// Writes block `b`'s lanes of `values` (width `W`) into a flat `n × W` array,
+/// padding lanes left out.
+#[inline(always)]
+pub(crate) fn scatter<const N: usize, const W: usize>(values: &[F<N>; W], flat: &mut [f64], n: usize, b: usize) {
+    for k in 0..N {
+        let i = b * N + k;
+        if i < n {
+            for j in 0..W {
+                flat[W * i + j] = values[j].0[k];
+            }
+        }
+    }
+}
+
+/// The scenarios of a stepper: at least one, valid, all of one structure.
+pub(crate) fn check_scenarios(scs: &[Scenario]) -> Result<()> {
+    let first = scs.first().ok_or_else(|| Error::config("n", 0, "must be >= 1 (at least one vehicle)"))?;
+    for (i, sc) in scs.iter().enumerate() {
+        sc.validate().map_err(|e| match e {
+            Error::Config { path, value, allowed } => {
+                Error::Config { path: format!("vehicle {i}: {path}"), value, allowed }
+            }
+            other => other,
+        })?;
+        if !compatible(first, sc) {
+            return Err(Error::config(
+                format!("vehicle {i}"),
+                &sc.name,
+                "must have the structure of vehicle 0 (controller kind, plant model, reference kind, grid, switches); \
+                 values may differ",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A flat array of `n × width` finite numbers, or an error naming it.
+pub(crate) fn check_array(name: &str, values: &[f64], n: usize, width: usize) -> Result<()> {
+    if values.len() != n * width {
+        return Err(Error::config(
+            name,
+            format!("[{} values]", values.len()),
+            format!("must have shape ({n}, {width}): {} values", n * width),
+        ));
+    }
+    if let Some(at) = values.iter().position(|v| !v.is_finite()) {
+        return Err(Error::config(format!("{name}[{}][{}]", at / width, at % width), values[at], "must be finite"));
+    }
+    Ok(())
+}

@@ -1,0 +1,492 @@
+//! The stepping plant (docs/loop.md): the vehicle side of the closed loop
+//! ([`crate::simulation::plant_side`]) for `n` vehicles, integrated by RK4 at the
+//! scenario's `dt` under a held command, with its own clock `t = k dt`.
+//!
+//! The sensors draw one sample per [`PlantStepper::step`] call (sample 0 after a
+//! reset), as sampled control draws one per update: a caller that steps once per
+//! control period measures exactly what [`crate::simulate`] does in sampled
+//! mode. A vehicle whose state leaves the finite range of docs/semantics.md §21
+//! stops where it was and is reported, the others go on.
+
+use crate::control::inverter::SpeedInverter;
+use crate::error::{Error, Result};
+use crate::inputs::wind::{ExoStep, Exogenous};
+use crate::model::paper::PaperPlant;
+use crate::model::plant::{AttitudeTrig, Plant, Wrench, NQ};
+use crate::model::rigid_body::{body_rates, RigidBody};
+use crate::model::rotors::{mixer, Rotors};
+use crate::model::{self};
+use crate::numerics::lanes::{matrix4_lanes, mul4, F};
+use crate::numerics::rk4::rk4_step_lanes;
+use crate::scenario::{PlantModel, Scenario};
+use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
+use crate::simulation::plant_side::{PlantSide, VehicleRates};
+use crate::stepping::lanes::{block_scenarios, check_array, check_scenarios, gather, n_blocks, scatter, BLOCK};
+
+/// Plant state (12) and rotor speeds (4).
+const NS: usize = NQ + 4;
+
+/// What a step holds, per vehicle (flat row-major arrays).
+#[derive(Clone, Copy, Debug)]
+pub enum PlantCommand<'a> {
+    /// A controller's command exactly: `thrust` (n), `torque` (n × 3) and the
+    /// clamped `ω_i²` of (7) (n × 4), as [`crate::stepping::Commands`] holds them.
+    Exact { thrust: &'a [f64], torque: &'a [f64], rotor_speed_squared: &'a [f64] },
+    /// Rotor speeds (n × 4, rad/s), clamped to the rotors' limits when saturation
+    /// is on.
+    RotorSpeeds(&'a [f64]),
+    /// Thrust (n) and torques (n × 3), turned into rotor speeds by (7) with the
+    /// scenario's model and its limits, as the controller's inverter does.
+    Wrench { thrust: &'a [f64], torque: &'a [f64] },
+}
+
+/// One block of lanes.
+#[derive(Clone, Debug)]
+struct Block<const N: usize, P: Plant<N>> {
+    side: PlantSide<N, P>,
+    inverter: SpeedInverter<N>,
+    /// (6) with the plant's parameters, for rotor-speed commands.
+    mixer: [[F<N>; 4]; 4],
+    /// `[ω_min², ω_max²]` when saturation is on.
+    limits: Option<(F<N>, F<N>)>,
+    exogenous: Exogenous<N>,
+    exo_on: bool,
+    x: [F<N>; NS],
+    /// The command held and the exogenous inputs of the last step.
+    command: Wrench<N>,
+    w2: [F<N>; 4],
+    last_exo: Option<ExoStep<N>>,
+    /// Time and state at which a lane left the finite range.
+    diverged: [Option<f64>; N],
+}
+
+impl<const N: usize, P: Plant<N>> Block<N, P> {
+    fn new(scs: &[&Scenario; N], plant: P) -> Self {
+        let side = PlantSide::new(scs, plant);
+        let plants = scs.map(|s| s.plant.vehicle(&s.vehicle));
+        let a = scs.map(|s| s.actuators);
+        Self {
+            exogenous: side.exogenous.clone(),
+            exo_on: side.exogenous.is_active(),
+            inverter: SpeedInverter::new(&a, &scs.map(|s| s.vehicle)),
+            mixer: matrix4_lanes(std::array::from_fn(|k| mixer(&plants[k]))),
+            limits: a[0].saturation.then(|| {
+                (F::from_fn(|k| a[k].omega_min * a[k].omega_min), F::from_fn(|k| a[k].omega_max * a[k].omega_max))
+            }),
+            side,
+            x: [F::splat(0.0); NS],
+            command: Wrench::default(),
+            w2: [F::splat(0.0); 4],
+            last_exo: None,
+            diverged: [None; N],
+        }
+    }
+
+    /// The right-hand side of one RK4 step: the vehicle under the held command.
+    #[inline(always)]
+    fn rhs(&self, t: f64, x: &[F<N>; NS], exo: Option<&ExoStep<N>>) -> [F<N>; NS] {
+        let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
+        let rotors: &[F<N>; 4] = x[NQ..].try_into().unwrap();
+        let trig = AttitudeTrig::new(&q[3..6]);
+        let r = self.side.rates(t, q, &trig, rotors, &self.command, &self.w2, exo);
+        let mut dx = [F::splat(0.0); NS];
+        dx[..NQ].copy_from_slice(&r.dq);
+        if self.side.rotors.lags() {
+            dx[NQ..].copy_from_slice(&r.act.rotor_rate);
+        }
+        dx
+    }
+
+    #[inline(always)]
+    fn advance(&mut self, k0: u64, n_steps: u64, dt: f64) {
+        for k in k0..k0 + n_steps {
+            let t = k as f64 * dt; // multiplied, not accumulated (docs/semantics.md §9)
+            let exo = self.exo_on.then(|| self.exogenous.step(k));
+            let f = |t: f64, x: &[F<N>; NS]| self.rhs(t, x, exo.as_ref());
+            let k1 = f(t, &self.x);
+            let next = rk4_step_lanes(&f, t, &self.x, &k1, dt);
+            self.last_exo = exo;
+            for lane in 0..N {
+                if self.diverged[lane].is_some() {
+                    continue; // stays where it left the range
+                }
+                if next.iter().all(|v| v.0[lane].abs() <= DIVERGENCE_LIMIT) {
+                    for i in 0..NS {
+                        self.x[i].0[lane] = next[i].0[lane];
+                    }
+                } else {
+                    self.diverged[lane] = Some((k + 1) as f64 * dt);
+                }
+            }
+        }
+    }
+
+    /// The vehicle at the end of the last step (or now, after a reset).
+    fn rates_now(&self, t: f64) -> VehicleRates<N> {
+        let q: &[F<N>; NQ] = self.x[..NQ].try_into().unwrap();
+        let rotors: &[F<N>; 4] = self.x[NQ..].try_into().unwrap();
+        let trig = AttitudeTrig::new(&q[3..6]);
+        self.side.rates(t, q, &trig, rotors, &self.command, &self.w2, self.last_exo.as_ref())
+    }
+}
+
+/// All blocks of one plant model and lane count.
+#[derive(Clone, Debug)]
+struct Lanes<const N: usize, P: Plant<N>> {
+    blocks: Vec<Block<N, P>>,
+}
+
+impl<const N: usize, P: Plant<N>> Lanes<N, P> {
+    fn reset(&mut self, n: usize, initial: &[f64], speeds: &[f64]) {
+        for (b, block) in self.blocks.iter_mut().enumerate() {
+            let q: [F<N>; NQ] = gather(initial, n, b);
+            let w: [F<N>; 4] = gather(speeds, n, b);
+            block.x[..NQ].copy_from_slice(&q);
+            block.x[NQ..].copy_from_slice(&w);
+            block.w2 = w.map(|v| v * v);
+            block.command = Wrench::default();
+            block.exogenous = block.side.exogenous.clone();
+            block.last_exo = None;
+            block.diverged = [None; N];
+        }
+    }
+
+    fn state(&self, n: usize, out: &mut [f64]) {
+        for (b, block) in self.blocks.iter().enumerate() {
+            let q: &[F<N>; NQ] = block.x[..NQ].try_into().unwrap();
+            let y = block.side.plant.output(q, &AttitudeTrig::new(&q[3..6]));
+            scatter(&y, out, n, b);
+        }
+    }
+
+    fn measured(&self, n: usize, sample: u64, out: &mut [f64]) {
+        for (b, block) in self.blocks.iter().enumerate() {
+            let q: &[F<N>; NQ] = block.x[..NQ].try_into().unwrap();
+            let error = (!block.side.sensors.is_ideal()).then(|| block.side.sensors.errors(sample));
+            let (_, _, y, _) = block.side.measure(q, error.as_ref());
+            scatter(&y, out, n, b);
+        }
+    }
+
+    fn raw_state(&self, n: usize, out: &mut [f64]) {
+        for (b, block) in self.blocks.iter().enumerate() {
+            let q: [F<N>; NQ] = block.x[..NQ].try_into().unwrap();
+            scatter(&q, out, n, b);
+        }
+    }
+
+    fn inputs(&self, n: usize, t: f64, out: &mut Inputs) {
+        for (b, block) in self.blocks.iter().enumerate() {
+            let r = block.rates_now(t);
+            let speeds: [F<N>; 4] = if block.side.rotors.lags() {
+                block.x[NQ..].try_into().unwrap()
+            } else {
+                Rotors::steady_speeds(&r.act.omega_sq)
+            };
+            scatter(&speeds, &mut out.rotor_speed, n, b);
+            scatter(&[r.act.applied.thrust], &mut out.thrust, n, b);
+            scatter(&r.act.applied.torque, &mut out.torque, n, b);
+            scatter(&r.d, &mut out.disturbance, n, b);
+            scatter(&r.wind, &mut out.wind, n, b);
+        }
+    }
+
+    fn diverged(&self, n: usize, out: &mut [Option<f64>]) {
+        for (b, block) in self.blocks.iter().enumerate() {
+            for (k, at) in block.diverged.iter().enumerate() {
+                if b * N + k < n {
+                    out[b * N + k] = *at;
+                }
+            }
+        }
+    }
+
+    fn new(scs: &[Scenario], plant: impl Fn(&[&Scenario; N]) -> P) -> Self {
+        let blocks = (0..n_blocks::<N>(scs.len()))
+            .map(|b| {
+                let block = block_scenarios::<N>(scs, b);
+                Block::new(&block, plant(&block))
+            })
+            .collect();
+        Self { blocks }
+    }
+}
+
+#[derive(Clone, Debug)]
+enum Engine {
+    Paper1(Lanes<1, PaperPlant<1>>),
+    Paper8(Lanes<BLOCK, PaperPlant<BLOCK>>),
+    Rigid1(Lanes<1, RigidBody<1>>),
+    Rigid8(Lanes<BLOCK, RigidBody<BLOCK>>),
+}
+
+macro_rules! each_engine {
+    ($engine:expr, $lanes:ident => $body:expr) => {
+        match $engine {
+            Engine::Paper1($lanes) => $body,
+            Engine::Paper8($lanes) => $body,
+            Engine::Rigid1($lanes) => $body,
+            Engine::Rigid8($lanes) => $body,
+        }
+    };
+}
+
+/// The plant of `n` vehicles as a stepping object (module documentation).
+#[derive(Clone, Debug)]
+pub struct PlantStepper {
+    n: usize,
+    dt: f64,
+    rigid: bool,
+    engine: Engine,
+    /// RK4 steps and sensor samples since the reset.
+    k: u64,
+    samples: u64,
+    scenarios: Vec<Scenario>,
+}
+
+impl PlantStepper {
+    /// One vehicle per scenario (valid, one structure; each keeps its own seed
+    /// for turbulence, random disturbances and sensor noise). Starts reset.
+    pub fn new(scenarios: &[Scenario]) -> Result<Self> {
+        check_scenarios(scenarios)?;
+        let first = &scenarios[0];
+        let n = scenarios.len();
+        let vehicles = |s: &[&Scenario; 1]| s.map(|s| s.plant.vehicle(&s.vehicle));
+        let engine = match (first.plant.model, n) {
+            (PlantModel::Paper, 1) => Engine::Paper1(Lanes::new(scenarios, |s| PaperPlant::new(&vehicles(s)))),
+            (PlantModel::Paper, _) => Engine::Paper8(Lanes::new(scenarios, |s: &[&Scenario; BLOCK]| {
+                PaperPlant::new(&s.map(|s| s.plant.vehicle(&s.vehicle)))
+            })),
+            (PlantModel::RigidBody, 1) => {
+                Engine::Rigid1(Lanes::new(scenarios, |s| RigidBody::new(&vehicles(s), &s.map(|s| s.plant))))
+            }
+            (PlantModel::RigidBody, _) => Engine::Rigid8(Lanes::new(scenarios, |s: &[&Scenario; BLOCK]| {
+                RigidBody::new(&s.map(|s| s.plant.vehicle(&s.vehicle)), &s.map(|s| s.plant))
+            })),
+        };
+        let mut out = Self {
+            n,
+            dt: first.simulation.dt,
+            rigid: first.plant.model == PlantModel::RigidBody,
+            engine,
+            k: 0,
+            samples: 0,
+            scenarios: scenarios.to_vec(),
+        };
+        out.reset(None, None)?;
+        Ok(out)
+    }
+
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// The RK4 step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The plant's clock, `k dt` after `k` RK4 steps since the reset.
+    pub fn t(&self) -> f64 {
+        self.k as f64 * self.dt
+    }
+
+    /// Back to `t = 0` at `states` (n × 12: position, attitude, velocity,
+    /// attitude rates; default: each scenario's `[initial]`), rotors at
+    /// `rotor_speed` (n × 4; default: the hover speeds of each vehicle), the
+    /// generators and the sensors at their first sample. On an error nothing
+    /// changes.
+    pub fn reset(&mut self, states: Option<&[f64]>, rotor_speed: Option<&[f64]>) -> Result<()> {
+        if let Some(s) = states {
+            check_array("state", s, self.n, 12)?;
+        }
+        if let Some(w) = rotor_speed {
+            check_array("rotor_speed", w, self.n, 4)?;
+            if let Some(at) = w.iter().position(|v| *v < 0.0) {
+                return Err(Error::config(
+                    format!("rotor_speed[{}][{}]", at / 4, at % 4),
+                    w[at],
+                    "must be >= 0 (rad/s)",
+                ));
+            }
+        }
+        let (n, rigid) = (self.n, self.rigid);
+        let initial: Vec<f64> = (0..n)
+            .flat_map(|i| match states {
+                None => model::initial_state(&self.scenarios[i]).to_vec(),
+                Some(s) => {
+                    let mut q: [f64; NQ] = s[12 * i..12 * i + 12].try_into().unwrap();
+                    if rigid {
+                        let rates = body_rates(&[q[3], q[4], q[5]], &[q[9], q[10], q[11]]);
+                        q[9..12].copy_from_slice(&rates);
+                    }
+                    q.to_vec()
+                }
+            })
+            .collect();
+        let speeds: Vec<f64> = match rotor_speed {
+            Some(w) => w.to_vec(),
+            None => self
+                .scenarios
+                .iter()
+                .flat_map(|sc| {
+                    let v = sc.plant.vehicle(&sc.vehicle);
+                    [(v.m * v.g / (4.0 * v.kf)).sqrt(); 4]
+                })
+                .collect(),
+        };
+        each_engine!(&mut self.engine, lanes => lanes.reset(n, &initial, &speeds));
+        self.k = 0;
+        self.samples = 0;
+        Ok(())
+    }
+
+    /// Holds `command` for `n_steps` RK4 steps. Vehicles that diverge are
+    /// reported by [`Self::diverged`]; on an error in the arguments nothing
+    /// changes.
+    pub fn step(&mut self, command: PlantCommand, n_steps: u64) -> Result<()> {
+        let n = self.n;
+        match command {
+            PlantCommand::Exact { thrust, torque, rotor_speed_squared } => {
+                check_array("thrust", thrust, n, 1)?;
+                check_array("torque", torque, n, 3)?;
+                check_array("rotor_speed_squared", rotor_speed_squared, n, 4)?;
+            }
+            PlantCommand::RotorSpeeds(w) => {
+                check_array("rotor_speed", w, n, 4)?;
+                if let Some(at) = w.iter().position(|v| *v < 0.0) {
+                    return Err(Error::config(
+                        format!("rotor_speed[{}][{}]", at / 4, at % 4),
+                        w[at],
+                        "must be >= 0 (rad/s)",
+                    ));
+                }
+            }
+            PlantCommand::Wrench { thrust, torque } => {
+                check_array("thrust", thrust, n, 1)?;
+                check_array("torque", torque, n, 3)?;
+            }
+        }
+        if self.k.checked_add(n_steps).is_none_or(|k| k > 1 << 53) {
+            return Err(Error::config("duration", n_steps, "takes the plant's clock past 2^53 steps"));
+        }
+        let (k0, dt) = (self.k, self.dt);
+        step_engine(&mut self.engine, n, &command, k0, n_steps, dt);
+        self.k += n_steps;
+        self.samples += 1;
+        Ok(())
+    }
+
+    /// The true state of every vehicle (n × 12: position, attitude, velocity,
+    /// attitude rates, as [`crate::stepping::ControllerStepper`] takes it).
+    pub fn state(&self) -> Vec<f64> {
+        let mut out = vec![0.0; 12 * self.n];
+        each_engine!(&self.engine, lanes => lanes.state(self.n, &mut out));
+        out
+    }
+
+    /// The state as the controller measures it: the true state plus the sensors'
+    /// bias and noise of the current sample.
+    pub fn measured(&self) -> Vec<f64> {
+        let mut out = vec![0.0; 12 * self.n];
+        each_engine!(&self.engine, lanes => lanes.measured(self.n, self.samples, &mut out));
+        out
+    }
+
+    /// The raw plant state (n × 12; the rigid body keeps body rates `p, q, r` in
+    /// place of the Euler-angle rates).
+    pub fn raw_state(&self) -> Vec<f64> {
+        let mut out = vec![0.0; 12 * self.n];
+        each_engine!(&self.engine, lanes => lanes.raw_state(self.n, &mut out));
+        out
+    }
+
+    /// What acts on the vehicles now, under the held command, at the end of the
+    /// last step.
+    pub fn inputs(&self) -> Inputs {
+        let n = self.n;
+        let mut out = Inputs {
+            rotor_speed: vec![0.0; 4 * n],
+            thrust: vec![0.0; n],
+            torque: vec![0.0; 3 * n],
+            disturbance: vec![0.0; 6 * n],
+            wind: vec![0.0; 3 * n],
+        };
+        let t = self.t();
+        each_engine!(&self.engine, lanes => lanes.inputs(n, t, &mut out));
+        out
+    }
+
+    /// For every vehicle, the time it left the finite range (`None`: it did not).
+    pub fn diverged(&self) -> Vec<Option<f64>> {
+        let mut out = vec![None; self.n];
+        each_engine!(&self.engine, lanes => lanes.diverged(self.n, &mut out));
+        out
+    }
+}
+
+/// What acts on the vehicles (flat row-major arrays).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inputs {
+    /// Rotor speeds (n × 4, rad/s).
+    pub rotor_speed: Vec<f64>,
+    /// The applied thrust (n, N) and torques (n × 3, N·m).
+    pub thrust: Vec<f64>,
+    pub torque: Vec<f64>,
+    /// The disturbance accelerations `d` (n × 6) and the wind (n × 3, m/s, world frame).
+    pub disturbance: Vec<f64>,
+    pub wind: Vec<f64>,
+}
+
+/// Sets each block's held command and integrates it.
+#[inline(always)]
+fn step_lanes<const N: usize, P: Plant<N>>(
+    lanes: &mut Lanes<N, P>,
+    n: usize,
+    command: &PlantCommand,
+    k0: u64,
+    n_steps: u64,
+    dt: f64,
+) {
+    for (b, block) in lanes.blocks.iter_mut().enumerate() {
+        match *command {
+            PlantCommand::Exact { thrust, torque, rotor_speed_squared } => {
+                let [f]: [F<N>; 1] = gather(thrust, n, b);
+                block.command = Wrench { thrust: f, torque: gather(torque, n, b) };
+                block.w2 = gather(rotor_speed_squared, n, b);
+            }
+            PlantCommand::RotorSpeeds(w) => {
+                let speeds: [F<N>; 4] = gather(w, n, b);
+                let mut w2 = speeds.map(|v| v * v);
+                if let Some((lo, hi)) = block.limits {
+                    w2 = w2.map(|v| v.clamp(lo, hi));
+                }
+                let u = mul4(&block.mixer, &w2);
+                block.command = Wrench { thrust: u[0], torque: [u[1], u[2], u[3]] };
+                block.w2 = w2;
+            }
+            PlantCommand::Wrench { thrust, torque } => {
+                let [f]: [F<N>; 1] = gather(thrust, n, b);
+                block.command = Wrench { thrust: f, torque: gather(torque, n, b) };
+                block.w2 = block.inverter.command(&block.command);
+            }
+        }
+        block.advance(k0, n_steps, dt);
+    }
+}
+
+/// [`step_lanes`] compiled for the CPU's vector extensions where it has them.
+fn step_engine(engine: &mut Engine, n: usize, command: &PlantCommand, k0: u64, n_steps: u64, dt: f64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2(engine: &mut Engine, n: usize, command: &PlantCommand, k0: u64, n_steps: u64, dt: f64) {
+            each_engine!(engine, lanes => step_lanes(lanes, n, command, k0, n_steps, dt))
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the features were just detected on this CPU
+            return unsafe { avx2(engine, n, command, k0, n_steps, dt) };
+        }
+    }
+    each_engine!(engine, lanes => step_lanes(lanes, n, command, k0, n_steps, dt))
+}

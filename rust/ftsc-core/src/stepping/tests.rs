@@ -1,0 +1,259 @@
+//! The consistency contract (docs/loop.md): a loop of [`PlantStepper::step`] and
+//! [`ControllerStepper::step`] at the control rate reproduces [`crate::simulate`]
+//! of the same scenario in sampled mode bit for bit; `n` vehicles at once equal
+//! `n` single ones; bad arguments change nothing.
+
+use crate::scenario::{ControllerSpec, Intensity, PlantModel, Scenario};
+use crate::simulation::run::{Run, N_COLUMNS, SIGNALS};
+use crate::simulation::simulate;
+use crate::stepping::{Commands, ControllerStepper, PlantCommand, PlantStepper};
+
+/// Column offset of a recorded signal.
+fn col(name: &str) -> usize {
+    let mut c = 0;
+    for s in SIGNALS {
+        if s.name == name {
+            return c;
+        }
+        c += s.width();
+    }
+    panic!("no signal {name}")
+}
+
+/// Per control update `j`: the plant's true state and the controller's command.
+struct Looped {
+    states: Vec<Vec<f64>>,
+    commands: Vec<Commands>,
+}
+
+/// The user's loop: `updates` control periods of `every` RK4 steps.
+fn run_loop(scs: &[Scenario], updates: usize) -> Looped {
+    let sc = &scs[0];
+    let every = sc.control_every();
+    let period = every as f64 * sc.simulation.dt;
+    let mut plant = PlantStepper::new(scs).unwrap();
+    let mut ctrl = ControllerStepper::new(scs).unwrap();
+    let init = ctrl.reset(0.0, &plant.state()).unwrap();
+    plant.reset(None, Some(&init.rotor_speed)).unwrap();
+    let mut out = Looped { states: vec![], commands: vec![] };
+    for j in 0..updates {
+        let t = j as f64 * period;
+        assert_eq!(plant.t(), (j as u64 * every) as f64 * sc.simulation.dt);
+        let speeds = plant.inputs().rotor_speed;
+        let c = ctrl.step(t, &plant.measured(), None, Some(&speeds)).unwrap();
+        out.states.push(plant.state());
+        plant
+            .step(
+                PlantCommand::Exact {
+                    thrust: &c.thrust,
+                    torque: &c.torque,
+                    rotor_speed_squared: &c.rotor_speed_squared,
+                },
+                every,
+            )
+            .unwrap();
+        out.commands.push(c);
+    }
+    out.states.push(plant.state());
+    out
+}
+
+fn row(run: &Run, k: usize) -> &[f64] {
+    &run.data[k * N_COLUMNS..(k + 1) * N_COLUMNS]
+}
+
+/// Vehicle `i` of the loop against `simulate` of its scenario, bit for bit.
+fn assert_same(sc: &Scenario, looped: &Looped, i: usize) {
+    let run = simulate(sc).unwrap();
+    let every = sc.control_every() as usize;
+    let (pos, up, tq, dh, sl, thrust) = (
+        col("position"),
+        col("virtual_control"),
+        col("torque"),
+        col("disturbance_estimate"),
+        col("sliding"),
+        col("thrust"),
+    );
+    for (j, state) in looped.states.iter().enumerate() {
+        let k = j * every;
+        if k >= run.rows {
+            break;
+        }
+        let r = row(&run, k);
+        // position, attitude, velocity, attitude rate: the true output
+        for c in 0..12 {
+            assert_eq!(r[pos + c].to_bits(), state[12 * i + c].to_bits(), "{}: update {j}, state {c}", sc.name);
+        }
+        if let Some(cmd) = looped.commands.get(j) {
+            for c in 0..3 {
+                assert_eq!(
+                    r[up + c].to_bits(),
+                    cmd.virtual_control[3 * i + c].to_bits(),
+                    "{}: update {j}, U_p {c}",
+                    sc.name
+                );
+            }
+            for c in 0..6 {
+                assert_eq!(r[dh + c].to_bits(), cmd.disturbance_estimate[6 * i + c].to_bits(), "{}: D̂ {c}", sc.name);
+                assert_eq!(r[sl + c].to_bits(), cmd.sliding[6 * i + c].to_bits(), "{}: s {c}", sc.name);
+            }
+            // the recording holds the applied wrench: the commanded one when the
+            // rotors pass it through
+            if sc.actuators.time_constant == 0.0 && !sc.actuators.saturation {
+                assert_eq!(r[thrust].to_bits(), cmd.thrust[i].to_bits());
+                for c in 0..3 {
+                    assert_eq!(r[tq + c].to_bits(), cmd.torque[3 * i + c].to_bits());
+                }
+            }
+        }
+    }
+}
+
+fn sampled(name: &str, rate: f64, duration: f64) -> Scenario {
+    let mut sc = Scenario::paper(name).unwrap();
+    sc.simulation.control_rate = rate;
+    sc.simulation.duration = duration;
+    sc
+}
+
+fn rigid_windy_noisy() -> Scenario {
+    let mut sc = sampled("case2-do", 250.0, 2.0);
+    sc.name = "rigid".into();
+    sc.plant.model = PlantModel::RigidBody;
+    sc.plant.rotor_inertia = 6e-6;
+    sc.plant.drag_linear = [0.1, 0.1, 0.15];
+    sc.plant.drag_quadratic = 0.01;
+    sc.actuators.saturation = true;
+    sc.actuators.omega_min = 100.0;
+    sc.actuators.omega_max = 1300.0;
+    sc.actuators.time_constant = 0.03;
+    sc.wind.mean = [4.0, 1.0, 0.0];
+    sc.wind.turbulence.intensity = Intensity::Moderate;
+    sc.random_disturbance.sigma = [0.1, 0.1, 0.0, 0.2, 0.2, 0.0];
+    sc.sensors.noise.position = [0.002; 3];
+    sc.sensors.noise.attitude = [1e-3; 3];
+    sc.sensors.noise.velocity = [0.01; 3];
+    sc.sensors.bias.attitude_rate = [0.001, 0.0, -0.002];
+    sc.simulation.seed = 11;
+    sc
+}
+
+#[test]
+fn a_loop_of_the_two_reproduces_sampled_simulate_bit_for_bit() {
+    let mut pid = sampled("case1-pid", 200.0, 2.0);
+    if let ControllerSpec::Pid { position, .. } = &mut pid.controller {
+        position.ki = 0.5; // the integral state too
+    }
+    let mut tsmc = sampled("case1-tsmc", 1000.0, 1.0);
+    tsmc.actuators.saturation = true;
+    tsmc.actuators.omega_max = 900.0;
+    let mut mismatch = sampled("case2-do", 500.0, 4.0);
+    mismatch.plant.m = Some(0.7);
+    mismatch.plant.ix = Some(2.6e-3);
+    for sc in [sampled("case2-do", 500.0, 4.0), sampled("case1", 1000.0, 1.0), pid, tsmc, mismatch, rigid_windy_noisy()]
+    {
+        let updates = (sc.n_steps() / sc.control_every()) as usize;
+        let looped = run_loop(std::slice::from_ref(&sc), updates);
+        assert_same(&sc, &looped, 0);
+    }
+}
+
+#[test]
+fn n_vehicles_at_once_equal_single_vehicles() {
+    // 11 vehicles: a block of eight and a padded one, parameters and seeds differ
+    let base = rigid_windy_noisy();
+    let scs: Vec<Scenario> = (0..11)
+        .map(|i| {
+            let mut s = base.clone();
+            s.simulation.duration = 0.5;
+            s.simulation.seed = 100 + i;
+            s.plant.m = Some(0.6 + 0.01 * i as f64);
+            s.initial.position = [0.1 * i as f64, 0.0, 0.0];
+            s
+        })
+        .collect();
+    let updates = (scs[0].n_steps() / scs[0].control_every()) as usize;
+    let all = run_loop(&scs, updates);
+    for (i, sc) in scs.iter().enumerate() {
+        let one = run_loop(std::slice::from_ref(sc), updates);
+        for (a, b) in all.states.iter().zip(&one.states) {
+            assert_eq!(&a[12 * i..12 * i + 12], &b[..], "vehicle {i}");
+        }
+        assert_same(sc, &all, i);
+    }
+}
+
+#[test]
+fn bad_arguments_are_named_and_change_nothing() {
+    let sc = sampled("case2-do", 500.0, 1.0);
+    let mut plant = PlantStepper::new(std::slice::from_ref(&sc)).unwrap();
+    let mut ctrl = ControllerStepper::new(std::slice::from_ref(&sc)).unwrap();
+    let y = plant.state();
+    assert!(ctrl.step(0.0, &y, None, None).unwrap_err().to_string().contains("reset"));
+    ctrl.reset(0.0, &y).unwrap();
+    let first = ctrl.clone();
+    let c = ctrl.step(0.0, &y, None, None).unwrap();
+    let mut nan = y.clone();
+    nan[4] = f64::NAN;
+    let before = format!("{ctrl:?}");
+    for (t, state, msg) in [
+        (0.002, &nan[..], "state[0][4] = NaN: must be finite"),
+        (0.002, &y[..6], "state = [6 values]: must have shape (1, 12)"),
+        (0.0, &y[..], "t = 0: must be > the previous step's t = 0"),
+        (-1.0, &y[..], "t = -1: must be > the previous step's t = 0"),
+    ] {
+        let err = ctrl.step(t, state, None, None).unwrap_err().to_string();
+        assert!(err.starts_with(msg), "{err}");
+        assert_eq!(format!("{ctrl:?}"), before, "{msg}");
+    }
+    let err = ctrl.step(0.002, &y, Some(&[0.0; 11]), None).unwrap_err().to_string();
+    assert!(err.starts_with("reference = [11 values]"), "{err}");
+    let err = ctrl.step(0.002, &y, None, Some(&[1.0, -1.0, 1.0, 1.0])).unwrap_err().to_string();
+    assert!(err.starts_with("rotor_speed[0][1] = -1"), "{err}");
+    // the plant: shapes, signs, finiteness, and nothing moved
+    let t0 = plant.t();
+    let bad =
+        PlantCommand::Exact { thrust: &c.thrust, torque: &c.torque[..2], rotor_speed_squared: &c.rotor_speed_squared };
+    assert!(plant.step(bad, 2).unwrap_err().to_string().starts_with("torque = [2 values]"));
+    assert!(plant.step(PlantCommand::RotorSpeeds(&[1.0, f64::INFINITY, 1.0, 1.0]), 2).is_err());
+    assert_eq!((plant.t(), plant.state()), (t0, y.clone()));
+    // an explicit reference equal to the scenario's gives the same command
+    let mut again = first.clone();
+    let r = [2.0, 2.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0];
+    assert_eq!(again.step(0.0, &y, Some(&r), None).unwrap(), c);
+}
+
+#[test]
+fn intervals_of_other_lengths_are_discretised_for_their_length() {
+    // a controller stepped at 1 kHz with a 500 Hz scenario: every interval is new
+    // the first time and then reused; the result converges to continuous control
+    let mut sc = Scenario::paper("case1").unwrap();
+    sc.simulation.duration = 2.0;
+    let cont = simulate(&sc).unwrap();
+    let mut sc500 = sc.clone();
+    sc500.simulation.control_rate = 500.0;
+    let gap = |rate: f64| {
+        let every = (1.0 / (rate * sc.simulation.dt)).round() as u64;
+        let mut plant = PlantStepper::new(std::slice::from_ref(&sc500)).unwrap();
+        let mut ctrl = ControllerStepper::new(std::slice::from_ref(&sc500)).unwrap();
+        ctrl.reset(0.0, &plant.state()).unwrap();
+        let mut worst: f64 = 0.0;
+        for j in 0..(sc.n_steps() / every) as usize {
+            let c = ctrl.step(plant.t(), &plant.measured(), None, None).unwrap();
+            let k = j * every as usize;
+            for a in 0..3 {
+                worst = worst.max((cont.data[k * N_COLUMNS + 1 + a] - plant.state()[a]).abs());
+            }
+            let cmd = PlantCommand::Exact {
+                thrust: &c.thrust,
+                torque: &c.torque,
+                rotor_speed_squared: &c.rotor_speed_squared,
+            };
+            plant.step(cmd, every).unwrap();
+        }
+        worst
+    };
+    let (g4, g2, g1) = (gap(250.0), gap(500.0), gap(1000.0));
+    assert!(g4 > g2 && g2 > g1, "{g4} {g2} {g1}");
+    assert!(g1 < 0.35 * g4, "{g4} {g2} {g1}");
+}
