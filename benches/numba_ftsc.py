@@ -1,11 +1,11 @@
 """Numba baseline: the ftsc closed loop as a speed-minded Python user would write it.
 
-Scenario "case2-do" of SPEC §10: FTSC on both groups, Case II disturbance
+Scenario "case2-do" of docs/semantics.md §10: FTSC on both groups, Case II disturbance
 [2, 4 sin 5t, 3 sin 4t] on x, y, z from t = 3 s, disturbance observers on both
 groups with kd = 50, saturation off and no model mismatch (so the applied
 (U_F, tau) are the commanded ones; the rotor speeds only come out of (7) for the
-record).  Classic RK4, controller evaluated at every stage in SPEC §9 order,
-recorded signals evaluated afresh at (t_k, x_k) (SPEC §12).
+record).  Classic RK4, controller evaluated at every stage in docs/semantics.md §9 order,
+recorded signals evaluated afresh at (t_k, x_k) (docs/semantics.md §12).
 
 The arithmetic follows tests/reference_impl.py operation by operation, so the two
 agree to round-off.
@@ -49,7 +49,7 @@ _NSIG = _NREC - 12
 
 
 def case2_do_params(m: float = 0.625):
-    """(prm, dist) arrays for case2-do (SPEC §2, §5, §7, §8, §10); vehicle = plant."""
+    """(prm, dist) arrays for case2-do (docs/semantics.md §2, §5, §7, §8, §10); vehicle = plant."""
     Ix, Iy, Iz = 2.3e-3, 2.4e-3, 2.6e-3
     prm = np.zeros(_NPRM)
     prm[_M], prm[_G] = m, 9.81
@@ -95,7 +95,7 @@ def _decouple_cmd(Ux, Uy, Uz, psi_d, m, g, out):
 
 @njit(cache=False, fastmath=False)
 def _rhs(t, x, prm, dist, dx, rec, want):
-    """Closed-loop derivative of the 22-state at (t, x); SPEC §9 order.
+    """Closed-loop derivative of the 22-state at (t, x); docs/semantics.md §9 order.
     If want, fills rec[0:_NSIG] with the recorded signals."""
     m, g = prm[_M], prm[_G]
     kdp, kda = prm[_KDP], prm[_KDA]
