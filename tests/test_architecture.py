@@ -11,7 +11,7 @@ SRC = Path(__file__).resolve().parents[1] / "rust" / "ftsc-core" / "src"
 #: The folders from the bottom up: a folder may use those before it, never after.
 #: (`error` names a partial run, so it sits on `simulation::run`, which needs only
 #: `numerics`: see test_errors_need_only_the_run.)
-LAYERS = ("numerics", "scenario", "model", "inputs", "control", "simulation", "batch", "schema")
+LAYERS = ("numerics", "scenario", "model", "inputs", "control", "simulation", "stepping", "batch", "schema")
 
 
 def _module_of(path: Path) -> str:
