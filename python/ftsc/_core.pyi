@@ -21,6 +21,7 @@ __all__ = [
     "record_rows",
     "schema",
     "simulate",
+    "step_response",
     "validate",
 ]
 
@@ -71,6 +72,10 @@ def record_rows(scenario_json: str) -> int:
     """Number of rows the recording of a scenario has."""
 
 _Array = npt.NDArray[np.float64]
+
+def step_response(scenario_json: str) -> tuple[list[float], list[float]]:
+    """The step sizes and final set-points (6 each, NaN where none) a run of the
+    scenario measures overshoot and settling against."""
 
 @final
 class ControllerStepper:

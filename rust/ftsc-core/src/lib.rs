@@ -39,4 +39,4 @@ pub use simulation::block::{compatible, simulate_block, BLOCK};
 pub use simulation::closed_loop::DIVERGENCE_LIMIT;
 pub use simulation::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
 pub use simulation::run::{Run, Signal, N_COLUMNS, SIGNALS};
-pub use simulation::{record_bytes, simulate, simulate_with, MAX_RECORD_BYTES};
+pub use simulation::{record_bytes, simulate, simulate_with, step_response, MAX_RECORD_BYTES};

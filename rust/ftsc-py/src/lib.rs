@@ -88,6 +88,14 @@ fn record_rows(scenario_json: &str) -> PyResult<u64> {
     Ok(parse(scenario_json)?.record_rows())
 }
 
+/// The step sizes and final set-points (6 each, NaN where none) a run of the
+/// scenario measures overshoot and settling against.
+#[pyfunction]
+fn step_response(scenario_json: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let (step, set) = ftsc_core::step_response(&parse(scenario_json)?);
+    Ok((step.to_vec(), set.to_vec()))
+}
+
 /// One of the paper's runs as built in Rust (`case1`, `case1-tsmc`, `case2`, `case2-do`).
 #[pyfunction]
 fn paper_scenario(name: &str) -> PyResult<String> {
@@ -209,6 +217,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_vary, m)?)?;
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(record_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(step_response, m)?)?;
     m.add_class::<stepping::ControllerStepperPy>()?;
     m.add_class::<stepping::PlantStepperPy>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -339,7 +339,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
 
 /// Steps asked of x, y, z, ψ by a set-point reference (NaN for φ, θ, whose
 /// references come from the filter).
-fn step_sizes<const N: usize>(target: &Option<[F<N>; 4]>, q0: &[F<N>; NQ]) -> [F<N>; 6] {
+pub(crate) fn step_sizes<const N: usize>(target: &Option<[F<N>; 4]>, q0: &[F<N>; NQ]) -> [F<N>; 6] {
     let none = F::splat(f64::NAN);
     match target {
         Some(p) => [p[0] - q0[0], p[1] - q0[1], p[2] - q0[2], none, none, p[3] - q0[5]],
@@ -348,7 +348,7 @@ fn step_sizes<const N: usize>(target: &Option<[F<N>; 4]>, q0: &[F<N>; NQ]) -> [F
 }
 
 /// The set-points of x, y, z, ψ of a set-point reference (NaN for φ, θ).
-fn set_points<const N: usize>(target: &Option<[F<N>; 4]>) -> [F<N>; 6] {
+pub(crate) fn set_points<const N: usize>(target: &Option<[F<N>; 4]>) -> [F<N>; 6] {
     let none = F::splat(f64::NAN);
     match target {
         Some(p) => [p[0], p[1], p[2], none, none, p[3]],

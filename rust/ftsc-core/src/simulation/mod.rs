@@ -42,6 +42,18 @@ pub fn simulate_with(sc: &Scenario, record: bool) -> Result<Run> {
     dispatch::dispatch_one(sc, record)
 }
 
+/// The step `set-point − initial` of each channel x, y, z, φ, θ, ψ and the
+/// final set-points, as a run of `sc` measures overshoot and settling against
+/// (docs/semantics.md §12; NaN where there is none).
+pub fn step_response(sc: &Scenario) -> ([f64; 6], [f64; 6]) {
+    use crate::inputs::reference::{Reference, Trajectory};
+    use crate::numerics::lanes::F;
+    let target = Trajectory::from_spec(&[sc.reference]).step_target();
+    let q0: [F<1>; crate::model::plant::NQ] = crate::model::initial_state(sc).map(|v| F([v]));
+    let (step, set) = (closed_loop::step_sizes(&target, &q0), closed_loop::set_points(&target));
+    (step.map(|v| v.0[0]), set.map(|v| v.0[0]))
+}
+
 /// Runs a scenario and records its signals.
 pub fn simulate(sc: &Scenario) -> Result<Run> {
     simulate_with(sc, true)

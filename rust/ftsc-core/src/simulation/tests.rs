@@ -296,3 +296,15 @@ fn moving_references_are_tracked() {
     }
     assert!((last[15] - (1.0 + 0.2 * 12.0)).abs() < 1e-9, "{}", last[15]);
 }
+
+#[test]
+fn step_response_is_what_a_run_measures_against() {
+    for mut sc in [Scenario::paper("case1").unwrap(), Scenario::paper("case2-do").unwrap()] {
+        sc.simulation.duration = 0.1;
+        sc.initial.position = [0.5, -1.0, 0.0];
+        let run = simulate(&sc).unwrap();
+        let (step, set) = crate::simulation::step_response(&sc);
+        assert_eq!(format!("{:?}", (step, set)), format!("{:?}", (run.step, run.set_point)));
+        assert_eq!(step[1], 3.0);
+    }
+}
