@@ -12,18 +12,22 @@ See ``docs/scenario.md`` for the scenario format and ``docs/semantics.md`` for t
 semantics. The modules, from the bottom up (none imports one above it):
 ``schema`` (what the core says about formats and results), ``errors``, ``table``,
 ``labels``, ``distributions``, ``scenario``, ``metrics``, ``plot``, ``result``,
-``simulation``, ``theory``, ``montecarlo_result``, ``montecarlo``, ``report``,
-``cli``.
+``simulation``, ``controller``, ``plant``, ``recorder`` (the parts of a loop of
+your own, docs/loop.md), ``theory``, ``montecarlo_result``, ``montecarlo``,
+``report``, ``cli``.
 """
 
 from __future__ import annotations
 
 from . import _core, labels, metrics, plot, report, schema, theory
+from .controller import Command, Controller
 from .distributions import Distribution, choice, normal, relative, uniform
 from .errors import ConfigError, DivergenceError, FtscError
 from .metrics import compare
 from .montecarlo import monte_carlo
 from .montecarlo_result import MonteCarloResult, load_montecarlo
+from .plant import Plant
+from .recorder import Recorder
 from .result import LABELS, SIGNALS, SimResult, load
 from .scenario import Scenario, scenarios
 from .simulation import simulate
@@ -34,11 +38,15 @@ __version__ = _core.__version__
 __all__ = [
     "LABELS",
     "SIGNALS",
+    "Command",
     "ConfigError",
+    "Controller",
     "Distribution",
     "DivergenceError",
     "FtscError",
     "MonteCarloResult",
+    "Plant",
+    "Recorder",
     "Scenario",
     "SimResult",
     "Table",

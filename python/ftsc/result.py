@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from . import _core, schema
 from . import metrics as _metrics
-from . import schema
 from .plot import overview
 from .scenario import Scenario
 from .table import Table
@@ -97,6 +97,79 @@ class SimResult:
             success=success,
             message=message,
         )
+
+    @classmethod
+    def from_arrays(
+        cls,
+        scenario: Scenario,
+        signals: dict[str, Any] | None = None,
+        *,
+        steps: int | None = None,
+        success: bool = True,
+        message: str = "",
+        **kwargs: Any,
+    ) -> SimResult:
+        """A result from signals recorded anywhere (a user's loop,
+        :class:`ftsc.Recorder`), with the metrics of a ``simulate`` result.
+
+        Parameters
+        ----------
+        scenario : Scenario
+            What was run: its reference gives the step-response set-points.
+        signals : dict of str to array_like, optional
+            Signal name (:data:`SIGNALS`) → ``(rows,)`` or ``(rows, width)`` array;
+            ``t`` is required, strictly increasing. A signal left out is NaN.
+        steps : int, optional
+            RK4 steps the run took (default: ``t[-1] / dt`` rounded).
+        success, message
+            As for a ``simulate`` result.
+        **kwargs
+            More signals, by name.
+
+        Returns
+        -------
+        SimResult
+            Its ``metrics`` are :func:`ftsc.metrics.compute` of the recorded rows
+            (docs/semantics.md §12; the chattering index sums over the recorded rows
+            only, which equals the core's only when every integration step is
+            recorded). The step of each set-point channel is ``set-point − y(0)``
+            with ``y(0)`` the first recorded row, the set-points those the core
+            uses for the scenario's reference (``_core.step_response``).
+        """
+        given = {**(signals or {}), **kwargs}
+        widths = dict(SIGNALS)
+        unknown = sorted(set(given) - set(widths))
+        if unknown:
+            raise ValueError(f"unknown signal(s) {unknown}; known: {', '.join(widths)}")
+        time = SIGNALS[0][0]
+        if time not in given:
+            raise ValueError(f"from_arrays() needs the signal {time!r}")
+        t = np.asarray(given[time], dtype=np.float64)
+        if t.ndim != 1 or (len(t) > 1 and not np.all(np.diff(t) > 0)):
+            raise ValueError(f"{time} must be a strictly increasing (rows,) array")
+        rows = len(t)
+        data = np.full((rows, len(COLUMNS)), np.nan)
+        col = 0
+        for name, width in SIGNALS:
+            if name in given:
+                v = np.asarray(given[name], dtype=np.float64)
+                want = (rows,) if width == 1 else (rows, width)
+                if v.shape != want and not (width == 1 and v.shape == (rows, 1)):
+                    raise ValueError(f"signal {name!r} has shape {v.shape}, not {want}")
+                data[:, col : col + width] = v.reshape(rows, width)
+            col += width
+        step, set_point = _core.step_response(scenario.to_json())
+        if steps is None:
+            steps = round(float(t[-1]) / float(scenario["simulation.dt"])) if rows else 0
+        res = cls(data, {}, scenario, steps=steps, step=step, set_point=set_point, success=success, message=message)
+        if rows:
+            # the step from where this run started, which need not be [initial]
+            y0 = np.concatenate([res.position[0], res.attitude[0]])
+            res.step = np.where(np.isnan(res.set_point), np.nan, res.set_point - y0)
+            res.metrics = _metrics.compute(res, recompute=True)
+        else:
+            res.metrics = {m: np.full(len(schema.CHANNELS), np.nan) for m in schema.METRICS}
+        return res
 
     # --- derived signals ----------------------------------------------------------
     @property
