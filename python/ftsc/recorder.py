@@ -181,7 +181,7 @@ class Recorder:
 
         # the state
         if "state" in signals:
-            state = rows("state", signals.pop("state"), n, STATE_WIDTH)[0]
+            state = np.reshape(rows("state", signals.pop("state"), n, STATE_WIDTH)[0], (n, STATE_WIDTH))
         elif plant is not None:
             state = np.reshape(plant.state, (n, STATE_WIDTH))
         else:
