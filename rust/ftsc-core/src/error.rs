@@ -25,6 +25,8 @@ pub enum Error {
     Parse { path: String, message: String },
     /// The run produced a non-finite state.
     Diverged(Box<Divergence>),
+    /// The caller asked the run to stop (Ctrl-C); it had reached `t` (s).
+    Cancelled { t: f64 },
 }
 
 impl Error {
@@ -39,6 +41,7 @@ impl fmt::Display for Error {
             Error::Config { path, value, allowed } => write!(f, "{path} = {value}: {allowed}"),
             Error::Parse { path, message } if path.is_empty() || path == "." => write!(f, "{message}"),
             Error::Parse { path, message } => write!(f, "{path}: {message}"),
+            Error::Cancelled { t } => write!(f, "stopped on request at t = {t} s"),
             Error::Diverged(d) => write!(
                 f,
                 "the run diverged at t = {} s: the state is no longer finite or exceeds 1e12 \

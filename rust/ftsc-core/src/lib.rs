@@ -31,7 +31,7 @@ pub(crate) mod simulation;
 pub mod stepping;
 
 pub use batch::distribution::Distribution;
-pub use batch::runner::{run_one, run_range, RunOutcome, Status, TrajectorySpec};
+pub use batch::runner::{run_one, run_range, run_range_cancellable, RunOutcome, Status, TrajectorySpec};
 pub use batch::sampler::{run_seed, Sampler, Variation};
 pub use error::{Divergence, Error, Result};
 pub use scenario::Scenario;
@@ -39,4 +39,6 @@ pub use simulation::block::{compatible, simulate_block, BLOCK};
 pub use simulation::closed_loop::DIVERGENCE_LIMIT;
 pub use simulation::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
 pub use simulation::run::{Run, Signal, N_COLUMNS, SIGNALS};
-pub use simulation::{record_bytes, simulate, simulate_with, step_response, MAX_RECORD_BYTES};
+pub use simulation::{
+    kept_rows, record_bytes, simulate, simulate_opts, simulate_with, step_response, RunOptions, MAX_RECORD_BYTES,
+};

@@ -4,13 +4,14 @@
 //! core validates values); results come back as numpy arrays. Every core error maps
 //! to an exception defined in `ftsc.errors`; long runs release the GIL.
 
-use ftsc_core::{run_range, Metrics, Run, Sampler, TrajectorySpec, Variation, N_COLUMNS};
+use ftsc_core::{run_range_cancellable, Metrics, Run, Sampler, TrajectorySpec, Variation, N_COLUMNS};
 use ftsc_core::{Error, Scenario};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+mod interrupt;
 mod stepping;
 
 pyo3::import_exception!(ftsc.errors, ConfigError);
@@ -29,13 +30,20 @@ fn run_to_dict<'py>(py: Python<'py>, run: Run) -> PyResult<Bound<'py, PyDict>> {
     out.set_item("steps", run.steps)?;
     out.set_item("step", PyArray1::from_slice(py, &run.step))?;
     out.set_item("set_point", PyArray1::from_slice(py, &run.set_point))?;
+    out.set_item("warning", run.warning)?;
     Ok(out)
 }
 
 pub(crate) fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
-    let message = err.to_string();
+    let mut message = err.to_string();
+    if let Error::Diverged(d) = &err {
+        if let Some(w) = &d.partial.warning {
+            message = format!("{message}; note: {w}");
+        }
+    }
     match err {
         Error::Config { .. } | Error::Parse { .. } => ConfigError::new_err(message),
+        Error::Cancelled { .. } => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
         Error::Diverged(d) => {
             let state: Py<PyAny> = PyArray1::from_slice(py, &d.state).into_any().unbind();
             match run_to_dict(py, d.partial) {
@@ -57,7 +65,10 @@ pub(crate) fn parse(scenario_json: &str) -> PyResult<Scenario> {
 #[pyo3(signature = (scenario_json, record = true))]
 fn simulate<'py>(py: Python<'py>, scenario_json: &str, record: bool) -> PyResult<Bound<'py, PyDict>> {
     let sc = parse(scenario_json)?;
-    match py.detach(|| ftsc_core::simulate_with(&sc, record)) {
+    let run = interrupt::interruptible(py, |cancel| {
+        ftsc_core::simulate_opts(&sc, &ftsc_core::RunOptions { record, thin: 1, cancel: Some(cancel) })
+    })?;
+    match run {
         Ok(run) => run_to_dict(py, run),
         Err(e) => Err(to_py_err(py, e)),
     }
@@ -92,7 +103,8 @@ fn record_rows(scenario_json: &str) -> PyResult<u64> {
 /// scenario measures overshoot and settling against.
 #[pyfunction]
 fn step_response(scenario_json: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
-    let (step, set) = ftsc_core::step_response(&parse(scenario_json)?);
+    let (step, set) =
+        Python::attach(|py| ftsc_core::step_response(&parse(scenario_json)?).map_err(|e| to_py_err(py, e)))?;
     Ok((step.to_vec(), set.to_vec()))
 }
 
@@ -133,7 +145,10 @@ fn monte_carlo_chunk<'py>(
     }
     let s = sampler(scenario_json, vary_json)?;
     let traj = (trajectory_every > 0).then_some(TrajectorySpec { every: trajectory_every });
-    let outcomes = py.detach(|| run_range(&s, seed, start, stop, threads, traj)).map_err(|e| to_py_err(py, e))?;
+    let outcomes = interrupt::interruptible(py, |cancel| {
+        run_range_cancellable(&s, seed, start, stop, threads, traj, Some(cancel))
+    })?
+    .map_err(|e| to_py_err(py, e))?;
     let m = outcomes.len();
     let nv = s.len();
     let mut values = Vec::with_capacity(m * nv);
@@ -208,6 +223,9 @@ fn monte_carlo_sample(
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // load numpy's C API now: loading it lazily inside a call that a pending
+    // KeyboardInterrupt disturbs fails (and pyo3-numpy panics)
+    let _ = PyArray1::<f64>::zeros(m.py(), 1, false);
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(defaults, m)?)?;

@@ -9,10 +9,11 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use crate::batch::sampler::Sampler;
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
-use crate::simulation::block::{compatible, simulate_block, BLOCK};
+use crate::simulation::block::{compatible, simulate_block_cancellable, BLOCK};
 use crate::simulation::metrics::Metrics;
-use crate::simulation::run::{Run, N_COLUMNS};
-use crate::simulation::simulate_with;
+use crate::simulation::run::Run;
+use crate::simulation::{simulate_opts, RunOptions};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Outcome of one run of a batch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,10 +26,13 @@ pub enum Status {
     Diverged = 2,
     /// An internal error (a bug): reported, never propagated.
     Failed = 3,
+    /// The run finished, but its step does not resolve a fast mode of its
+    /// scenario (the message says which): its metrics are numerically doubtful.
+    Unsound = 4,
 }
 
 impl Status {
-    pub const NAMES: [&'static str; 4] = ["ok", "invalid", "diverged", "failed"];
+    pub const NAMES: [&'static str; 5] = ["ok", "invalid", "diverged", "failed", "unsound"];
 }
 
 #[derive(Clone, Debug)]
@@ -42,7 +46,8 @@ pub struct RunOutcome {
     pub trajectory: Option<Vec<f64>>,
 }
 
-/// What to keep of each run's trajectory: every `every`-th recorded sample.
+/// What to keep of each run's trajectory: every `every`-th recorded sample (the
+/// others are never stored).
 #[derive(Clone, Copy, Debug)]
 pub struct TrajectorySpec {
     pub every: u64,
@@ -70,10 +75,12 @@ fn panic_message(panic: Box<dyn std::any::Any + Send>) -> String {
 fn outcome(values: Vec<f64>, result: Result<Run>, traj: Option<TrajectorySpec>) -> RunOutcome {
     match result {
         Ok(r) => {
-            let trajectory = traj.map(|t| {
-                r.data.chunks_exact(N_COLUMNS).step_by(t.every as usize).flatten().copied().collect::<Vec<f64>>()
-            });
-            RunOutcome { values, status: Status::Ok, message: String::new(), metrics: r.metrics, trajectory }
+            let (status, message) = match r.warning {
+                Some(w) => (Status::Unsound, w),
+                None => (Status::Ok, String::new()),
+            };
+            let trajectory = traj.map(|_| r.data);
+            RunOutcome { values, status, message, metrics: r.metrics, trajectory }
         }
         Err(e @ Error::Diverged(_)) => failed(values, Status::Diverged, e.to_string()),
         Err(e) => failed(values, Status::Invalid, e.to_string()),
@@ -82,12 +89,23 @@ fn outcome(values: Vec<f64>, result: Result<Run>, traj: Option<TrajectorySpec>) 
 
 /// Run `run` of a batch on its own: sample, simulate, and catch everything.
 pub fn run_one(sampler: &Sampler, seed: u64, run: u64, traj: Option<TrajectorySpec>) -> RunOutcome {
+    run_one_cancellable(sampler, seed, run, traj, None)
+}
+
+fn run_one_cancellable(
+    sampler: &Sampler,
+    seed: u64,
+    run: u64,
+    traj: Option<TrajectorySpec>,
+    cancel: Option<&AtomicBool>,
+) -> RunOutcome {
     let (values, sc) = sampler.sample(seed, run);
     let sc = match sc {
         Ok(sc) => sc,
         Err(e) => return failed(values, Status::Invalid, e.to_string()),
     };
-    match catch_unwind(AssertUnwindSafe(|| simulate_with(&sc, traj.is_some()))) {
+    let opts = RunOptions { record: traj.is_some(), thin: traj.map_or(1, |t| t.every), cancel };
+    match catch_unwind(AssertUnwindSafe(|| simulate_opts(&sc, &opts))) {
         Ok(result) => outcome(values, result, traj),
         Err(panic) => failed(values, Status::Failed, panic_message(panic)),
     }
@@ -96,18 +114,26 @@ pub fn run_one(sampler: &Sampler, seed: u64, run: u64, traj: Option<TrajectorySp
 /// Runs `start..start + BLOCK` side by side when all samples are valid and
 /// compatible (the usual case: only values vary), else one by one. Either way the
 /// outcomes are the same bits.
-fn run_block(sampler: &Sampler, seed: u64, start: u64) -> Vec<RunOutcome> {
+fn run_block(sampler: &Sampler, seed: u64, start: u64, cancel: Option<&AtomicBool>) -> Vec<RunOutcome> {
+    let one = |i| run_one_cancellable(sampler, seed, i, None, cancel);
     let samples: Vec<(Vec<f64>, Result<Scenario>)> =
         (start..start + BLOCK as u64).map(|i| sampler.sample(seed, i)).collect();
     let scs: Option<Vec<&Scenario>> = samples.iter().map(|(_, sc)| sc.as_ref().ok()).collect();
     let scs = match scs {
         Some(scs) if scs.iter().all(|s| compatible(scs[0], s)) => scs,
-        _ => return (start..start + BLOCK as u64).map(|i| run_one(sampler, seed, i, None)).collect(),
+        _ => return (start..start + BLOCK as u64).map(one).collect(),
     };
     let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| scs[k]);
-    match catch_unwind(AssertUnwindSafe(|| simulate_block(&refs))) {
-        Ok(results) => samples.into_iter().zip(results).map(|((values, _), r)| outcome(values, r, None)).collect(),
-        Err(_) => (start..start + BLOCK as u64).map(|i| run_one(sampler, seed, i, None)).collect(),
+    match catch_unwind(AssertUnwindSafe(|| simulate_block_cancellable(&refs, cancel))) {
+        Ok(results) => samples
+            .iter()
+            .zip(results)
+            .map(|((values, sc), r)| {
+                let warning = sc.as_ref().ok().and_then(Scenario::step_warning);
+                outcome(values.clone(), r.map(|run| Run { warning, ..run }), None)
+            })
+            .collect(),
+        Err(_) => (start..start + BLOCK as u64).map(one).collect(),
     }
 }
 
@@ -122,22 +148,60 @@ pub fn run_range(
     threads: usize,
     traj: Option<TrajectorySpec>,
 ) -> Result<Vec<RunOutcome>> {
+    run_range_cancellable(sampler, seed, start, stop, threads, traj, None)
+}
+
+/// [`run_range`] that stops with [`Error::Cancelled`] soon after `cancel` is set
+/// (runs in flight stop within a few thousand steps, none starts after).
+pub fn run_range_cancellable(
+    sampler: &Sampler,
+    seed: u64,
+    start: u64,
+    stop: u64,
+    threads: usize,
+    traj: Option<TrajectorySpec>,
+    cancel: Option<&AtomicBool>,
+) -> Result<Vec<RunOutcome>> {
     use rayon::prelude::*;
+    if stop < start {
+        return Err(Error::config("runs", format!("{start}..{stop}"), "the run range must not be reversed"));
+    }
+    let count = usize::try_from(stop - start).map_err(|_| Error::config("runs", stop - start, "too many runs"))?;
+    let mut out: Vec<RunOutcome> = Vec::new();
+    out.try_reserve_exact(count).map_err(|_| {
+        Error::config("runs", count, "the outcomes of that many runs do not fit in memory; run fewer per chunk")
+    })?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| Error::config("threads", threads, format!("could not start the thread pool: {e}")))?;
+    let stopped = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     if traj.is_some() {
-        return Ok(pool.install(|| (start..stop).into_par_iter().map(|i| run_one(sampler, seed, i, traj)).collect()));
+        pool.install(|| {
+            out.par_extend((start..stop).into_par_iter().map(|i| {
+                if stopped() {
+                    return failed(vec![], Status::Failed, String::new());
+                }
+                run_one_cancellable(sampler, seed, i, traj, cancel)
+            }))
+        });
+    } else {
+        let blocks = (stop - start) / BLOCK as u64;
+        let tail = start + blocks * BLOCK as u64;
+        pool.install(|| {
+            out.par_extend((0..blocks).into_par_iter().flat_map_iter(|b| {
+                if stopped() {
+                    return vec![failed(vec![], Status::Failed, String::new()); BLOCK];
+                }
+                run_block(sampler, seed, start + b * BLOCK as u64, cancel)
+            }));
+            out.par_extend((tail..stop).into_par_iter().map(|i| run_one_cancellable(sampler, seed, i, None, cancel)));
+        });
     }
-    let blocks = (stop - start) / BLOCK as u64;
-    let tail = start + blocks * BLOCK as u64;
-    Ok(pool.install(|| {
-        let mut out: Vec<RunOutcome> =
-            (0..blocks).into_par_iter().flat_map_iter(|b| run_block(sampler, seed, start + b * BLOCK as u64)).collect();
-        out.extend((tail..stop).into_par_iter().map(|i| run_one(sampler, seed, i, None)).collect::<Vec<_>>());
-        out
-    }))
+    if stopped() {
+        return Err(Error::Cancelled { t: f64::NAN });
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -202,8 +266,42 @@ mod tests {
                     assert!(o.message.starts_with("controller.position.p = 6"), "{}", o.message);
                 }
                 Status::Diverged => assert!(o.values == [7.0, 1e6] && o.message.contains("diverged")),
-                Status::Failed => panic!("{}", o.message),
+                Status::Failed | Status::Unsound => panic!("{}", o.message),
             }
         }
+    }
+
+    #[test]
+    fn coarse_steps_finish_as_unsound_with_their_reason() {
+        let mut base = Scenario::paper("case1").unwrap();
+        base.simulation.duration = 0.6;
+        let vary =
+            vec![Variation { path: "simulation.dt".into(), dist: Distribution::Choice { values: vec![1e-3, 0.03] } }];
+        let s = Sampler::new(&base, vary).unwrap();
+        let out = run_range(&s, 0, 0, 24, 1, None).unwrap();
+        for o in &out {
+            if o.values[0] == 0.03 {
+                assert_eq!(o.status, Status::Unsound);
+                assert!(o.message.contains("does not resolve the attitude command filter"), "{}", o.message);
+                assert!(o.metrics.iae[0].is_finite());
+            } else {
+                assert_eq!((o.status, o.message.as_str()), (Status::Ok, ""));
+            }
+        }
+        assert!(out.iter().any(|o| o.status == Status::Unsound) && out.iter().any(|o| o.status == Status::Ok));
+    }
+
+    #[test]
+    fn a_cancelled_range_stops_at_once_and_says_so() {
+        let s = mass_sampler(0.2);
+        let cancel = AtomicBool::new(true);
+        let t0 = std::time::Instant::now();
+        let out = run_range_cancellable(&s, 0, 0, 64, 1, None, Some(&cancel));
+        assert!(matches!(out, Err(Error::Cancelled { .. })), "{out:?}");
+        assert!(t0.elapsed().as_secs_f64() < 5.0);
+        // trajectories are thinned while they are recorded: every 3rd of 201 rows
+        let traj = run_range(&s, 0, 0, 2, 1, Some(TrajectorySpec { every: 3 })).unwrap();
+        let rows = traj[0].trajectory.as_ref().unwrap().len() / crate::simulation::run::N_COLUMNS;
+        assert_eq!(rows, 200 / 3 + 1);
     }
 }

@@ -1,6 +1,7 @@
 //! Reference signals: `P_d`, `ψ_d` and their first two derivatives, analytic in t
 //! (every kind of [`ReferenceSpec`]: [`Trajectory`]; formulas in `docs/references.md`).
 
+use crate::error::{Error, Result};
 use crate::numerics::lanes::{gather, F, M};
 use crate::numerics::math;
 use crate::scenario::{ReferenceSpec, YawMode, MAX_WAYPOINTS};
@@ -105,18 +106,19 @@ fn mismatch() -> ! {
 }
 
 impl<const N: usize> Trajectory<N> {
-    /// The engine of `spec` (validated, one structure across lanes).
-    pub fn from_spec(spec: &[ReferenceSpec; N]) -> Self {
+    /// The engine of `spec` (validated, one structure across lanes); an error
+    /// when waypoints cannot be solved (see [`solve_waypoints`]).
+    pub fn from_spec(spec: &[ReferenceSpec; N]) -> Result<Self> {
         let kind = match &spec[0] {
-            ReferenceSpec::Constant { .. } => return Self { kind: Kind::Fixed(Constant::from_spec(spec).sample) },
+            ReferenceSpec::Constant { .. } => return Ok(Self { kind: Kind::Fixed(Constant::from_spec(spec).sample) }),
             ReferenceSpec::Step { .. } => Kind::Step(Step::from_spec(spec)),
             ReferenceSpec::Helix { .. } => Kind::Helix(Helix::from_spec(spec)),
             ReferenceSpec::Lissajous { .. } | ReferenceSpec::Figure8 { .. } => {
                 Kind::Lissajous(Lissajous::from_spec(spec))
             }
-            ReferenceSpec::Waypoints { .. } => Kind::Waypoints(Spline::from_spec(spec)),
+            ReferenceSpec::Waypoints { .. } => Kind::Waypoints(Spline::from_spec(spec)?),
         };
-        Self { kind }
+        Ok(Self { kind })
     }
 }
 
@@ -411,8 +413,10 @@ fn falling(j: usize, m: usize) -> f64 {
     }
 }
 
-/// The coefficients `[segment][axis][power]` of one lane's waypoint polynomials.
-fn solve_waypoints(points: &[[f64; 4]], times: &[f64], k: usize) -> Vec<[[f64; NC]; 4]> {
+/// The coefficients `[segment][axis][power]` of one lane's waypoint polynomials;
+/// an error naming `reference.times` when the system cannot be solved to finite
+/// coefficients (validation's bounds on the times make that rare).
+fn solve_waypoints(points: &[[f64; 4]], times: &[f64], k: usize) -> Result<Vec<[[f64; NC]; 4]>> {
     let n = points.len() - 1;
     let nc = 2 * k;
     let size = nc * n;
@@ -455,8 +459,18 @@ fn solve_waypoints(points: &[[f64; 4]], times: &[f64], k: usize) -> Vec<[[f64; N
         row += 1;
     }
     debug_assert_eq!(row, size);
-    let x = a.lu().solve(&b).expect("strictly increasing waypoint times give a regular system");
-    (0..n)
+    let unsolvable = || {
+        Error::config(
+            "reference.times",
+            format!("{times:?}"),
+            "give a waypoint system that cannot be solved to finite polynomials; space the times more evenly",
+        )
+    };
+    let x = a.lu().solve(&b).ok_or_else(unsolvable)?;
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(unsolvable());
+    }
+    Ok((0..n)
         .map(|i| {
             std::array::from_fn(|axis| {
                 let mut c = [0.0; NC];
@@ -473,11 +487,11 @@ fn solve_waypoints(points: &[[f64; 4]], times: &[f64], k: usize) -> Vec<[[f64; N
                 c
             })
         })
-        .collect()
+        .collect())
 }
 
 impl<const N: usize> Spline<N> {
-    fn from_spec(spec: &[ReferenceSpec; N]) -> Self {
+    fn from_spec(spec: &[ReferenceSpec; N]) -> Result<Self> {
         let (n_pts, order) = match &spec[0] {
             ReferenceSpec::Waypoints { points, order, .. } => (points.len(), *order),
             _ => mismatch(),
@@ -499,7 +513,7 @@ impl<const N: usize> Spline<N> {
                 _ => mismatch(),
             };
             assert_eq!(times.len(), n_pts, "validated: one time per waypoint");
-            let coef = solve_waypoints(points, times, order.k());
+            let coef = solve_waypoints(points, times, order.k())?;
             for i in 0..n_pts {
                 out.times[i].0[lane] = times[i];
             }
@@ -516,7 +530,7 @@ impl<const N: usize> Spline<N> {
                 out.last[axis].0[lane] = points[n_pts - 1][axis];
             }
         }
-        out
+        Ok(out)
     }
 
     /// The segment holding `t` in `lane`, clamped to the first and last.
@@ -608,8 +622,33 @@ mod tests {
     fn a4(s: &RefSample<1>) -> [f64; 4] {
         [s.acceleration[0].0[0], s.acceleration[1].0[0], s.acceleration[2].0[0], s.yaw[2].0[0]]
     }
+    #[test]
+    fn waypoint_times_that_cannot_be_solved_are_named_errors() {
+        // what used to panic in the solver: now rejected by validation, and the
+        // solver itself returns an error rather than panicking
+        let spec: ReferenceSpec = serde_json::from_str(
+            r#"{"kind": "waypoints", "points": [[0,0,0,0],[1,0,0,0],[2,0,0,0]], "times": [0, 1, 1e20]}"#,
+        )
+        .unwrap();
+        let msg = spec.validate().unwrap_err().to_string();
+        assert!(msg.starts_with("reference.times.2 = 100000000000000000000: must be within"), "{msg}");
+        let pts = [[0.0; 4], [1.0, 0.0, 0.0, 0.0], [2.0, 0.0, 0.0, 0.0]];
+        for times in [[0.0, 1.0, 1e20], [0.0, 1e-300, 1.0]] {
+            let err = solve_waypoints(&pts, &times, 4).unwrap_err().to_string();
+            assert!(err.starts_with("reference.times = ["), "{err}");
+        }
+        let spread: ReferenceSpec = serde_json::from_str(
+            r#"{"kind": "waypoints", "points": [[0,0,0,0],[1,0,0,0],[2,0,0,0]], "times": [0, 1e-7, 1]}"#,
+        )
+        .unwrap();
+        assert!(spread.validate().unwrap_err().to_string().contains("at most 1e6 times the shortest"));
+        // at the edge of the rule the polynomials are still finite
+        let edge = [0.0, 1.0, 1e6 + 1.0];
+        assert!(solve_waypoints(&pts, &edge, 4).unwrap().iter().flatten().flatten().all(|c| c.is_finite()));
+    }
+
     fn one(spec: ReferenceSpec) -> Trajectory<1> {
-        Trajectory::from_spec(&[spec])
+        Trajectory::from_spec(&[spec]).unwrap()
     }
 
     /// Velocity against `(p(t+h) − p(t−h))/(2h)`, acceleration against
@@ -1026,7 +1065,7 @@ mod tests {
     fn lanes_are_bit_identical_to_single_runs() {
         for (a, b) in lane_pairs() {
             assert!(ReferenceSpec::same_structure(&a, &b), "{a:?} / {b:?}");
-            let two = Trajectory::<2>::from_spec(&[a, b]);
+            let two = Trajectory::<2>::from_spec(&[a, b]).unwrap();
             let (ta, tb) = (one(a), one(b));
             assert_eq!(two.step_target().is_some(), ta.step_target().is_some());
             if let (Some(t2), Some(t1a), Some(t1b)) = (two.step_target(), ta.step_target(), tb.step_target()) {

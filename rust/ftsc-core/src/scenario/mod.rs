@@ -16,6 +16,7 @@ pub mod controller;
 pub mod exogenous;
 pub mod reference;
 pub mod simulation;
+pub mod step_limits;
 pub mod vehicle;
 
 pub use builtin::defaults_json;
@@ -116,7 +117,8 @@ impl Scenario {
         exogenous::validate_disturbance(&self.disturbance)?;
         self.wind.validate(&self.plant)?;
         self.random_disturbance.validate()?;
-        self.sensors.validate()
+        self.sensors.validate()?;
+        self.check_step_stability()
     }
 }
 

@@ -141,6 +141,11 @@ pub enum ReferenceSpec {
     },
 }
 
+/// Waypoint times (s) are within ±this.
+pub const MAX_WAYPOINT_TIME: f64 = 1e9;
+/// The longest waypoint interval is at most this many times the shortest.
+pub const MAX_INTERVAL_RATIO: f64 = 1e6;
+
 /// Most waypoints a reference may have (a fixed capacity keeps the scenario and the
 /// engine `Copy`).
 pub const MAX_WAYPOINTS: usize = 32;
@@ -333,6 +338,22 @@ impl ReferenceSpec {
                             ),
                         ));
                     }
+                    if t.abs() > MAX_WAYPOINT_TIME {
+                        return Err(Error::config(path, t, format!("must be within ±{MAX_WAYPOINT_TIME:e} s")));
+                    }
+                }
+                // intervals of very different lengths make the polynomial system singular
+                let h: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+                let (short, long) = h.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+                if long > MAX_INTERVAL_RATIO * short {
+                    return Err(Error::config(
+                        "reference.times",
+                        format!("{:?}", &times[..]),
+                        format!(
+                            "the longest interval ({long} s) must be at most {MAX_INTERVAL_RATIO:e} times the shortest \
+                             ({short} s)"
+                        ),
+                    ));
                 }
             }
         }

@@ -11,6 +11,7 @@ use crate::model::rotors::Rotors;
 use crate::scenario::{ReferenceSpec, Scenario};
 use crate::simulation::dispatch;
 use crate::simulation::run::Run;
+use std::sync::atomic::AtomicBool;
 
 /// Runs per block of [`simulate_block`].
 pub const BLOCK: usize = 8;
@@ -42,6 +43,11 @@ pub fn compatible(a: &Scenario, b: &Scenario) -> bool {
 /// Runs [`BLOCK`] validated, mutually [`compatible`] scenarios side by side,
 /// metrics only; lane `k` is bit-identical to `simulate_with(scs[k], false)`.
 pub fn simulate_block(scs: &[&Scenario; BLOCK]) -> [Result<Run>; BLOCK] {
+    simulate_block_cancellable(scs, None)
+}
+
+/// [`simulate_block`] that stops with [`crate::Error::Cancelled`] when `cancel` is set.
+pub fn simulate_block_cancellable(scs: &[&Scenario; BLOCK], cancel: Option<&AtomicBool>) -> [Result<Run>; BLOCK] {
     debug_assert!(scs.iter().all(|s| compatible(scs[0], s)));
-    dispatch::dispatch_block(scs)
+    dispatch::dispatch_block(scs, cancel)
 }

@@ -15,14 +15,18 @@ use crate::numerics::lanes::F;
 use crate::scenario::{ControllerSpec, PlantModel, Scenario};
 use crate::simulation::closed_loop::{ClosedLoop, NX, NX_PID};
 use crate::simulation::run::Run;
+use crate::simulation::RunOptions;
 
 /// Builds the closed loop of `scs` (compatible, validated) and runs it.
 #[inline(always)]
-pub(crate) fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [Result<Run>; N] {
+pub(crate) fn run_lanes<const N: usize>(scs: &[&Scenario; N], opts: &RunOptions) -> [Result<Run>; N] {
     let first = scs[0];
     let q0: [F<N>; NQ] = std::array::from_fn(|i| F::from_fn(|k| model::initial_state(scs[k])[i]));
     let (dt, n, every) = (first.simulation.dt, first.n_steps(), first.simulation.record_every);
-    let reference = Trajectory::from_spec(&scs.map(|s| s.reference));
+    let reference = match Trajectory::from_spec(&scs.map(|s| s.reference)) {
+        Ok(r) => r,
+        Err(e) => return std::array::from_fn(|_| Err(e.clone())),
+    };
     macro_rules! gains {
         ($variant:ident) => {{
             let pick = |s: &Scenario| match &s.controller {
@@ -39,17 +43,17 @@ pub(crate) fn run_lanes<const N: usize>(scs: &[&Scenario; N], record: bool) -> [
                 ControllerSpec::Ftsc { .. } => {
                     let (p, a) = gains!(Ftsc);
                     ClosedLoop::<N, NX, _, _, _>::new(scs, plant, reference, Ftsc::new(&p, &a))
-                        .run(&q0, dt, n, every, record)
+                        .run(&q0, dt, n, every, opts)
                 }
                 ControllerSpec::Tsmc { .. } => {
                     let (p, a) = gains!(Tsmc);
                     ClosedLoop::<N, NX, _, _, _>::new(scs, plant, reference, Tsmc::new(&p, &a))
-                        .run(&q0, dt, n, every, record)
+                        .run(&q0, dt, n, every, opts)
                 }
                 ControllerSpec::Pid { .. } => {
                     let (p, a) = gains!(Pid);
                     ClosedLoop::<N, NX_PID, _, _, _>::new(scs, plant, reference, Pid::new(&p, &a))
-                        .run(&q0, dt, n, every, record)
+                        .run(&q0, dt, n, every, opts)
                 }
             }
         }};

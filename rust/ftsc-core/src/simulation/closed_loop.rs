@@ -24,6 +24,8 @@ use crate::scenario::Scenario;
 use crate::simulation::metrics::MetricsAccumulator;
 use crate::simulation::plant_side::{PlantSide, VehicleRates};
 use crate::simulation::run::{Run, N_COLUMNS};
+use crate::simulation::{RunOptions, CANCEL_EVERY};
+use std::sync::atomic::Ordering;
 
 const ROT: usize = 12; // ω1..ω4 of lagged rotors
 const CTRL: usize = 16; // the controller's states
@@ -202,15 +204,36 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
     }
 
     /// Integrates `n_steps` RK4 steps of `dt` from `q0` on every lane, recording
-    /// every `record_every` steps when `record` is set; metrics are always
-    /// computed. A lane that diverges is reported as such and restarted from its
-    /// initial state so that it cannot slow the other lanes down; its restart is
-    /// never recorded.
+    /// every `record_every` steps (keeping every `opts.thin`-th row) when
+    /// `opts.record` is set; metrics are always computed on every recorded step.
+    /// A lane that diverges is reported as such and restarted from its initial
+    /// state so that it cannot slow the other lanes down; its restart is never
+    /// recorded. `opts.cancel` is looked at every [`CANCEL_EVERY`] steps.
     #[inline(always)]
-    pub fn run(&self, q0: &[F<N>; NQ], dt: f64, n_steps: u64, record_every: u64, record: bool) -> [Result<Run>; N] {
-        let rows_total = (n_steps / record_every + 1) as usize;
-        let mut data: [Vec<f64>; N] =
-            std::array::from_fn(|_| Vec::with_capacity(if record { rows_total * N_COLUMNS } else { 0 }));
+    pub fn run(
+        &self,
+        q0: &[F<N>; NQ],
+        dt: f64,
+        n_steps: u64,
+        record_every: u64,
+        opts: &RunOptions,
+    ) -> [Result<Run>; N] {
+        let (record, keep_every) = (opts.record, record_every * opts.thin);
+        let rows_total = (n_steps / keep_every + 1) as usize;
+        let mut data: [Vec<f64>; N] = std::array::from_fn(|_| Vec::new());
+        if record {
+            for d in &mut data {
+                if d.try_reserve_exact(rows_total * N_COLUMNS).is_err() {
+                    let gib = (rows_total * N_COLUMNS * 8) as f64 / (1u64 << 30) as f64;
+                    let e = Error::config(
+                        "simulation.record_every",
+                        record_every,
+                        format!("the recording needs {gib:.2} GiB, which could not be allocated; record less often"),
+                    );
+                    return std::array::from_fn(|_| Err(e.clone()));
+                }
+            }
+        }
         let target = self.controller.reference().step_target();
         let (step, set_point) = (step_sizes(&target, q0), set_points(&target));
         let mut metrics = MetricsAccumulator::new(step, set_point);
@@ -224,6 +247,9 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
         let mut k: u64 = 0;
         loop {
             let t = k as f64 * dt; // multiplied, not accumulated (docs/semantics.md §9)
+            if k % CANCEL_EVERY == 0 && opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                return std::array::from_fn(|_| Err(Error::Cancelled { t }));
+            }
             let mut sensor_error = None;
             match &self.sampled {
                 None if !ideal => sensor_error = Some(self.vehicle.sensors.errors(k)),
@@ -252,7 +278,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
                 }
                 let y: &[F<N>; 6] = sig.output[..6].try_into().unwrap();
                 metrics.sample(t, &sig.error, y, &u);
-                if record {
+                if record && k % keep_every == 0 {
                     for lane in 0..N {
                         if failed[lane].is_none() {
                             sig.write_row(t, lane, &mut data[lane]);
@@ -291,6 +317,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
                         steps: k,
                         step: of_lane(&step, lane),
                         set_point: of_lane(&set_point, lane),
+                        warning: None,
                     },
                 }));
                 for i in 0..X {
@@ -315,6 +342,7 @@ impl<const N: usize, const X: usize, P: Plant<N>, R: Reference<N>, L: ControlLaw
                         steps: n_steps,
                         step: of_lane(&step, lane),
                         set_point: of_lane(&set_point, lane),
+                        warning: None,
                     })
                 }
             }

@@ -8,6 +8,8 @@ use crate::error::Result;
 use crate::scenario::Scenario;
 use crate::simulation::build::run_lanes;
 use crate::simulation::run::Run;
+use crate::simulation::RunOptions;
+use std::sync::atomic::AtomicBool;
 
 /// `run_lanes` compiled for the CPU at hand: the same source instantiated with the
 /// vector extensions enabled (AVX-512 for blocks, AVX2 for both; a single run is
@@ -15,47 +17,48 @@ use crate::simulation::run::Run;
 /// explicit fused multiply-adds of `math` are single correctly rounded operations,
 /// instructions here and a software routine on the baseline), so every path gives
 /// the same bits at every vector width.
-pub(crate) fn dispatch_one(sc: &Scenario, record: bool) -> Result<Run> {
+pub(crate) fn dispatch_one(sc: &Scenario, opts: &RunOptions) -> Result<Run> {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx2,fma")]
-        fn avx2(scs: &[&Scenario; 1], record: bool) -> [Result<Run>; 1] {
-            run_lanes(scs, record)
+        fn avx2(scs: &[&Scenario; 1], opts: &RunOptions) -> [Result<Run>; 1] {
+            run_lanes(scs, opts)
         }
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             // SAFETY: the feature was just detected on this CPU
-            let [out] = unsafe { avx2(&[sc], record) };
+            let [out] = unsafe { avx2(&[sc], opts) };
             return out;
         }
     }
-    let [out] = run_lanes(&[sc], record);
+    let [out] = run_lanes(&[sc], opts);
     out
 }
 
 /// [`dispatch_one`] for blocks of `N` lanes, metrics only: AVX-512 where the
 /// CPU has it.
-pub(crate) fn dispatch_block<const N: usize>(scs: &[&Scenario; N]) -> [Result<Run>; N] {
+pub(crate) fn dispatch_block<const N: usize>(scs: &[&Scenario; N], cancel: Option<&AtomicBool>) -> [Result<Run>; N] {
+    let opts = RunOptions { record: false, thin: 1, cancel };
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
-        fn avx512<const N: usize>(scs: &[&Scenario; N]) -> [Result<Run>; N] {
-            run_lanes(scs, false)
+        fn avx512<const N: usize>(scs: &[&Scenario; N], opts: &RunOptions) -> [Result<Run>; N] {
+            run_lanes(scs, opts)
         }
         #[target_feature(enable = "avx2,fma")]
-        fn avx2<const N: usize>(scs: &[&Scenario; N]) -> [Result<Run>; N] {
-            run_lanes(scs, false)
+        fn avx2<const N: usize>(scs: &[&Scenario; N], opts: &RunOptions) -> [Result<Run>; N] {
+            run_lanes(scs, opts)
         }
         if std::is_x86_feature_detected!("avx512f")
             && std::is_x86_feature_detected!("avx512dq")
             && std::is_x86_feature_detected!("avx512vl")
         {
             // SAFETY: the features were just detected on this CPU
-            return unsafe { avx512(scs) };
+            return unsafe { avx512(scs, &opts) };
         }
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             // SAFETY: as above
-            return unsafe { avx2(scs) };
+            return unsafe { avx2(scs, &opts) };
         }
     }
-    run_lanes(scs, false)
+    run_lanes(scs, &opts)
 }

@@ -101,4 +101,7 @@ pub struct Run {
     pub step: [f64; 6],
     /// The final set-point of each channel (NaN where there is none).
     pub set_point: [f64; 6],
+    /// Why the results are numerically doubtful, if they are
+    /// ([`crate::Scenario::step_warning`]).
+    pub warning: Option<String>,
 }

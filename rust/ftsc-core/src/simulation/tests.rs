@@ -303,8 +303,28 @@ fn step_response_is_what_a_run_measures_against() {
         sc.simulation.duration = 0.1;
         sc.initial.position = [0.5, -1.0, 0.0];
         let run = simulate(&sc).unwrap();
-        let (step, set) = crate::simulation::step_response(&sc);
+        let (step, set) = crate::simulation::step_response(&sc).unwrap();
         assert_eq!(format!("{:?}", (step, set)), format!("{:?}", (run.step, run.set_point)));
         assert_eq!(step[1], 3.0);
     }
+}
+
+#[test]
+fn a_run_stops_when_cancelled_and_records_fallibly() {
+    use crate::simulation::{simulate_opts, RunOptions};
+    use std::sync::atomic::AtomicBool;
+    let sc = Scenario::paper("case2-do").unwrap();
+    let cancel = AtomicBool::new(true);
+    let out = simulate_opts(&sc, &RunOptions { cancel: Some(&cancel), ..RunOptions::default() });
+    assert!(matches!(out, Err(Error::Cancelled { t }) if t == 0.0), "{out:?}");
+    // thinning keeps rows 0, 4, 8, … of the recording, the metrics unchanged
+    let mut short = sc.clone();
+    short.simulation.duration = 0.5;
+    let full = simulate(&short).unwrap();
+    let thin = simulate_opts(&short, &RunOptions { thin: 4, ..RunOptions::default() }).unwrap();
+    assert_eq!(thin.rows, 500 / 4 + 1);
+    for (k, row) in thin.data.chunks(N_COLUMNS).enumerate() {
+        assert_eq!(row, &full.data[4 * k * N_COLUMNS..(4 * k + 1) * N_COLUMNS]);
+    }
+    assert_eq!(format!("{:?}", thin.metrics), format!("{:?}", full.metrics));
 }

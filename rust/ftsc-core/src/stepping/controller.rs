@@ -122,11 +122,11 @@ enum Interval {
 }
 
 impl<const N: usize, L: ControlLaw<N>> Block<N, L> {
-    fn new(scs: &[&Scenario; N], law: L, nominal: Option<f64>) -> Self {
+    fn new(scs: &[&Scenario; N], law: L, nominal: Option<f64>) -> Result<Self> {
         let vehicles = scs.map(|s| s.vehicle);
         let plants = scs.map(|s| s.plant.vehicle(&s.vehicle));
-        Self {
-            controller: Controller::new(scs, Trajectory::from_spec(&scs.map(|s| s.reference)), law),
+        Ok(Self {
+            controller: Controller::new(scs, Trajectory::from_spec(&scs.map(|s| s.reference))?, law),
             rotors: Rotors::new(
                 &scs.map(|s| s.actuators),
                 &vehicles,
@@ -138,7 +138,7 @@ impl<const N: usize, L: ControlLaw<N>> Block<N, L> {
             last: None,
             states: [F::splat(0.0); 16],
             pending: None,
-        }
+        })
     }
 
     fn reset(&mut self, t0: f64, y: &[F<N>; 12]) -> Control<N> {
@@ -189,14 +189,14 @@ struct Lanes<const N: usize, L: ControlLaw<N>> {
 }
 
 impl<const N: usize, L: ControlLaw<N>> Lanes<N, L> {
-    fn new(scs: &[Scenario], nominal: Option<f64>, law: impl Fn(&[&Scenario; N]) -> L) -> Self {
+    fn new(scs: &[Scenario], nominal: Option<f64>, law: impl Fn(&[&Scenario; N]) -> L) -> Result<Self> {
         let blocks = (0..n_blocks::<N>(scs.len()))
             .map(|b| {
                 let block = block_scenarios::<N>(scs, b);
                 Block::new(&block, law(&block), nominal)
             })
-            .collect();
-        Self { blocks }
+            .collect::<Result<_>>()?;
+        Ok(Self { blocks })
     }
 
     fn reset(&mut self, t0: f64, states: &[f64], out: &mut Commands) {
@@ -291,27 +291,27 @@ impl ControllerStepper {
             (ControllerSpec::Ftsc { .. }, 1) => Engine::Ftsc1(Lanes::new(scenarios, nominal, |s| {
                 let (p, a) = gains!(s, Ftsc);
                 Ftsc::new(&p, &a)
-            })),
+            })?),
             (ControllerSpec::Ftsc { .. }, _) => Engine::Ftsc8(Lanes::new(scenarios, nominal, |s| {
                 let (p, a) = gains!(s, Ftsc);
                 Ftsc::new(&p, &a)
-            })),
+            })?),
             (ControllerSpec::Tsmc { .. }, 1) => Engine::Tsmc1(Lanes::new(scenarios, nominal, |s| {
                 let (p, a) = gains!(s, Tsmc);
                 Tsmc::new(&p, &a)
-            })),
+            })?),
             (ControllerSpec::Tsmc { .. }, _) => Engine::Tsmc8(Lanes::new(scenarios, nominal, |s| {
                 let (p, a) = gains!(s, Tsmc);
                 Tsmc::new(&p, &a)
-            })),
+            })?),
             (ControllerSpec::Pid { .. }, 1) => Engine::Pid1(Lanes::new(scenarios, nominal, |s| {
                 let (p, a) = gains!(s, Pid);
                 Pid::new(&p, &a)
-            })),
+            })?),
             (ControllerSpec::Pid { .. }, _) => Engine::Pid8(Lanes::new(scenarios, nominal, |s| {
                 let (p, a) = gains!(s, Pid);
                 Pid::new(&p, &a)
-            })),
+            })?),
         };
         Ok(Self {
             n,
