@@ -22,7 +22,7 @@ from __future__ import annotations
 from . import _core, labels, metrics, plot, report, schema, theory
 from .controller import Command, Controller
 from .distributions import Distribution, choice, normal, relative, uniform
-from .errors import ConfigError, DivergenceError, FtscError
+from .errors import ConfigError, DivergenceError, FtscError, NumericalWarning
 from .metrics import compare
 from .montecarlo import monte_carlo
 from .montecarlo_result import MonteCarloResult, load_montecarlo
@@ -45,6 +45,7 @@ __all__ = [
     "DivergenceError",
     "FtscError",
     "MonteCarloResult",
+    "NumericalWarning",
     "Plant",
     "Recorder",
     "Scenario",

@@ -38,3 +38,10 @@ class DivergenceError(FtscError, RuntimeError):
 
     def __reduce__(self):
         return (type(self), (self.message, self.t, self.state, self.partial))
+
+
+class NumericalWarning(UserWarning):
+    """A run finished, but its RK4 step or control period does not resolve a fast
+    mode of its scenario (the command filter, an observer, the motor lag), so its
+    numbers are doubtful; the message names the field that sets the mode and the
+    step to use instead (docs/semantics.md §25)."""

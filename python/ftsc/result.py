@@ -64,6 +64,7 @@ class SimResult:
         set_point: Any = None,
         success: bool = True,
         message: str = "",
+        warning: str | None = None,
     ):
         data = np.asarray(data, dtype=np.float64)
         if data.ndim != 2 or data.shape[1] != len(COLUMNS):
@@ -84,6 +85,9 @@ class SimResult:
         self.set_point = np.full(6, np.nan) if set_point is None else np.asarray(set_point, dtype=np.float64).reshape(6)
         self.success = bool(success)
         self.message = message or (schema.OK if success else "did not finish")
+        #: Why the results are numerically doubtful (a step that does not resolve a
+        #: fast mode, docs/semantics.md §25), or None.
+        self.warning = warning
 
     @classmethod
     def _from_core(cls, raw: dict[str, Any], scenario: Scenario, success: bool = True, message: str = "") -> SimResult:
@@ -96,6 +100,7 @@ class SimResult:
             set_point=raw["set_point"],
             success=success,
             message=message,
+            warning=raw.get("warning"),
         )
 
     @classmethod

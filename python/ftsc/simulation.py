@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from typing import Any
 
 from . import _core
-from .errors import DivergenceError
+from .errors import DivergenceError, NumericalWarning
 from .result import SimResult
 from .scenario import ScenarioLike, as_scenario
 
@@ -24,7 +25,10 @@ def simulate(scenario: ScenarioLike = "case1", overrides: Mapping[str, Any] | No
 
     Raises :class:`ftsc.ConfigError` for a bad scenario and
     :class:`ftsc.DivergenceError` (with ``.result``, ``.t``, ``.state``) when the
-    state turns non-finite.
+    state turns non-finite. A run whose step does not resolve a fast mode of the
+    scenario (docs/semantics.md §25) succeeds with ``result.warning`` set and an
+    :class:`ftsc.NumericalWarning`; Ctrl-C stops a long run within a fraction of
+    a second (``KeyboardInterrupt``).
     """
     sc = as_scenario(scenario)
     if overrides or kwargs:
@@ -35,4 +39,7 @@ def simulate(scenario: ScenarioLike = "case1", overrides: Mapping[str, Any] | No
         if e.partial is not None:
             e.result = SimResult._from_core(e.partial, sc, success=False, message=e.message)
         raise
-    return SimResult._from_core(raw, sc)
+    result = SimResult._from_core(raw, sc)
+    if result.warning:
+        warnings.warn(f"{sc.name}: {result.warning}", NumericalWarning, stacklevel=2)
+    return result
