@@ -133,9 +133,8 @@ class Command:
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Every field as ``(n, …)`` arrays (``thrust`` ``(n,)``), whatever the form
-        the state came in."""
-        for a in self._raw.values():
-            a.flags.writeable = False
+        the state came in: the command's own arrays, not to be changed (what
+        :meth:`ftsc.Plant.step` holds)."""
         return dict(self._raw)
 
     def __repr__(self) -> str:

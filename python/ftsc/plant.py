@@ -107,6 +107,9 @@ class Plant:
         self._dt = float(self._core.dt)
         self._on_divergence = on_divergence
         self._diverged_at = np.full(self._n, np.nan)
+        self._any_diverged = False
+        # what the core reports of the current state, read once per state
+        self._cache: dict[str, dict[str, np.ndarray]] = {}
         first = scs[0]
         self._period = control_period(first) or self._dt
         self._steps_of: dict[float, int] = {}
@@ -181,6 +184,14 @@ class Plant:
 
     def _shaped(self, a: np.ndarray) -> Any:
         return a if self._batched else a[0]
+
+    def _inputs(self) -> dict[str, np.ndarray]:
+        """The core's :meth:`inputs` of the current state, read once per state (steps
+        and resets clear it); never handed out, only copies of it."""
+        got = self._cache.get("inputs")
+        if got is None:
+            got = self._cache["inputs"] = self._core.inputs()
+        return got
 
     # --- what it is -----------------------------------------------------------------
     @property
@@ -268,34 +279,34 @@ class Plant:
         Right after a reset no command is held yet (thrust and torque are zero), and
         the random disturbance and wind are not yet sampled (they read zero at
         ``t = 0``)."""
-        return {k: self._shaped(v) for k, v in self._core.inputs().items()}
+        return {k: self._shaped(v.copy()) for k, v in self._inputs().items()}
 
     @property
     def rotor_speed(self) -> np.ndarray:
         """The rotor speeds now (rad/s): the lagging rotors' states, otherwise the
         held command's speeds. What :meth:`ftsc.Controller.step` takes as
         `rotor_speed`."""
-        return self._shaped(self._core.inputs()["rotor_speed"])
+        return self._shaped(self._inputs()["rotor_speed"].copy())
 
     @property
     def thrust(self) -> Any:
         """The applied thrust under the held command (N), see :meth:`inputs`."""
-        return self._shaped(self._core.inputs()["thrust"])
+        return self._shaped(self._inputs()["thrust"].copy())
 
     @property
     def torque(self) -> np.ndarray:
         """The applied torques under the held command (N·m), see :meth:`inputs`."""
-        return self._shaped(self._core.inputs()["torque"])
+        return self._shaped(self._inputs()["torque"].copy())
 
     @property
     def disturbance(self) -> np.ndarray:
         """The disturbance accelerations ``d`` acting now (6), see :meth:`inputs`."""
-        return self._shaped(self._core.inputs()["disturbance"])
+        return self._shaped(self._inputs()["disturbance"].copy())
 
     @property
     def wind(self) -> np.ndarray:
         """The wind velocity acting now (m/s, world frame), see :meth:`inputs`."""
-        return self._shaped(self._core.inputs()["wind"])
+        return self._shaped(self._inputs()["wind"].copy())
 
     @property
     def diverged(self) -> Any:
@@ -315,23 +326,24 @@ class Plant:
         the plant's coefficients (the command itself when the rotors pass it
         through). Nothing is stepped."""
         self._check_command(command)
-        raw = command.arrays()
+        return {k: self._shaped(v.copy()) for k, v in self._applied(command.arrays()).items()}
+
+    def _applied(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """:meth:`applied` of a command's arrays, ``(n, …)``, not to be changed."""
         if self._lags:
-            inputs = self._core.inputs()
-            out = {k: inputs[k] for k in ("thrust", "torque", "rotor_speed")}
-        elif self._passthrough:
-            out = {"thrust": raw["thrust"], "torque": raw["torque"], "rotor_speed": raw["rotor_speed"]}
-        else:
-            # (6) as the core computes it: m[i][0] w0 + m[i][1] w1 + m[i][2] w2 + m[i][3] w3
-            kf, km, kl = self._mixer
-            w = raw["rotor_speed_squared"]
-            w0, w1, w2, w3 = w[:, 0], w[:, 1], w[:, 2], w[:, 3]
-            thrust = kf * w0 + kf * w1 + kf * w2 + kf * w3
-            tx = 0.0 * w0 + kl * w1 + 0.0 * w2 + (-kl) * w3
-            ty = (-kl) * w0 + 0.0 * w1 + kl * w2 + 0.0 * w3
-            tz = km * w0 + (-km) * w1 + km * w2 + (-km) * w3
-            out = {"thrust": thrust, "torque": np.column_stack([tx, ty, tz]), "rotor_speed": raw["rotor_speed"]}
-        return {k: self._shaped(v) for k, v in out.items()}
+            inputs = self._inputs()
+            return {"thrust": inputs["thrust"], "torque": inputs["torque"], "rotor_speed": inputs["rotor_speed"]}
+        if self._passthrough:
+            return {"thrust": raw["thrust"], "torque": raw["torque"], "rotor_speed": raw["rotor_speed"]}
+        # (6) as the core computes it: m[i][0] w0 + m[i][1] w1 + m[i][2] w2 + m[i][3] w3
+        kf, km, kl = self._mixer
+        w = raw["rotor_speed_squared"]
+        w0, w1, w2, w3 = w[:, 0], w[:, 1], w[:, 2], w[:, 3]
+        thrust = kf * w0 + kf * w1 + kf * w2 + kf * w3
+        tx = 0.0 * w0 + kl * w1 + 0.0 * w2 + (-kl) * w3
+        ty = (-kl) * w0 + 0.0 * w1 + kl * w2 + 0.0 * w3
+        tz = km * w0 + (-km) * w1 + km * w2 + (-km) * w3
+        return {"thrust": thrust, "torque": np.column_stack([tx, ty, tz]), "rotor_speed": raw["rotor_speed"]}
 
     # --- stepping -------------------------------------------------------------------
     def reset(self, state: Any = None, rotor_speed: Any = None) -> None:
@@ -357,7 +369,9 @@ class Plant:
         s = None if state is None else rows("state", state, self._n, STATE_WIDTH)[0]
         w = None if rotor_speed is None else rows("rotor_speed", rotor_speed, self._n, ROTORS)[0]
         self._core.reset(s, w)
+        self._cache.clear()
         self._diverged_at = np.full(self._n, np.nan)
+        self._any_diverged = False
 
     def _check_command(self, command: Any) -> None:
         if not isinstance(command, Command):
@@ -423,14 +437,18 @@ class Plant:
             f = scalars("thrust", thrust, self._n)[0]
             tq = rows("torque", torque, self._n, 3)[0]
             self._core.step_wrench(f, tq, steps)
+        self._cache.clear()
         self._check_divergence()
 
     def _check_divergence(self) -> None:
         at = self._core.diverged()
+        if self._n == 1 and math.isnan(at[0]):
+            return
         new = ~np.isnan(at) & np.isnan(self._diverged_at)
         if not new.any():
             return
         self._diverged_at = at
+        self._any_diverged = True
         if self._on_divergence == "mark":
             return
         vehicles = np.flatnonzero(new)

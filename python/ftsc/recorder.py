@@ -101,8 +101,9 @@ class Recorder:
             raise ConfigError(f"n = {n!r}: the source has {len(self._scenarios)} vehicle(s)")
         self._n = len(self._scenarios)
         self._references: _References | None = None
-        self._rows: list[np.ndarray] = []
-        self._kept: list[np.ndarray] = []
+        self._rows: list[tuple[float, dict[str, np.ndarray], tuple[bool, bool]]] = []
+        self._kept: list[np.ndarray | None] = []
+        self._references_at: tuple[list[np.ndarray], list[np.ndarray]] = ([], [])
         self._t_last: float | None = None
 
     @property
@@ -120,6 +121,8 @@ class Recorder:
         return self._references.at(t)
 
     def _given(self, name: str, value: Any) -> np.ndarray:
+        if name == "state":
+            return rows(name, value, self._n, STATE_WIDTH)[0]
         width = _WIDTHS[name]
         if width == 1:
             return scalars(name, value, self._n)[0]
@@ -172,54 +175,45 @@ class Recorder:
             raise ConfigError("record(): give a plant or t=")
         if not np.isfinite(t) or (self._t_last is not None and not t > self._t_last):
             raise ConfigError(f"t = {t}: must be finite and after the previous row's t = {self._t_last}")
-        row = np.full((n, len(schema.COLUMNS)), np.nan)
-        row[:, _OFFSETS[_TIME]] = t
-
-        def put(name: str, value: Any) -> None:
-            at = _OFFSETS[name]
-            row[:, at : at + _WIDTHS[name]] = np.reshape(value, (n, _WIDTHS[name]))
-
-        # the state
-        if "state" in signals:
-            state = np.reshape(rows("state", signals.pop("state"), n, STATE_WIDTH)[0], (n, STATE_WIDTH))
-        elif plant is not None:
-            state = np.reshape(plant.state, (n, STATE_WIDTH))
-        else:
-            state = None
-        if state is not None:
-            at = 0
-            for name, width in _STATE:
-                put(name, state[:, at : at + width])
-                at += width
-        # what acts on the vehicles
+        # the row's signals as (n,) or (n, width) arrays, assembled in result()
+        row: dict[str, np.ndarray] = {}
         if plant is not None:
-            inputs = plant.inputs()
-            put("disturbance", inputs["disturbance"])
-            applied = plant.applied(command) if command is not None else inputs
+            row["state"] = plant._core.state()
+            inputs = plant._inputs()  # the plant's own arrays, never changed: no copies
+            row["disturbance"] = inputs["disturbance"]
+            applied = plant._applied(command.arrays()) if command is not None else inputs
             for name in _APPLIED:
-                put(name, applied[name])
-        elif command is not None:
-            raw = command.arrays()
-            for name in _APPLIED:
-                put(name, raw[name])
-        # the controller's signals
+                row[name] = applied[name]
         if command is not None:
             raw = command.arrays()
-            for name in _FROM_COMMAND:
-                put(name, raw[name])
-        # the reference
-        want_yaw = command is None and "attitude_ref" not in signals
-        if "position_ref" not in signals or want_yaw:
-            position_ref, yaw = self._reference(t)
-            put("position_ref", position_ref)
-            if want_yaw:
-                row[:, _OFFSETS["attitude_ref"] + 2] = yaw
+            for name in _FROM_COMMAND if plant is not None else _FROM_COMMAND + _APPLIED:
+                row[name] = raw[name]
         for name, value in signals.items():
-            put(name, self._given(name, value))
-        kept = np.ones(n, dtype=bool) if plant is None else ~np.reshape(plant.diverged, n)
-        self._rows.append(row)
-        self._kept.append(kept)
+            width = STATE_WIDTH if name == "state" else _WIDTHS[name]
+            got = self._given(name, value)
+            row[name] = got.reshape(n) if width == 1 else got.reshape(n, width).copy()
+        # the reference, sampled in result(), where neither given nor commanded
+        reference = "position_ref" not in row, "attitude_ref" not in row
+        self._rows.append((t, row, reference))
+        diverged = plant is not None and plant._any_diverged
+        self._kept.append(~np.reshape(plant.diverged, n) if diverged else None)
         self._t_last = t
+
+    def _sampled_references(self) -> tuple[np.ndarray, np.ndarray]:
+        """``P_d`` ``(rows, n, 3)`` and ``ψ_d`` ``(rows, n)`` at every recorded time
+        (NaN where the row did not ask for it), sampled once."""
+        done = len(self._references_at[0])
+        if done < len(self._rows):
+            pos, yaw = [], []
+            for t, _, (position, attitude) in self._rows[done:]:
+                if position or attitude:
+                    p, y = self._reference(t)
+                else:
+                    p, y = np.full((self._n, 3), np.nan), np.full(self._n, np.nan)
+                pos.append(p)
+                yaw.append(y)
+            self._references_at = (self._references_at[0] + pos, self._references_at[1] + yaw)
+        return np.array(self._references_at[0]), np.array(self._references_at[1])
 
     def _scenario_of(self, vehicle: int) -> Scenario:
         if self._plant is not None:
@@ -234,8 +228,24 @@ class Recorder:
         vehicle as diverged, ``success`` is False and ``message`` says when."""
         if not 0 <= vehicle < self._n:
             raise ConfigError(f"vehicle = {vehicle}: must be in [0, {self._n})")
-        kept = [r[vehicle] for r, k in zip(self._rows, self._kept) if k[vehicle]]
-        data = np.stack(kept) if kept else np.zeros((0, len(schema.COLUMNS)))
+        kept = np.array([True if k is None else k[vehicle] for k in self._kept], dtype=bool)
+        rows_kept = [r for r, k in zip(self._rows, kept) if k]
+        count = len(rows_kept)
+        data = np.full((count, len(schema.COLUMNS)), np.nan)
+        data[:, _OFFSETS[_TIME]] = [t for t, _, _ in rows_kept]
+        if count:
+            position_ref, yaw = self._sampled_references()
+            need = np.array([r for _, _, r in rows_kept], dtype=bool)
+            at = _OFFSETS["position_ref"]
+            data[need[:, 0], at : at + 3] = position_ref[kept][need[:, 0], vehicle]
+            data[need[:, 1], _OFFSETS["attitude_ref"] + 2] = yaw[kept][need[:, 1], vehicle]
+        for name in ("state", *_WIDTHS):
+            where = [k for k, (_, row, _) in enumerate(rows_kept) if name in row]
+            if not where:
+                continue
+            values = np.array([rows_kept[k][1][name] for k in where])[:, vehicle].reshape(len(where), -1)
+            at = _OFFSETS[_STATE[0][0]] if name == "state" else _OFFSETS[name]
+            data[where, at : at + values.shape[1]] = values
         signals = {
             name: data[:, _OFFSETS[name]] if w == 1 else data[:, _OFFSETS[name] : _OFFSETS[name] + w]
             for name, w in schema.SIGNALS
