@@ -50,9 +50,14 @@ pub struct ControllerStepperPy {
 #[pymethods]
 impl ControllerStepperPy {
     #[new]
-    fn new(scenarios_json: Vec<String>) -> PyResult<Self> {
+    #[pyo3(signature = (scenarios_json, threads = 1))]
+    fn new(scenarios_json: Vec<String>, threads: usize) -> PyResult<Self> {
         let scs = scenarios(scenarios_json)?;
-        Python::attach(|py| ControllerStepper::new(&scs).map(|inner| Self { inner }).map_err(|e| to_py_err(py, e)))
+        Python::attach(|py| {
+            let mut inner = ControllerStepper::new(&scs).map_err(|e| to_py_err(py, e))?;
+            inner.set_threads(threads).map_err(|e| to_py_err(py, e))?;
+            Ok(Self { inner })
+        })
     }
 
     #[getter]
@@ -125,10 +130,13 @@ fn inputs_to_dict(py: Python<'_>, i: Inputs, n: usize) -> PyResult<Bound<'_, PyD
 #[pymethods]
 impl PlantStepperPy {
     #[new]
-    fn new(scenarios_json: Vec<String>) -> PyResult<Self> {
+    #[pyo3(signature = (scenarios_json, threads = 1))]
+    fn new(scenarios_json: Vec<String>, threads: usize) -> PyResult<Self> {
         let scs = scenarios(scenarios_json)?;
         Python::attach(|py| {
-            PlantStepper::new(&scs).map(|p| Self { inner: Mutex::new(p) }).map_err(|e| to_py_err(py, e))
+            let mut inner = PlantStepper::new(&scs).map_err(|e| to_py_err(py, e))?;
+            inner.set_threads(threads).map_err(|e| to_py_err(py, e))?;
+            Ok(Self { inner: Mutex::new(inner) })
         })
     }
 

@@ -23,7 +23,9 @@ use crate::model::plant::{AttitudeTrig, Wrench};
 use crate::model::rotors::Rotors;
 use crate::numerics::lanes::F;
 use crate::scenario::{ControllerSpec, PlantModel, Scenario};
-use crate::stepping::lanes::{block_scenarios, check_array, check_scenarios, gather, n_blocks, scatter, BLOCK};
+use crate::stepping::lanes::{
+    block_scenarios, check_array, check_scenarios, gather, n_blocks, scatter, Threads, BLOCK,
+};
 
 /// Values per vehicle of a reference given by the caller: `x, y, z, ẋ, ẏ, ż,
 /// ẍ, ÿ, z̈, ψ, ψ̇, ψ̈` (m, m/s, m/s², rad, rad/s, rad/s²).
@@ -206,15 +208,67 @@ impl<const N: usize, L: ControlLaw<N>> Lanes<N, L> {
             out.write(b, &c);
         }
     }
+}
 
-    #[inline(always)]
-    fn step(&mut self, call: &Call, out: &mut Commands) {
+/// One step of blocks `b0..`, their commands in `out` (per block, in order).
+#[inline(always)]
+fn step_blocks<const N: usize, L: ControlLaw<N>>(
+    blocks: &mut [Block<N, L>],
+    b0: usize,
+    n: usize,
+    call: &Call,
+    out: &mut Vec<Control<N>>,
+) {
+    for (i, block) in blocks.iter_mut().enumerate() {
+        let b = b0 + i;
+        let reference = call.reference.map(|r| gather::<N, REFERENCE_WIDTH>(r, n, b));
+        let speeds = call.rotor_speed.map(|r| gather::<N, 4>(r, n, b));
+        out.push(block.step(call.t, call.interval, &gather(call.states, n, b), reference, speeds));
+    }
+}
+
+/// [`step_blocks`] compiled for the CPU's vector extensions where it has them
+/// (the same bits on every path, as in [`crate::simulation::dispatch`]).
+fn step_blocks_cpu<const N: usize, L: ControlLaw<N>>(
+    blocks: &mut [Block<N, L>],
+    b0: usize,
+    n: usize,
+    call: &Call,
+    out: &mut Vec<Control<N>>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2<const N: usize, L: ControlLaw<N>>(
+            blocks: &mut [Block<N, L>],
+            b0: usize,
+            n: usize,
+            call: &Call,
+            out: &mut Vec<Control<N>>,
+        ) {
+            step_blocks(blocks, b0, n, call, out)
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the features were just detected on this CPU
+            return unsafe { avx2(blocks, b0, n, call, out) };
+        }
+    }
+    step_blocks(blocks, b0, n, call, out)
+}
+
+impl<const N: usize, L: ControlLaw<N>> Lanes<N, L> {
+    fn step(&mut self, threads: &Threads, call: &Call, out: &mut Commands) {
         let n = out.n;
-        for (b, block) in self.blocks.iter_mut().enumerate() {
-            let reference = call.reference.map(|r| gather::<N, REFERENCE_WIDTH>(r, n, b));
-            let speeds = call.rotor_speed.map(|r| gather::<N, 4>(r, n, b));
-            let c = block.step(call.t, call.interval, &gather(call.states, n, b), reference, speeds);
-            out.write(b, &c);
+        let results: std::sync::Mutex<Vec<(usize, Vec<Control<N>>)>> = std::sync::Mutex::new(Vec::new());
+        threads.for_chunks(&mut self.blocks, |b0, chunk| {
+            let mut controls = Vec::with_capacity(chunk.len());
+            step_blocks_cpu(chunk, b0, n, call, &mut controls);
+            results.lock().unwrap_or_else(|e| e.into_inner()).push((b0, controls));
+        });
+        for (b0, controls) in results.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            for (i, c) in controls.iter().enumerate() {
+                out.write(b0 + i, c);
+            }
         }
     }
 }
@@ -276,6 +330,7 @@ pub struct ControllerStepper {
     t0: Option<f64>,
     t_last: Option<f64>,
     lags: bool,
+    threads: Threads,
 }
 
 impl ControllerStepper {
@@ -321,12 +376,20 @@ impl ControllerStepper {
             t0: None,
             t_last: None,
             lags: first.actuators.time_constant > 0.0,
+            threads: Threads::default(),
         })
     }
 
     /// Number of vehicles.
     pub fn n(&self) -> usize {
         self.n
+    }
+
+    /// Spreads the vehicles' blocks over `threads` threads (1: the caller's
+    /// thread, the default; 0: all cores). The results do not depend on it.
+    pub fn set_threads(&mut self, threads: usize) -> Result<()> {
+        self.threads = Threads::new(threads)?;
+        Ok(())
     }
 
     /// Whether the scenario's rotors lag (then the observers want the measured
@@ -394,7 +457,7 @@ impl ControllerStepper {
         let interval = self.t_last.map(|prev| self.interval(t - prev));
         let call = Call { t, interval, states, reference, rotor_speed };
         let mut out = Commands::new(self.n);
-        step_engine(&mut self.engine, &call, &mut out);
+        step_engine(&mut self.engine, &self.threads, &call, &mut out);
         if let Some(Interval::New(period)) = interval {
             self.last_period = Some(period);
         }
@@ -414,19 +477,6 @@ impl ControllerStepper {
     }
 }
 
-/// One step of every block, compiled for the CPU's vector extensions where it
-/// has them (the same bits on every path, as in [`crate::simulation::dispatch`]).
-fn step_engine(engine: &mut Engine, call: &Call, out: &mut Commands) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,fma")]
-        fn avx2(engine: &mut Engine, call: &Call, out: &mut Commands) {
-            each_engine!(engine, lanes => lanes.step(call, out))
-        }
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            // SAFETY: the features were just detected on this CPU
-            return unsafe { avx2(engine, call, out) };
-        }
-    }
-    each_engine!(engine, lanes => lanes.step(call, out))
+fn step_engine(engine: &mut Engine, threads: &Threads, call: &Call, out: &mut Commands) {
+    each_engine!(engine, lanes => lanes.step(threads, call, out))
 }

@@ -82,3 +82,55 @@ pub(crate) fn check_array(name: &str, values: &[f64], n: usize, width: usize) ->
     }
     Ok(())
 }
+
+/// How many threads the blocks of a step are spread over: `1` serial, `0` all
+/// cores (rayon's global pool), else a pool of that size. Blocks are
+/// independent, so the bits do not depend on it.
+#[derive(Clone, Debug)]
+pub(crate) struct Threads {
+    count: usize,
+    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
+}
+
+impl Default for Threads {
+    /// The caller's thread.
+    fn default() -> Self {
+        Self { count: 1, pool: None }
+    }
+}
+
+impl Threads {
+    pub(crate) fn new(count: usize) -> Result<Self> {
+        let pool = if count > 1 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(count)
+                .build()
+                .map_err(|e| Error::config("threads", count, format!("could not start the thread pool: {e}")))?;
+            Some(std::sync::Arc::new(pool))
+        } else {
+            None
+        };
+        Ok(Self { count, pool })
+    }
+
+    /// Runs `work(first block index, blocks)` over chunks of `blocks`.
+    pub(crate) fn for_chunks<T: Send>(&self, blocks: &mut [T], work: impl Fn(usize, &mut [T]) + Sync) {
+        use rayon::prelude::*;
+        let threads = match (self.count, &self.pool) {
+            (1, _) => 1,
+            (0, _) => rayon::current_num_threads(),
+            (_, Some(p)) => p.current_num_threads(),
+            _ => 1,
+        };
+        if threads <= 1 || blocks.len() < 2 {
+            return work(0, blocks);
+        }
+        // a few chunks per thread: even finishing without a chunk per block
+        let per = blocks.len().div_ceil(4 * threads).max(1);
+        let run = |blocks: &mut [T]| blocks.par_chunks_mut(per).enumerate().for_each(|(c, chunk)| work(c * per, chunk));
+        match &self.pool {
+            Some(pool) => pool.install(|| run(blocks)),
+            None => run(blocks),
+        }
+    }
+}

@@ -21,7 +21,9 @@ use crate::numerics::rk4::rk4_step_lanes;
 use crate::scenario::{PlantModel, Scenario};
 use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
 use crate::simulation::plant_side::{PlantSide, VehicleRates};
-use crate::stepping::lanes::{block_scenarios, check_array, check_scenarios, gather, n_blocks, scatter, BLOCK};
+use crate::stepping::lanes::{
+    block_scenarios, check_array, check_scenarios, gather, n_blocks, scatter, Threads, BLOCK,
+};
 
 /// Plant state (12) and rotor speeds (4).
 const NS: usize = NQ + 4;
@@ -242,6 +244,7 @@ pub struct PlantStepper {
     k: u64,
     samples: u64,
     scenarios: Vec<Scenario>,
+    threads: Threads,
 }
 
 impl PlantStepper {
@@ -272,6 +275,7 @@ impl PlantStepper {
             k: 0,
             samples: 0,
             scenarios: scenarios.to_vec(),
+            threads: Threads::default(),
         };
         out.reset(None, None)?;
         Ok(out)
@@ -279,6 +283,13 @@ impl PlantStepper {
 
     pub fn n(&self) -> usize {
         self.n
+    }
+
+    /// Spreads the vehicles' blocks over `threads` threads (1: the caller's
+    /// thread, the default; 0: all cores). The results do not depend on it.
+    pub fn set_threads(&mut self, threads: usize) -> Result<()> {
+        self.threads = Threads::new(threads)?;
+        Ok(())
     }
 
     /// The RK4 step (s).
@@ -371,7 +382,7 @@ impl PlantStepper {
             return Err(Error::config("duration", n_steps, "takes the plant's clock past 2^53 steps"));
         }
         let (k0, dt) = (self.k, self.dt);
-        step_engine(&mut self.engine, n, &command, k0, n_steps, dt);
+        step_engine(&mut self.engine, &self.threads, n, &command, k0, n_steps, dt);
         self.k += n_steps;
         self.samples += 1;
         Ok(())
@@ -438,17 +449,19 @@ pub struct Inputs {
     pub wind: Vec<f64>,
 }
 
-/// Sets each block's held command and integrates it.
+/// Sets each block's held command and integrates it (blocks `b0..`).
 #[inline(always)]
-fn step_lanes<const N: usize, P: Plant<N>>(
-    lanes: &mut Lanes<N, P>,
+fn step_blocks<const N: usize, P: Plant<N>>(
+    blocks: &mut [Block<N, P>],
+    b0: usize,
     n: usize,
     command: &PlantCommand,
     k0: u64,
     n_steps: u64,
     dt: f64,
 ) {
-    for (b, block) in lanes.blocks.iter_mut().enumerate() {
+    for (i, block) in blocks.iter_mut().enumerate() {
+        let b = b0 + i;
         match *command {
             PlantCommand::Exact { thrust, torque, rotor_speed_squared } => {
                 let [f]: [F<N>; 1] = gather(thrust, n, b);
@@ -475,18 +488,50 @@ fn step_lanes<const N: usize, P: Plant<N>>(
     }
 }
 
-/// [`step_lanes`] compiled for the CPU's vector extensions where it has them.
-fn step_engine(engine: &mut Engine, n: usize, command: &PlantCommand, k0: u64, n_steps: u64, dt: f64) {
+/// [`step_blocks`] compiled for the CPU's vector extensions where it has them
+/// (the same bits on every path, as in [`crate::simulation::dispatch`]).
+#[allow(clippy::too_many_arguments)]
+fn step_blocks_cpu<const N: usize, P: Plant<N>>(
+    blocks: &mut [Block<N, P>],
+    b0: usize,
+    n: usize,
+    command: &PlantCommand,
+    k0: u64,
+    n_steps: u64,
+    dt: f64,
+) {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx2,fma")]
-        fn avx2(engine: &mut Engine, n: usize, command: &PlantCommand, k0: u64, n_steps: u64, dt: f64) {
-            each_engine!(engine, lanes => step_lanes(lanes, n, command, k0, n_steps, dt))
+        fn avx2<const N: usize, P: Plant<N>>(
+            blocks: &mut [Block<N, P>],
+            b0: usize,
+            n: usize,
+            command: &PlantCommand,
+            k0: u64,
+            n_steps: u64,
+            dt: f64,
+        ) {
+            step_blocks(blocks, b0, n, command, k0, n_steps, dt)
         }
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             // SAFETY: the features were just detected on this CPU
-            return unsafe { avx2(engine, n, command, k0, n_steps, dt) };
+            return unsafe { avx2(blocks, b0, n, command, k0, n_steps, dt) };
         }
     }
-    each_engine!(engine, lanes => step_lanes(lanes, n, command, k0, n_steps, dt))
+    step_blocks(blocks, b0, n, command, k0, n_steps, dt)
+}
+
+fn step_engine(
+    engine: &mut Engine,
+    threads: &Threads,
+    n: usize,
+    command: &PlantCommand,
+    k0: u64,
+    n_steps: u64,
+    dt: f64,
+) {
+    each_engine!(engine, lanes => threads.for_chunks(&mut lanes.blocks, |b0, chunk| {
+        step_blocks_cpu(chunk, b0, n, command, k0, n_steps, dt)
+    }))
 }

@@ -184,6 +184,47 @@ fn n_vehicles_at_once_equal_single_vehicles() {
 }
 
 #[test]
+fn threads_do_not_change_the_bits() {
+    let base = rigid_windy_noisy();
+    let scs: Vec<Scenario> = (0..40)
+        .map(|i| {
+            let mut s = base.clone();
+            s.simulation.duration = 0.2;
+            s.simulation.seed = i;
+            s.plant.m = Some(0.6 + 0.002 * i as f64);
+            s
+        })
+        .collect();
+    let run = |threads: usize| {
+        let mut plant = PlantStepper::new(&scs).unwrap();
+        let mut ctrl = ControllerStepper::new(&scs).unwrap();
+        plant.set_threads(threads).unwrap();
+        ctrl.set_threads(threads).unwrap();
+        let init = ctrl.reset(0.0, &plant.state()).unwrap();
+        plant.reset(None, Some(&init.rotor_speed)).unwrap();
+        let mut out = vec![];
+        for j in 0..50 {
+            let c = ctrl.step(j as f64 * 0.004, &plant.measured(), None, Some(&plant.inputs().rotor_speed)).unwrap();
+            plant
+                .step(
+                    PlantCommand::Exact {
+                        thrust: &c.thrust,
+                        torque: &c.torque,
+                        rotor_speed_squared: &c.rotor_speed_squared,
+                    },
+                    4,
+                )
+                .unwrap();
+            out.push((c, plant.state()));
+        }
+        out
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(0));
+}
+
+#[test]
 fn bad_arguments_are_named_and_change_nothing() {
     let sc = sampled("case2-do", 500.0, 1.0);
     let mut plant = PlantStepper::new(std::slice::from_ref(&sc)).unwrap();
