@@ -20,14 +20,31 @@ from __future__ import annotations
 import ast
 import json
 import math
+import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from . import _core, schema
-from .errors import ConfigError
+from .errors import MESSAGE_LIMIT, ConfigError, quote, shorten
 
 __all__ = ["Distribution", "choice", "normal", "parse", "relative", "uniform", "vary_spec"]
+
+
+#: The longest string form :func:`parse` reads (a long ``choice([...])`` fits).
+MAX_SPEC_LENGTH = 100_000
+
+
+def _real(dist: str, name: str, x: Any) -> float:
+    """Parameter `name` of `dist` as a float: a real number (not a bool, not a
+    string), small enough for a float; NaN and infinities pass here and are
+    refused by :func:`vary_spec`, which says which parameter."""
+    if isinstance(x, bool) or not isinstance(x, numbers.Real):
+        raise ConfigError(f"{dist}({name} = {quote(x)}): must be a number")
+    try:
+        return float(x)
+    except OverflowError:
+        raise ConfigError(f"{dist}({name} = {quote(x)}): too large for a 64-bit float") from None
 
 
 def _num(x: float) -> str:
@@ -70,7 +87,7 @@ def uniform(low: float, high: float) -> Distribution:
     low, high : float
         The bounds; the core requires finite ``low < high``.
     """
-    return Distribution("uniform", (("low", float(low)), ("high", float(high))))
+    return Distribution("uniform", (("low", _real("uniform", "low", low)), ("high", _real("uniform", "high", high))))
 
 
 def normal(mean: float, sd: float, low: float | None = None, high: float | None = None) -> Distribution:
@@ -84,10 +101,18 @@ def normal(mean: float, sd: float, low: float | None = None, high: float | None 
         Truncation bounds; either may be omitted.
     """
 
-    def opt(x: float | None) -> float | None:
-        return None if x is None else float(x)
+    def opt(name: str, x: float | None) -> float | None:
+        return None if x is None else _real("normal", name, x)
 
-    return Distribution("normal", (("mean", float(mean)), ("sd", float(sd)), ("low", opt(low)), ("high", opt(high))))
+    return Distribution(
+        "normal",
+        (
+            ("mean", _real("normal", "mean", mean)),
+            ("sd", _real("normal", "sd", sd)),
+            ("low", opt("low", low)),
+            ("high", opt("high", high)),
+        ),
+    )
 
 
 def relative(fraction: float) -> Distribution:
@@ -98,7 +123,7 @@ def relative(fraction: float) -> Distribution:
     fraction : float
         The half-width, relative to the nominal value (``0 <= fraction < 1``).
     """
-    return Distribution("relative", (("fraction", float(fraction)),))
+    return Distribution("relative", (("fraction", _real("relative", "fraction", fraction)),))
 
 
 def choice(values: Sequence[float]) -> Distribution:
@@ -109,10 +134,19 @@ def choice(values: Sequence[float]) -> Distribution:
     values : sequence of float
         At least one value.
     """
-    return Distribution("choice", (("values", tuple(float(v) for v in values)),))
+    ordered = isinstance(values, Sequence) or (type(values).__module__ == "numpy" and hasattr(values, "tolist"))
+    if isinstance(values, (str, bytes, bytearray, Mapping)) or not ordered:
+        # a set has no order of its own: its draws would change with the hash seed
+        raise ConfigError(f"choice(values = {quote(values)}): must be an array of numbers, e.g. choice([5, 7, 9])")
+    items = values.tolist() if hasattr(values, "tolist") else list(values)
+    return Distribution("choice", (("values", tuple(_real("choice", f"values[{k}]", v) for k, v in enumerate(items))),))
 
 
 _FACTORIES = {"uniform": uniform, "normal": normal, "relative": relative, "choice": choice}
+
+
+class _Unknown(Exception):
+    """A distribution name :func:`parse` does not know."""
 
 
 def parse(field: str, spec: Any) -> Distribution:
@@ -135,6 +169,9 @@ def parse(field: str, spec: Any) -> Distribution:
     """
     if isinstance(spec, Distribution):
         return spec
+    field = shorten(str(field))
+    if isinstance(spec, str) and len(spec) > MAX_SPEC_LENGTH:
+        raise ConfigError(f"{field} = {quote(spec)}: longer than {MAX_SPEC_LENGTH} characters")
     try:
         if isinstance(spec, str):
             call = ast.parse(spec.replace("±", "").strip(), mode="eval").body
@@ -149,15 +186,21 @@ def parse(field: str, spec: Any) -> Distribution:
             args = []
         else:
             raise ValueError(f"a {type(spec).__name__}")
-        if name not in _FACTORIES:
-            raise ConfigError(f"{field} = {spec!r}: unknown distribution {name!r}; use one of {', '.join(_FACTORIES)}")
+        if not isinstance(name, str) or name not in _FACTORIES:
+            raise _Unknown(name)
         return _FACTORIES[name](*args, **kwargs)
-    except ConfigError:
-        raise
-    except (ValueError, TypeError, SyntaxError) as e:
+    except _Unknown as e:
+        name = e.args[0]
         raise ConfigError(
-            f"{field} = {spec!r}: not a distribution ({e}); write uniform(low, high), normal(mean, sd[, low, high]), "
-            "relative(fraction) or choice([v1, v2, ...])"
+            f"{field} = {quote(spec)}: unknown distribution {quote(name)}; use one of {', '.join(_FACTORIES)}"
+        ) from None
+    except ConfigError as e:
+        raise ConfigError(f"{field} = {quote(spec)}: {e}") from None
+    except (ValueError, TypeError, SyntaxError, ArithmeticError, RecursionError, MemoryError) as e:
+        why = "nested too deeply" if isinstance(e, (RecursionError, MemoryError)) else shorten(str(e))
+        raise ConfigError(
+            f"{field} = {quote(spec)}: not a distribution ({why}); write uniform(low, high), "
+            "normal(mean, sd[, low, high]), relative(fraction) or choice([v1, v2, ...])"
         ) from None
 
 
@@ -174,7 +217,7 @@ def _nominal(scenario: Any, path: str) -> Any:
 
 
 def _check_path(scenario: Any, path: str) -> None:
-    field = f"montecarlo.vary.{path}"
+    field = shorten(f"montecarlo.vary.{path}")
     try:
         nominal = _nominal(scenario, path)
     except (KeyError, IndexError, ValueError, TypeError):
@@ -185,7 +228,7 @@ def _check_path(scenario: Any, path: str) -> None:
         raise ConfigError(f"{field}: no such field") from None
     if isinstance(nominal, bool) or not isinstance(nominal, (int, float)):
         raise ConfigError(
-            f"{field}: {path} = {nominal!r} is not a number; "
+            f"{field}: {shorten(path)} = {quote(nominal)} is not a number; "
             "vary numeric fields only (arrays by index, e.g. initial.position.0)"
         )
 
@@ -214,15 +257,20 @@ def vary_spec(scenario: Any, vary: Mapping[str, Any]) -> list[dict[str, Any]]:
         (``montecarlo.vary.vehicle.m = uniform(2, 1): uniform(low, high) needs finite low < high``).
     """
     if not isinstance(vary, Mapping):
-        raise ConfigError(f"montecarlo.vary = {vary!r}: must be a table of field path → distribution")
+        raise ConfigError(f"montecarlo.vary = {quote(vary)}: must be a table of field path → distribution")
     out = []
     for path, spec in vary.items():
-        field = f"montecarlo.vary.{path}"
+        if not isinstance(path, str):
+            raise ConfigError(f"montecarlo.vary: key {quote(path)}: a field path must be a string, e.g. 'plant.m'")
+        field = shorten(f"montecarlo.vary.{path}")
         d = parse(field, spec)
-        _check_path(scenario, str(path))
+        _check_path(scenario, path)
         if not all(math.isfinite(v) for v in _numbers(d)):
             # JSON, the core's input, has no NaN or infinity: say so before encoding
-            raise ConfigError(f"{field} = {d}: the parameters must be finite numbers")
-        out.append({"path": str(path), "dist": d.spec()})
-    _core.check_vary(scenario.to_json(), json.dumps(out))
+            raise ConfigError(f"{field} = {shorten(str(d))}: the parameters must be finite numbers")
+        out.append({"path": path, "dist": d.spec()})
+    try:
+        _core.check_vary(scenario.to_json(), json.dumps(out))
+    except ConfigError as e:
+        raise ConfigError(shorten(str(e), MESSAGE_LIMIT)) from None
     return out

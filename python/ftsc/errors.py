@@ -2,7 +2,41 @@
 
 from __future__ import annotations
 
+import reprlib
 from typing import Any
+
+#: The longest a value is quoted in a message (characters, "…" included).
+QUOTE_LIMIT = 200
+#: The longest a whole message gets (the core's too): beyond it the middle goes.
+MESSAGE_LIMIT = 1000
+
+_REPR = reprlib.Repr()
+_REPR.maxstring = _REPR.maxother = _REPR.maxlong = QUOTE_LIMIT - 20
+_REPR.maxlist = _REPR.maxtuple = _REPR.maxset = _REPR.maxfrozenset = _REPR.maxdeque = _REPR.maxarray = 12
+_REPR.maxdict = 6
+_REPR.maxlevel = 4
+_REPR.fillvalue = "…"  # Python >= 3.11; "..." before
+
+
+def quote(value: Any) -> str:
+    """`value` as messages show it: its ``repr`` cut to :data:`QUOTE_LIMIT`
+    characters (long strings, long or deep lists and big numbers elided with
+    "…"), so an error about a 10 MB value stays one readable line."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 512:
+        return f"<an integer of about {int(value.bit_length() * 0.30103) + 1} digits>"
+    try:
+        text = _REPR.repr(value)
+    except Exception:  # a repr that fails, or recursion in a user's type
+        text = f"<{type(value).__name__}>"
+    return shorten(" ".join(text.split()) if "\n" in text else text)
+
+
+def shorten(text: str, limit: int = QUOTE_LIMIT) -> str:
+    """`text` with its middle replaced by "…" when it is longer than `limit`."""
+    if len(text) <= limit:
+        return text
+    head = (limit - 1) * 2 // 3
+    return text[:head] + "…" + text[len(text) - (limit - 1 - head) :]
 
 
 class FtscError(Exception):
@@ -15,6 +49,13 @@ class ConfigError(FtscError, ValueError):
     The message names the field path, the value and the rule, e.g.
     ``controller.position.p = 6: p and r must be odd integers with p > r > 0``.
     """
+
+
+class FileFormatError(ConfigError):
+    """A file that :func:`ftsc.load` or :func:`ftsc.load_montecarlo` cannot take:
+    unreadable, not the format its name says, or inconsistent (an array of the
+    wrong shape, a missing column, metadata that does not parse). The message
+    names the file and what is wrong with it."""
 
 
 class DivergenceError(FtscError, RuntimeError):

@@ -3,10 +3,11 @@ executor — local threads, a ``ProcessPoolExecutor``, or a Dask cluster's
 ``client.get_executor()`` — by the Rust core (rayon, GIL released).
 
 :func:`monte_carlo` is a sequence of named steps: resolve the inputs
-(:func:`_resolve_inputs`), plan the kept trajectories and check their memory
-(:func:`_plan_trajectories`), plan the chunks (:func:`_plan_chunks`), run them on
-an executor (:func:`_run_chunks`, the one loop, which a local batch runs on its
-own thread pool) and assemble the table (:func:`_assemble`).
+(:func:`_resolve_inputs`), plan what is kept and check that the table, the
+trajectories and the chunks in flight fit in memory (:func:`_plan`), run the
+chunks on an executor, a bounded number at a time (:func:`_run_chunks`, the one
+loop, which a local batch runs on its own thread pool), copying each into the
+batch's arrays as it finishes (:class:`_Collector`), and assemble the table.
 
 Run ``i`` draws its values from a counter-based generator keyed by ``(seed, i)``
 (docs/semantics.md §22), so a batch is bit-identical whatever the thread count,
@@ -22,6 +23,7 @@ import json
 import math
 import os
 import sys
+import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -30,9 +32,9 @@ import numpy as np
 
 from . import _core, schema
 from .distributions import vary_spec
-from .errors import ConfigError
+from .errors import ConfigError, quote
 from .montecarlo_result import METRIC_COLUMNS, MonteCarloResult
-from .scenario import Scenario, ScenarioLike, as_scenario
+from .scenario import N_LIMIT, SEED_LIMIT, Scenario, ScenarioLike, as_scenario, count
 
 __all__ = ["monte_carlo", "run_chunk"]
 
@@ -102,100 +104,314 @@ def _resolve_inputs(
     """The arguments, falling back on the scenario's ``[montecarlo]`` table, checked."""
     sc = as_scenario(scenario)
     table = sc.montecarlo
-    n = int(table.get("n", 0) if n is None else n)
-    seed = int(table.get("seed", 0) if seed is None else seed)
-    if n < 0:
-        raise ConfigError(f"n = {n}: the number of runs must be >= 0")
-    if not 0 <= seed < 2**64:
-        raise ConfigError(f"seed = {seed}: must be an integer in [0, 2^64)")
+    if n is None and "n" not in table:
+        raise ConfigError(
+            f"n: how many runs? give n (ftsc montecarlo --n N), or an n in the [montecarlo] table of {sc.name!r}"
+        )
+    n = count("n", table["n"] if n is None else n, 0, N_LIMIT, " (the number of runs)")
+    seed = count("seed", table.get("seed", 0) if seed is None else seed, 0, SEED_LIMIT)
     spec = vary_spec(sc, table.get("vary", {}) if vary is None else vary)
-    if threads is not None and threads < 0:
-        raise ConfigError(f"threads = {threads}: must be >= 1 (or None for all cores)")
+    if threads is not None:
+        threads = count("threads", threads, 0, None, " (0 or None: all cores)")
     # threads per chunk: locally all cores by default; on an executor one per task
-    threads = (0 if local else 1) if threads is None else int(threads)
+    threads = (0 if local else 1) if threads is None else threads
     return _Inputs(sc, n, seed, spec, json.dumps(spec), threads)
 
 
-def _plan_trajectories(
-    inputs: _Inputs,
-    metrics_only: bool,
-    record_every: int,
-    signals: Sequence[str] | None,
-    max_memory: int,
-) -> tuple[list[str], int]:
-    """The signals to keep and the decimation (none and 0 for a metrics-only batch),
-    after checking that ``n`` runs of them fit in `max_memory` bytes."""
+@dataclass(frozen=True)
+class _Plan:
+    """How a batch runs and what it keeps: the signals (none for metrics only),
+    the decimation of the recorded rows (0: metrics only), the rows kept per run,
+    the chunk size and how many chunks may be in flight at once."""
+
+    keep: list[str]
+    every: int
+    rows: int
+    chunk_size: int
+    in_flight: int
+
+
+def _signals(metrics_only: bool, record_every: Any, signals: Sequence[str] | None) -> tuple[list[str], int]:
+    """The signals to keep (time first) and the decimation; none and 0 for a
+    metrics-only batch."""
     if metrics_only:
         return [], 0
+    every = count("record_every", record_every, 1)
     names = [s for s, _ in schema.SIGNALS]
+    if isinstance(signals, str) or (signals is not None and not isinstance(signals, Sequence)):
+        raise ConfigError(f"signals = {quote(signals)}: must be a list of signal names ({', '.join(names)})")
     keep = list(signals) if signals is not None else names
     for s in keep:
         if s not in names:
-            raise ConfigError(f"signals: unknown signal {s!r} (choose from {', '.join(names)})")
+            raise ConfigError(f"signals: unknown signal {quote(s)} (choose from {', '.join(names)})")
     time = names[0]
     if time not in keep:
         keep.insert(0, time)
-    if record_every < 1:
-        raise ConfigError(f"record_every = {record_every}: must be >= 1")
-    every = int(record_every)
-    rows = (_core.record_rows(inputs.scenario.to_json()) - 1) // every + 1
-    width = sum(w for s, w in schema.SIGNALS if s in keep)
-    need = inputs.n * rows * width * 8
-    if need > max_memory:
-        raise ConfigError(
-            f"trajectories of {inputs.n} runs × {rows} samples × {width} values need {need / 2**30:.2f} GiB "
-            f"(max_memory = {max_memory / 2**30:.2f} GiB): raise record_every, keep fewer signals, "
-            "or use metrics_only=True"
-        )
     return keep, every
 
 
-def _plan_chunks(n: int, chunk_size: int | None, local: bool, workers: int) -> list[tuple[int, int]]:
-    """The run ranges ``(start, stop)`` of the chunks."""
+def _plan(
+    inputs: _Inputs,
+    metrics_only: bool,
+    record_every: Any,
+    signals: Sequence[str] | None,
+    chunk_size: Any,
+    local: bool,
+    workers: int,
+    max_memory: Any,
+) -> _Plan:
+    """The batch's :class:`_Plan`, after checking that it fits in `max_memory`
+    bytes: the run table (every metric per channel, the sampled values, the
+    statuses), the kept trajectories (filled in place as chunks finish, so they
+    are held once) and the chunks in flight, each as the core returns it (with
+    trajectories, every column of every kept row, and the core's copy while it
+    hands them over)."""
+    keep, every = _signals(metrics_only, record_every, signals)
+    limit = count("max_memory", max_memory, 0, None, " (bytes)")
+    n, in_flight = inputs.n, 2 * max(1, workers)
+    rows = (_core.record_rows(inputs.scenario.to_json()) - 1) // every + 1 if keep else 0
+    width = sum(w for s, w in schema.SIGNALS if s in keep)
+    time_width = schema.SIGNALS[0][1]
+    per_run_chunk = 8 * (len(METRIC_COLUMNS) + len(inputs.vary)) + 1 + 8 + 2 * 8 * rows * len(schema.COLUMNS)
     if chunk_size is None:
-        # whole blocks of 8 runs (the vector path). Locally a chunk costs ~0.2 ms
-        # against ~25 ms per block, and the workers finish up to a chunk apart, so
-        # chunks are small: about 64 per worker, at most 32 blocks. An executor's
-        # tasks cost more to ship: about 20 chunks in all, as many as 256 blocks.
-        block = schema.BLOCK
-        if local:
-            chunk_size = block * max(1, min(32, math.ceil(n / (block * 64 * workers))))
+        chunk_size = _default_chunk_size(n, local, workers)
+        if keep:
+            # with trajectories, chunks small enough that those in flight take at most a quarter
+            chunk_size = max(1, min(chunk_size, limit // 4 // (in_flight * per_run_chunk)))
+    else:
+        chunk_size = count("chunk_size", chunk_size, 1)
+    # the table: metrics, sampled values and status codes as collected, then the run
+    # index, the status names and the (empty) messages of the assembled table
+    status_chars = max(len(st) for st in schema.STATUS)
+    per_run_table = 8 * (len(METRIC_COLUMNS) + len(inputs.vary)) + 1 + 8 + 4 * status_chars + 4 + 8
+    table = n * per_run_table
+    traj = n * rows * (width - time_width) * 8 + rows * time_width * 8 if keep else 0
+    chunks = min(in_flight, math.ceil(n / chunk_size)) * min(chunk_size, n) * per_run_chunk
+    need = table + traj + chunks
+    if need > limit:
+        size = _size
+        parts = f"the run table {size(table)}"
+        if keep:
+            parts = (
+                f"trajectories of {n} runs × {rows} samples × {width} values need {size(traj)}, "
+                f"{parts}, the chunks in flight {size(chunks)}"
+            )
+            fix = "raise record_every, keep fewer signals, use metrics_only=True or raise max_memory"
         else:
-            chunk_size = block * max(1, min(256, math.ceil(n / (block * 20))))
-    if chunk_size < 1:
-        raise ConfigError(f"chunk_size = {chunk_size}: must be >= 1")
-    return [(s, min(s + chunk_size, n)) for s in range(0, n, chunk_size)]
+            parts = f"a batch of {n} runs needs {parts} ({per_run_table} bytes a run) and {size(chunks)} in flight"
+            fix = "run fewer runs or raise max_memory"
+        raise ConfigError(f"{parts}: {size(need)} in all (max_memory = {size(limit)}): {fix}")
+    return _Plan(keep, every, rows, chunk_size, in_flight)
+
+
+def _size(n: float) -> str:
+    """A byte count for people: ``"437 B"``, ``"1.5 GiB"``, ``"407 TiB"``."""
+    for k, unit in reversed(list(enumerate(("B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB")))[1:]):
+        if n >= 1024**k:
+            return f"{n / 1024**k:.3g} {unit}"
+    return f"{int(n)} B"
+
+
+def _default_chunk_size(n: int, local: bool, workers: int) -> int:
+    # whole blocks of 8 runs (the vector path). Locally a chunk costs ~0.2 ms
+    # against ~25 ms per block, and the workers finish up to a chunk apart, so
+    # chunks are small: about 64 per worker, at most 32 blocks. An executor's
+    # tasks cost more to ship: about 20 chunks in all, as many as 256 blocks.
+    block = schema.BLOCK
+    if local:
+        return block * max(1, min(32, math.ceil(n / (block * 64 * workers))))
+    return block * max(1, min(256, math.ceil(n / (block * 20))))
+
+
+def _plan_chunks(n: int, chunk_size: int) -> Iterator[tuple[int, int]]:
+    """The run ranges ``(start, stop)`` of the chunks, made as they are submitted."""
+    return ((s, min(s + chunk_size, n)) for s in range(0, n, chunk_size))
+
+
+def _interactive() -> bool:
+    """A terminal or a Jupyter kernel (where stderr is no terminal but shows)."""
+    if "ipykernel.zmqshell" in sys.modules or "IPython.utils._process_emscripten" in sys.modules:
+        return True
+    stream = sys.stderr
+    try:
+        return stream is not None and stream.isatty()
+    except (AttributeError, ValueError):  # replaced or closed
+        return False
 
 
 def _progress(total: int, enabled: bool):
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:  # pragma: no cover
+    """A progress bar (tqdm.auto: a widget in Jupyter, text on a terminal), or None
+    when `enabled` is false or nobody is looking (stderr redirected). In Jupyter
+    without ipywidgets it is the text bar, without tqdm's warning about it."""
+    if not (enabled and _interactive()):
         return None
-    if not (enabled and sys.stderr.isatty()):
-        return None
-    return tqdm(total=total, unit="run", desc="monte carlo", smoothing=0.1)
+    with warnings.catch_warnings():
+        # tqdm.auto warns "IProgress not found" where ipywidgets is missing, then
+        # falls back on the text bar, which is what we want
+        warnings.simplefilter("ignore")
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:  # pragma: no cover
+            return None
+        try:
+            return tqdm(total=total, unit="run", desc="monte carlo", smoothing=0.1)
+        except ImportError:  # pragma: no cover - a notebook tqdm whose widgets are broken
+            from tqdm.std import tqdm as text
+
+            return text(total=total, unit="run", desc="monte carlo", smoothing=0.1)
 
 
-def _run_chunks(executor: cf.Executor, tasks: list[tuple[Any, ...]], bar: Any) -> tuple[list[dict[str, Any]], bool]:
-    """Submits one :func:`run_chunk` per task and collects the chunks as they
-    finish. Ctrl-C cancels the chunks not started and returns what finished, with
-    ``partial = True``."""
-    done: list[dict[str, Any]] = []
-    futures: list[cf.Future] = []
+def _executor_workers(executor: cf.Executor) -> int:
+    """How many chunks `executor` runs at once: a ``concurrent.futures`` pool's
+    workers, a Dask executor's threads over its workers, else the cores here."""
+    count = getattr(executor, "_max_workers", None)
+    if isinstance(count, int) and count > 0:
+        return count
+    client = getattr(executor, "_client", None)
+    if client is not None:
+        with contextlib.suppress(Exception):
+            return max(1, sum(client.nthreads().values()))
+    return os.cpu_count() or 1
+
+
+class _Collector:
+    """The batch's arrays, preallocated and filled in place as chunks finish (so a
+    chunk is dropped as soon as it is copied, and nothing is concatenated): the
+    metrics (one contiguous row per table column), the sampled values, the
+    status codes, the messages and the kept trajectories."""
+
+    def __init__(self, inputs: _Inputs, plan: _Plan):
+        n = inputs.n
+        self.n = n
+        self.metrics = np.empty((len(METRIC_COLUMNS), n))
+        self.values = np.empty((len(inputs.vary), n))
+        self.codes = np.empty(n, dtype=np.uint8)
+        self.messages: dict[int, list[str]] = {}
+        self.ranges: dict[int, int] = {}  # start → stop of each chunk collected
+        self.rows = plan.rows
+        self.signals: dict[str, np.ndarray] = {}
+        self.columns: dict[str, tuple[int, int]] = {}
+        col = 0
+        for name, width in schema.SIGNALS:
+            if name in plan.keep:
+                self.columns[name] = (col, width)
+                if name != schema.SIGNALS[0][0]:
+                    shape = (n, plan.rows) if width == 1 else (n, plan.rows, width)
+                    self.signals[name] = np.empty(shape)
+            col += width
+        self.time: np.ndarray | None = None
+        self.time_run = n  # the run whose time axis `time` is (n: none yet)
+        self.time_finite = False
+
+    def add(self, out: dict[str, Any]) -> None:
+        """Copies one chunk in; it counts once the copy is complete (a Ctrl-C in the
+        middle leaves it uncounted, to be copied again)."""
+        start = int(out["start"])
+        m = len(out["status"])
+        stop = start + m
+        self.metrics[:, start:stop] = np.asarray(out["metrics"]).reshape(m, len(METRIC_COLUMNS)).T
+        self.values[:, start:stop] = np.asarray(out["values"]).reshape(m, -1).T
+        self.codes[start:stop] = out["status"]
+        if self.columns:
+            self._add_trajectories(start, np.asarray(out["trajectories"]))
+        self.messages[start] = list(out["messages"])
+        self.ranges[start] = stop
+
+    def _add_trajectories(self, start: int, data: np.ndarray) -> None:
+        m = data.shape[0]
+        if data.shape[1] == 0:  # no run of the chunk finished: nothing recorded
+            data = np.full((m, self.rows, len(schema.COLUMNS)), np.nan)
+        elif data.shape[1] != self.rows:
+            raise ConfigError(
+                f"trajectories need the same number of samples in every run ({self.rows} for the scenario, "
+                f"{data.shape[1]} in runs from {start} on): do not vary simulation.dt, simulation.duration or "
+                "simulation.record_every"
+            )
+        for name, (col, width) in self.columns.items():
+            if name in self.signals:
+                self.signals[name][start : start + m] = data[:, :, col] if width == 1 else data[:, :, col : col + width]
+        # one time axis: the first finished run's (a failed run's samples are NaN),
+        # else the first run's
+        col = self.columns[schema.SIGNALS[0][0]][0]
+        finite = np.flatnonzero(np.isfinite(data[:, :, col]).all(axis=1))
+        k = int(finite[0]) if len(finite) else 0
+        if (bool(len(finite)), -(start + k)) > (self.time_finite, -self.time_run):
+            self.time = data[k, :, col].copy()
+            self.time_run, self.time_finite = start + k, bool(len(finite))
+
+    def result(self, inputs: _Inputs, partial: bool) -> MonteCarloResult:
+        """The collected chunks, in run order, as one :class:`MonteCarloResult`."""
+        starts = sorted(self.ranges)
+        whole = sum(self.ranges[s] - s for s in starts) == self.n
+        if whole:
+            run = np.arange(self.n, dtype=np.int64)
+            metrics, values, codes = self.metrics, self.values, self.codes
+        else:
+            run = np.concatenate([np.arange(s, self.ranges[s], dtype=np.int64) for s in starts] or [[]]).astype(
+                np.int64
+            )
+            metrics, values, codes = self.metrics[:, run], self.values[:, run], self.codes[run]
+        table: dict[str, np.ndarray] = {"run": run}
+        for j, v in enumerate(inputs.vary):
+            table[v["path"]] = values[j]
+        # the core reports a status by its code, the index into schema.STATUS
+        table["status"] = np.array(schema.STATUS, dtype=str)[codes] if len(codes) else np.zeros(0, dtype=str)
+        table["message"] = np.array([m for s in starts for m in self.messages[s]], dtype=str)
+        for k, col in enumerate(METRIC_COLUMNS):
+            table[col] = metrics[k]
+        trajectories = None
+        if self.columns:
+            time = schema.SIGNALS[0][0]
+            trajectories = {}
+            for name in self.columns:
+                if name == time:
+                    rows = self.rows if len(run) else 0
+                    t = self.time if self.time is not None else np.full(rows, np.nan)
+                    trajectories[name] = t if len(run) else np.zeros((0, 0))
+                else:
+                    trajectories[name] = self.signals[name] if whole else self.signals[name][run]
+        return MonteCarloResult(table, inputs.scenario, inputs.vary, inputs.seed, inputs.n, partial, trajectories)
+
+
+def _run_chunks(
+    executor: cf.Executor, tasks: Iterator[tuple[Any, ...]], in_flight: int, collect: Any, bar: Any
+) -> bool:
+    """Runs one :func:`run_chunk` per task, at most `in_flight` at a time (a new
+    one as one finishes), and hands each finished chunk to `collect`. Returns
+    whether the batch was stopped: on Ctrl-C (in this thread, or a chunk the core
+    stopped) every chunk that finished is still collected, those not started are
+    cancelled and those running are dropped."""
+    waiting: set[cf.Future] = set()  # submitted, not yet collected
+    tasks = iter(tasks)
     try:
-        for args in tasks:
-            futures.append(executor.submit(run_chunk, *args))
-        for fut in cf.as_completed(futures):
-            out = fut.result()
-            done.append(out)
-            if bar is not None:
-                bar.update(len(out["status"]))
+        more = True
+        while True:
+            while more and len(waiting) < in_flight:
+                args = next(tasks, None)
+                if args is None:
+                    more = False
+                else:
+                    waiting.add(executor.submit(run_chunk, *args))
+            if not waiting:
+                return False
+            finished, _ = cf.wait(waiting, return_when=cf.FIRST_COMPLETED)
+            for fut in finished:
+                out = fut.result()  # a chunk the core stopped raises KeyboardInterrupt here
+                collect(out)
+                waiting.discard(fut)
+                if bar is not None:
+                    bar.update(len(out["status"]))
     except KeyboardInterrupt:
-        for fut in futures:
+        for fut in waiting:
+            if fut.done() and not fut.cancelled() and fut.exception() is None:
+                collect(fut.result())
+            else:
+                fut.cancel()
+        return True
+    except BaseException:
+        for fut in waiting:
             fut.cancel()
-        return done, True
-    return done, False
+        raise
 
 
 @contextlib.contextmanager
@@ -209,44 +425,6 @@ def _local_executor(workers: int) -> Iterator[cf.Executor]:
         # after Ctrl-C the chunks not started are dropped; running ones finish in
         # the background and are not waited for
         pool.shutdown(wait=False, cancel_futures=True)
-
-
-def _assemble(chunks: list[dict[str, Any]], inputs: _Inputs, partial: bool, keep: list[str]) -> MonteCarloResult:
-    """The chunks, in run order, as one :class:`MonteCarloResult`."""
-    chunks = sorted(chunks, key=lambda c: c["start"])
-    vary = inputs.vary
-    n_metrics = len(schema.METRICS)
-    runs = [np.arange(c["start"], c["start"] + len(c["status"]), dtype=np.int64) for c in chunks]
-    run = np.concatenate(runs) if runs else np.zeros(0, dtype=np.int64)
-    values = np.concatenate([c["values"] for c in chunks]) if chunks else np.zeros((0, len(vary)))
-    codes = np.concatenate([c["status"] for c in chunks]) if chunks else np.zeros(0, dtype=np.uint8)
-    metrics = (
-        np.concatenate([c["metrics"] for c in chunks]) if chunks else np.zeros((0, n_metrics, len(schema.CHANNELS)))
-    )
-    table: dict[str, np.ndarray] = {"run": run}
-    for j, v in enumerate(vary):
-        table[v["path"]] = values[:, j]
-    # the core reports a status by its code, the index into schema.STATUS
-    table["status"] = np.array(schema.STATUS, dtype=str)[codes] if len(codes) else np.zeros(0, dtype=str)
-    table["message"] = np.array([m for c in chunks for m in c["messages"]], dtype=str)
-    flat = metrics.reshape(len(run), len(METRIC_COLUMNS))
-    for k, col in enumerate(METRIC_COLUMNS):
-        table[col] = flat[:, k].copy()
-    trajectories = None
-    if keep:
-        shape = (0, 0, len(schema.COLUMNS))
-        data = np.concatenate([c["trajectories"] for c in chunks]) if chunks else np.zeros(shape)
-        trajectories, col = {}, 0
-        for name, width in schema.SIGNALS:
-            if name in keep:
-                trajectories[name] = data[:, :, col] if width == 1 else data[:, :, col : col + width]
-            col += width
-        time = schema.SIGNALS[0][0]
-        if len(trajectories[time]):
-            # one time axis: a finished run's (a failed run's samples are NaN)
-            ok = table["status"] == schema.OK
-            trajectories[time] = trajectories[time][np.argmax(ok)] if ok.any() else trajectories[time][0]
-    return MonteCarloResult(table, inputs.scenario, vary, inputs.seed, inputs.n, partial, trajectories)
 
 
 # --- the batch -------------------------------------------------------------------------------
@@ -272,7 +450,7 @@ def monte_carlo(
         Anything :func:`ftsc.simulate` takes; its ``[montecarlo]`` table gives the
         defaults of `n`, `seed` and `vary`.
     n : int, optional
-        Number of runs.
+        Number of runs (default: the table's; one of the two is needed).
     seed : int, optional
         Batch seed, in ``[0, 2^64)`` (default: the table's, else 0).
     vary : mapping, optional
@@ -291,7 +469,8 @@ def monte_carlo(
     chunk_size : int, optional
         Runs per chunk (progress and Ctrl-C act between chunks).
     progress : bool
-        Show a progress bar (with tqdm, on a terminal).
+        Show a progress bar (tqdm: a widget in Jupyter with ipywidgets, else text;
+        only on a terminal or in a notebook).
     metrics_only : bool
         False keeps every `record_every`-th recorded sample of the chosen
         `signals` (default: all) per run, in ``trajectories``.
@@ -300,35 +479,43 @@ def monte_carlo(
     signals : sequence of str, optional
         Names of :data:`ftsc.SIGNALS` to keep.
     max_memory : int
-        Bytes the kept trajectories may take; checked before anything runs.
+        Bytes the batch may take: the run table, the kept trajectories and the
+        chunks in flight (messages of runs that did not finish come on top);
+        checked before anything runs.
 
     Returns
     -------
     MonteCarloResult
-        One row per finished run. Ctrl-C stops at the next chunk and returns the
-        finished runs with ``partial = True``.
+        One row per finished run. Ctrl-C stops the batch: no chunk is started
+        after it, and every run of the chunks that had finished comes back, with
+        ``partial = True`` (chunks still running are dropped).
 
     Raises
     ------
     ConfigError
-        For bad arguments, an unknown or non-numeric varied field, a distribution
-        that does not parse or whose parameters are invalid, or trajectories that
-        would not fit in `max_memory`.
+        For bad arguments (``n``, ``seed``, ``threads``, ``chunk_size``,
+        ``record_every`` must be whole numbers), no ``n`` given or in the table,
+        an unknown or non-numeric varied field, a distribution that does not parse
+        or whose parameters are invalid, or a batch that would not fit in
+        `max_memory`.
     """
     local = executor is None
     inputs = _resolve_inputs(scenario, n, seed, vary, threads, local)
-    keep, every = _plan_trajectories(inputs, metrics_only, record_every, signals, max_memory)
-    workers = inputs.threads or os.cpu_count() or 1
-    chunks = _plan_chunks(inputs.n, chunk_size, local, workers)
+    workers = (inputs.threads or os.cpu_count() or 1) if local else _executor_workers(executor)
+    plan = _plan(inputs, metrics_only, record_every, signals, chunk_size, local, workers, max_memory)
     # locally every worker thread runs its chunks on one Rust thread
     per_chunk = 1 if local else inputs.threads
     base = inputs.scenario.to_json()
-    tasks = [(base, inputs.vary_json, inputs.seed, a, b, per_chunk, every) for a, b in chunks]
+    tasks = (
+        (base, inputs.vary_json, inputs.seed, a, b, per_chunk, plan.every)
+        for a, b in _plan_chunks(inputs.n, plan.chunk_size)
+    )
+    collector = _Collector(inputs, plan)
     bar = _progress(inputs.n, progress)
     try:
         with _local_executor(workers) if local else contextlib.nullcontext(executor) as ex:
-            done, partial = _run_chunks(ex, tasks, bar)
+            partial = _run_chunks(ex, tasks, plan.in_flight, collector.add, bar)
     finally:
         if bar is not None:
             bar.close()
-    return _assemble(done, inputs, partial, keep)
+    return collector.result(inputs, partial)

@@ -10,6 +10,7 @@ names and kind changes are docs/semantics.md §24.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import difflib
 import functools
@@ -17,7 +18,7 @@ import json
 import math
 import numbers
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -25,11 +26,13 @@ from typing import Any
 from . import _core, distributions, schema
 from ._toml import dumps as _toml_dumps
 from ._toml import tomllib
-from .errors import ConfigError
+from .errors import MESSAGE_LIMIT, ConfigError, quote, shorten
 
 __all__ = ["Scenario", "ScenarioLike", "as_scenario", "scenarios"]
 
 _DEFAULTS: dict[str, Any] = json.loads(_core.defaults())
+#: ``Scenario()`` without an argument: the default scenario (``Scenario(None)`` is an error).
+_DEFAULT: Any = object()
 
 #: Allowed values of the string-valued keys ("*" stands for a list index), with aliases.
 CHOICES: dict[str, tuple[str, ...]] = {
@@ -39,19 +42,45 @@ PLANT_OVERRIDES = schema.PLANT_OVERRIDES
 
 
 def _fail(path: str, value: Any, allowed: str) -> ConfigError:
-    return ConfigError(f"{path} = {value!r}: {allowed}")
+    return ConfigError(f"{shorten(path)} = {quote(value)}: {allowed}")
 
 
 def _unknown(path: str, key: str, valid: Sequence[str]) -> ConfigError:
     full = f"{path}.{key}" if path else key
-    close = difflib.get_close_matches(key, list(valid), n=1, cutoff=0.5)
+    # a key of a megabyte is no misspelling: difflib would take long to say so
+    close = difflib.get_close_matches(key, list(valid), n=1, cutoff=0.5) if len(key) <= 100 else []
     hint = f"; did you mean {close[0]!r}?" if close else ""
-    return ConfigError(f"{full}: unknown key{hint} (valid keys here: {', '.join(valid)})")
+    return ConfigError(f"{shorten(full)}: unknown key{hint} (valid keys here: {', '.join(valid)})")
+
+
+def index(part: str) -> int | None:
+    """`part` of a field path as a list index: ASCII digits without a leading
+    zero (``"0"``, ``"12"``), else None. ``str.isdigit`` is not the test: it also
+    takes ``"٠"`` and ``"²"``, and ``int`` takes ``"+1"``, ``" 1"`` and ``"01"``."""
+    if part.isascii() and part.isdigit() and (part == "0" or part[0] != "0"):
+        return int(part)
+    return None
 
 
 def _choice_key(path: str) -> str:
     parts = path.split(".")
-    return ".".join("*" if p.isdigit() else p for p in parts)
+    return ".".join("*" if index(p) is not None else p for p in parts)
+
+
+def _is_array(value: Any) -> bool:
+    """Whether `value` is an ordered array: a sequence (list, tuple, …) or a
+    numpy array, not a string, a mapping or a set (whose order is its hash's)."""
+    if isinstance(value, (str, bytes, bytearray, memoryview, Mapping)):
+        return False
+    return isinstance(value, Sequence) or _is_ndarray(value)
+
+
+def _is_ndarray(value: Any) -> bool:
+    return type(value).__module__ == "numpy" and type(value).__name__ == "ndarray"
+
+
+def _items(value: Any) -> list[Any]:
+    return value.tolist() if _is_ndarray(value) else list(value)
 
 
 def _coerce(path: str, default: Any, value: Any) -> Any:
@@ -74,48 +103,73 @@ def _coerce(path: str, default: Any, value: Any) -> Any:
     if isinstance(default, list) and path in _FREE_LENGTH:
         return _free_list(path, default, value)
     if isinstance(default, list):
-        if isinstance(value, (str, bytes, Mapping)) or (
-            not isinstance(value, (Sequence,)) and not hasattr(value, "__len__")
-        ):
+        if not _is_array(value):
             raise _fail(path, value, f"must be an array of {len(default)} numbers")
-        items = list(value)
-        if len(items) != len(default):
-            raise _fail(path, items, f"must be an array of {len(default)} numbers")
-        return [_number(f"{path}.{k}", v) for k, v in enumerate(items)]
+        if len(value) != len(default):
+            raise _fail(path, value, f"must be an array of {len(default)} numbers")
+        return _numbers(path, _items(value))
     raise AssertionError(f"no rule for {path}")  # pragma: no cover
 
 
 #: Arrays whose length is the user's (waypoints): element shape from the default.
 _FREE_LENGTH = schema.FREE_LENGTH_LISTS
+#: The most elements such an array may have (the core's bound), if the core says;
+#: checked before any element, so a list of a million waypoints is refused at once.
+_MAX_FREE_LENGTH: int | None = getattr(schema, "MAX_WAYPOINTS", None)
 
 
 def _free_list(path: str, default: list[Any], value: Any) -> list[Any]:
-    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Sequence):
+    if not _is_array(value):
         raise _fail(path, value, "must be an array")
-    items = list(value)
+    if _MAX_FREE_LENGTH is not None and len(value) > _MAX_FREE_LENGTH:
+        raise ConfigError(f"{path}: {len(value)} elements, but at most {_MAX_FREE_LENGTH} are allowed")
+    items = _items(value)
     if default and isinstance(default[0], list):
         width = len(default[0])
         out = []
         for k, item in enumerate(items):
-            if isinstance(item, (str, bytes, Mapping)) or not isinstance(item, Sequence) or len(item) != width:
+            if not _is_array(item) or len(item) != width:
                 raise _fail(f"{path}.{k}", item, f"must be an array of {width} numbers")
-            out.append([_number(f"{path}.{k}.{j}", v) for j, v in enumerate(item)])
+            out.append(_numbers(f"{path}.{k}", _items(item)))
         return out
-    return [_number(f"{path}.{k}", v) for k, v in enumerate(items)]
+    return _numbers(path, items)
+
+
+def _numbers(path: str, items: list[Any]) -> list[float | int]:
+    """The elements of an array field, each checked as :func:`_number` does (the
+    element's path is only spelt out for a message)."""
+    out: list[float | int] = []
+    for k, v in enumerate(items):
+        if (type(v) is float and math.isfinite(v)) or (type(v) is int and v.bit_length() < 1000):
+            out.append(v)  # the usual cases, at no cost
+        else:
+            out.append(_number(f"{path}.{k}", v))
+    return out
 
 
 def _number(path: str, value: Any, integer: bool = False) -> float | int:
+    """`value` checked as a finite number (an integer if `integer`): an int stays an
+    int, exactly; other reals become floats. Bools, strings, NaN, infinities and
+    integers too large for a float are refused, naming `path`."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise _fail(path, value, "must be a number")
-    x = float(value)
+    if isinstance(value, numbers.Integral):
+        v = int(value)
+        try:
+            float(v)
+        except OverflowError:
+            raise _fail(path, value, "is too large (it must fit a 64-bit float)") from None
+        return v
+    try:
+        x = float(value)
+    except (OverflowError, ValueError, TypeError):
+        raise _fail(path, value, "must be a finite number") from None
     if not math.isfinite(x):
-        raise ConfigError(f"{path} = {x}: must be a finite number")
+        raise ConfigError(f"{shorten(path)} = {x}: must be a finite number")
     if integer:
         if x != int(x):
             raise _fail(path, value, "must be an integer")
         return int(x)
-    if isinstance(value, numbers.Integral):
-        return int(value)
     return x
 
 
@@ -124,7 +178,7 @@ def _merge(path: str, base: dict[str, Any], user: Any) -> None:
         raise _fail(path or "scenario", user, "must be a table")
     for key, value in user.items():
         if not isinstance(key, str):
-            raise _fail(path, key, "keys must be strings")
+            raise ConfigError(f"{path or 'scenario'}: key {quote(key)}: keys must be strings")
         sub = f"{path}.{key}" if path else key
         if path == "plant" and key in PLANT_OVERRIDES:
             base[key] = _number(sub, value)
@@ -147,7 +201,7 @@ _TABLE_LISTS = {"disturbance": _DEFAULTS["disturbance"], "wind.gusts": _DEFAULTS
 def _table_list(path: str, value: Any) -> list[dict[str, Any]]:
     if isinstance(value, Mapping):
         value = [value]
-    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+    if not _is_array(value):
         raise _fail(path, value, f"must be an array of tables ([[{path}]] in TOML)")
     out = []
     for k, term in enumerate(value):
@@ -197,26 +251,44 @@ def resolve(user: Mapping[str, Any]) -> dict[str, Any]:
     return base
 
 
-def _set_path(data: dict[str, Any], path: str, value: Any) -> None:
+def _set_path(data: dict[str, Any], path: Any, value: Any) -> None:
+    """Sets the field at `path` (dots; list elements by index) of the resolved
+    `data`; every step of the path must exist (the last may be a new ``[plant]``
+    override or ``montecarlo`` key, which the checks after it judge)."""
+    if not isinstance(path, str):
+        raise ConfigError(f"{quote(path)}: a field path must be a string such as 'controller.position.alpha'")
     parts = path.split(".")
+    if not all(parts):
+        raise ConfigError(f"{shorten(path)}: not a field path (an empty part between dots)")
     node: Any = data
-    for depth, part in enumerate(parts[:-1]):
-        here = ".".join(parts[: depth + 1])
+    for depth, part in enumerate(parts):
+        here = ".".join(parts[:depth])
+        last = depth == len(parts) - 1
         if isinstance(node, list):
-            if not part.isdigit() or int(part) >= len(node):
-                raise ConfigError(f"{path}: {here} has no element {part} (it has {len(node)})")
-            node = node[int(part)]
+            k = index(part)
+            if k is None:
+                raise ConfigError(
+                    f"{shorten(path)}: {shorten(here)} is an array, and {shorten(part)!r} is not an index "
+                    "(0, 1, …, in ASCII digits)"
+                )
+            if k >= len(node):
+                raise ConfigError(f"{shorten(path)}: {shorten(here)} has no element {k} (it has {len(node)})")
+            if last:
+                node[k] = value
+            else:
+                node = node[k]
+        elif isinstance(node, dict):
+            if last:
+                node[part] = value
+            elif part not in node:
+                raise _unknown(here, part, list(node))
+            else:
+                node = node[part]
         else:
-            if part not in node:
-                raise _unknown(".".join(parts[:depth]), part, list(node))
-            node = node[part]
-    last = parts[-1]
-    if isinstance(node, list):
-        if not last.isdigit() or int(last) >= len(node):
-            raise ConfigError(f"{path}: no element {last}")
-        node[int(last)] = value
-    else:
-        node[last] = value
+            raise ConfigError(
+                f"{shorten(path)}: {shorten(here)} is {quote(node)}, a value, not a table or an array: "
+                f"it has no field {shorten(part)!r}"
+            )
 
 
 class Scenario:
@@ -230,15 +302,25 @@ class Scenario:
 
     __slots__ = ("_data", "_json", "_montecarlo")
 
-    def __init__(self, data: Mapping[str, Any] | None = None):
-        data = dict(data or {})
-        montecarlo = data.pop("montecarlo", None)
-        resolved = resolve(data)
-        text = json.dumps(resolved)
-        _core.validate(text)  # value checks (docs/semantics.md: gains, positivity, ordering)
-        self._data = resolved
-        self._json = text
-        self._montecarlo = _montecarlo_table(self, montecarlo)
+    def __init__(self, data: Mapping[str, Any] = _DEFAULT):
+        if data is _DEFAULT:
+            data = {}
+        elif not isinstance(data, Mapping):
+            raise _fail(
+                "scenario",
+                data,
+                "must be a table (a dict of the TOML's shape); Scenario() without an argument is the default",
+            )
+        with _named_errors():
+            data = dict(data)
+            montecarlo = data.pop("montecarlo", None)
+            resolved = resolve(data)
+            text = json.dumps(resolved)
+            _core.validate(text)  # value checks (docs/semantics.md: gains, positivity, ordering)
+            self._data = resolved
+            self._json = text
+            self._montecarlo = {}  # the checks of the table replace() the scenario, which reads it
+            self._montecarlo = _montecarlo_table(self, montecarlo)
 
     # --- constructors -----------------------------------------------------------
     @classmethod
@@ -251,17 +333,22 @@ class Scenario:
     def from_toml(cls, path: str | os.PathLike[str]) -> Scenario:
         """A scenario from a TOML file; without ``name`` it is named after the
         file's stem (``runs/gusty.toml`` → ``"gusty"``, docs/semantics.md §24)."""
-        p = Path(path)
-        with p.open("rb") as f:
-            return _from_toml_file(f, p.stem, str(p))
+        try:
+            p = Path(path)
+        except TypeError:
+            raise _fail("path", path, "must be a path to a .toml file") from None
+        try:
+            with p.open("rb") as f:
+                return _from_toml_file(f, p.stem, str(p))
+        except OSError as e:
+            raise ConfigError(f"{shorten(str(p))}: cannot read the file: {e.strerror or e}") from None
 
     @classmethod
     def from_toml_string(cls, text: str) -> Scenario:
         """A scenario from TOML text; without ``name`` it is named ``"scenario"``."""
-        try:
-            return cls(tomllib.loads(text))
-        except tomllib.TOMLDecodeError as e:
-            raise ConfigError(f"not valid TOML: {e}") from None
+        if not isinstance(text, str):
+            raise _fail("TOML text", text, "must be a str (for a file, use Scenario.from_toml)")
+        return cls(_parse_toml(lambda: tomllib.loads(text), "not valid TOML"))
 
     @classmethod
     def builtin(cls, name: str) -> Scenario:
@@ -295,9 +382,16 @@ class Scenario:
         return self._data["name"]
 
     def __getitem__(self, path: str) -> Any:
+        """The field at `path` (``"controller.position.alpha"``, list elements by
+        index: ``"disturbance.0.amplitude"``); ``KeyError`` if there is none."""
         node: Any = self._data
-        for part in path.split("."):
-            node = node[int(part)] if isinstance(node, list) else node[part]
+        for part in str(path).split("."):
+            if isinstance(node, list) and (k := index(part)) is not None and k < len(node):
+                node = node[k]
+            elif isinstance(node, dict) and part in node:
+                node = node[part]
+            else:
+                raise KeyError(path)
         return copy.deepcopy(node)
 
     def replace(self, overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> Scenario:
@@ -317,17 +411,22 @@ class Scenario:
         with that kind's defaults, then the other fields given are applied, in any
         order; the kind a table already has changes nothing (docs/semantics.md §24).
         """
-        changes = dict(overrides or {})
+        if overrides is None:
+            overrides = {}
+        elif not isinstance(overrides, Mapping):
+            raise _fail("overrides", overrides, "must be a mapping of field path → value")
+        changes = dict(overrides)
         changes.update({k.replace("__", "."): v for k, v in kwargs.items()})
         data = self.to_dict()
         kinds = {f"{t}.kind": t for t in _KINDED}
-        # kinds first, whatever the order given: the other fields land on the new table
-        for path, table in kinds.items():
-            if path in changes:
-                _switch_kind(data, table, changes[path])
-        for path, value in changes.items():
-            if path not in kinds:
-                _set_path(data, path, value)
+        with _named_errors():
+            # kinds first, whatever the order given: the other fields land on the new table
+            for path, table in kinds.items():
+                if path in changes:
+                    _switch_kind(data, table, changes[path])
+            for path, value in changes.items():
+                if path not in kinds:
+                    _set_path(data, path, value)
         return Scenario(data)
 
     def __eq__(self, other: object) -> bool:
@@ -344,6 +443,26 @@ class Scenario:
 
 
 _MONTECARLO_KEYS = ("n", "seed", "vary")
+#: Batch seeds are 64-bit (docs/semantics.md §22).
+SEED_LIMIT = 2**64
+#: The most runs a batch may ask for (run indices are 64-bit signed in the table).
+N_LIMIT = 2**63
+
+
+def count(path: str, value: Any, low: int = 0, high: int | None = None, rule: str = "") -> int:
+    """`value` as a whole number in ``[low, high)``, else a :class:`ConfigError`
+    naming `path`: ``n``, ``seed``, ``threads``, ``chunk_size``, ``record_every`` of
+    a batch, as arguments or in a ``[montecarlo]`` table. An integral float (``1e6``)
+    counts; ``1.5``, ``True``, ``"8"`` and NaN do not."""
+    v = int(_number(path, value, integer=True))
+    if v < low or (high is not None and v >= high):
+        bound = f"an integer >= {low}" if high is None else f"an integer in [{low}, {_power(high)})"
+        raise _fail(path, value, f"must be {bound}{rule}")
+    return v
+
+
+def _power(x: int) -> str:
+    return f"2^{x.bit_length() - 1}" if x > 1024 and x & (x - 1) == 0 else str(x)
 
 
 def _montecarlo_table(sc: Scenario, table: Any) -> dict[str, Any]:
@@ -356,16 +475,45 @@ def _montecarlo_table(sc: Scenario, table: Any) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key, value in table.items():
         if key not in _MONTECARLO_KEYS:
-            raise _unknown("montecarlo", key, list(_MONTECARLO_KEYS))
-        if key in ("n", "seed"):
-            v = _number(f"montecarlo.{key}", value, integer=True)
-            if v < 0:
-                raise _fail(f"montecarlo.{key}", value, "must be >= 0")
-            out[key] = v
+            raise _unknown("montecarlo", str(key), list(_MONTECARLO_KEYS))
+        if key == "n":
+            out[key] = count("montecarlo.n", value, 0, N_LIMIT)
+        elif key == "seed":
+            out[key] = count("montecarlo.seed", value, 0, SEED_LIMIT)
         else:
             distributions.vary_spec(sc, value)  # paths, syntax and parameters
             out[key] = {str(p): str(distributions.parse(f"montecarlo.vary.{p}", d)) for p, d in value.items()}
     return out
+
+
+@contextlib.contextmanager
+def _named_errors() -> Iterator[None]:
+    """What may escape while a user's input is read, as a :class:`ConfigError`:
+    input nested deeper than Python recurses, and messages (the core's included)
+    cut to :data:`ftsc.errors.MESSAGE_LIMIT` characters."""
+    try:
+        yield
+    except RecursionError:
+        raise ConfigError("scenario: nested too deeply (tables and arrays inside each other)") from None
+    except ConfigError as e:
+        text = str(e)
+        if len(text) > MESSAGE_LIMIT:
+            raise ConfigError(shorten(text, MESSAGE_LIMIT)) from None
+        raise
+
+
+def _parse_toml(load: Any, what: str) -> dict[str, Any]:
+    """``load()`` (``tomllib.load``/``loads`` of the input), its failures as a
+    :class:`ConfigError` saying `what`: bad TOML, bytes that are not UTF-8,
+    nesting deeper than the parser recurses."""
+    try:
+        return load()
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{what}: {shorten(str(e), MESSAGE_LIMIT)}") from None
+    except UnicodeDecodeError as e:
+        raise ConfigError(f"{what}: the file is not UTF-8 text (byte {e.start}: {e.reason})") from None
+    except RecursionError:
+        raise ConfigError(f"{what}: nested too deeply (arrays or inline tables inside each other)") from None
 
 
 def _scenario_dir():
@@ -374,23 +522,28 @@ def _scenario_dir():
 
 def scenarios() -> dict[str, str]:
     """The built-in scenarios: name → description."""
-    out = {}
-    for entry in sorted(_scenario_dir().iterdir(), key=lambda e: e.name):
-        if entry.name.endswith(".toml"):
-            out[entry.name[:-5]] = _builtin(entry.name[:-5]).to_dict()["description"]
-    return out
+    return {name: _builtin(name).to_dict()["description"] for name in _builtin_names()}
 
 
 @functools.cache
+def _builtin_names() -> tuple[str, ...]:
+    return tuple(sorted(e.name[:-5] for e in _scenario_dir().iterdir() if e.name.endswith(".toml")))
+
+
 def _builtin(name: str) -> Scenario:
-    entry = _scenario_dir() / f"{name}.toml"
-    if not entry.is_file():
-        names = [e.name[:-5] for e in _scenario_dir().iterdir() if e.name.endswith(".toml")]
-        close = difflib.get_close_matches(name, names, n=1)
+    names = _builtin_names()
+    if not isinstance(name, str) or name not in names:
+        close = difflib.get_close_matches(name, names, n=1) if isinstance(name, str) and len(name) <= 100 else []
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise ConfigError(
-            f"unknown scenario {name!r}{hint} (built-in: {', '.join(sorted(names))}; or give a path to a .toml file)"
+            f"unknown scenario {quote(name)}{hint} (built-in: {', '.join(names)}; or give a path to a .toml file)"
         )
+    return _load_builtin(name)
+
+
+@functools.cache
+def _load_builtin(name: str) -> Scenario:
+    entry = _scenario_dir() / f"{name}.toml"
     with entry.open("rb") as f:
         return _from_toml_file(f, name, f"built-in scenario {name!r}")
 
@@ -398,10 +551,8 @@ def _builtin(name: str) -> Scenario:
 def _from_toml_file(f: Any, stem: str, where: str) -> Scenario:
     """A scenario from an open binary TOML file; named `stem` unless it has a
     ``name`` (docs/semantics.md §24). Errors name the file (`where`)."""
-    try:
-        data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"{where}: not valid TOML: {e}") from None
+    where = shorten(where)
+    data = _parse_toml(lambda: tomllib.load(f), f"{where}: not valid TOML")
     data.setdefault("name", stem)
     try:
         return Scenario(data)
@@ -420,9 +571,15 @@ def as_scenario(scenario: ScenarioLike) -> Scenario:
         return Scenario(scenario)
     if isinstance(scenario, (str, os.PathLike)):
         s = os.fspath(scenario)
+        if not isinstance(s, str):
+            raise _fail("scenario", scenario, "a path must be text, not bytes")
         if isinstance(scenario, str) and not s.endswith(".toml") and os.sep not in s and not os.path.exists(s):
             return _builtin(s)
         if not os.path.exists(s):
-            raise ConfigError(f"scenario file {s!r} does not exist")
+            raise ConfigError(f"scenario file {quote(s)} does not exist")
         return Scenario.from_toml(s)
-    raise TypeError(f"scenario must be a name, a path, a Scenario or a dict, not {type(scenario).__name__}")
+    raise _fail(
+        "scenario",
+        scenario,
+        f"must be a built-in name, a path to a .toml file, a Scenario or a dict, not {type(scenario).__name__}",
+    )
