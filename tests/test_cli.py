@@ -281,10 +281,11 @@ def test_run_rejects_bad_input(capsys):
     assert "unknown scenario 'case9'" in capsys.readouterr().err
     assert cli.main(["run", "case1", "--set", "controller.position.p=6"]) == 2
     assert "odd integers" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        cli.main(["run", "case1", "--set", "no-equals-sign"])
-    with pytest.raises(SystemExit):
-        cli.main(["reproduce", "--format", "jpg"])
+    # argparse's refusals too: one line and status 2 out of main(), no SystemExit
+    assert cli.main(["run", "case1", "--set", "no-equals-sign"]) == 2
+    assert "--set takes PATH=VALUE" in capsys.readouterr().err
+    assert cli.main(["reproduce", "--format", "jpg"]) == 2
+    assert "formats are png, pdf, svg" in capsys.readouterr().err
 
 
 def test_python_dash_m(tmp_path):

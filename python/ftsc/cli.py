@@ -11,6 +11,11 @@
 built-in scenario or TOML file, prints its metrics and, with ``--out``, saves the
 result (``.npz``), the resolved scenario (``.toml``) and the metrics (``.csv``);
 ``--plot`` adds the figures. Figures are drawn with matplotlib's Agg backend.
+
+A user's error (a bad flag, scenario, value or path) is one line on stderr and a
+non-zero exit status (2), never a traceback; outputs are checked before anything
+runs, and a batch whose table cannot be written where asked is saved elsewhere
+(the message says where).
 """
 
 from __future__ import annotations
@@ -18,9 +23,12 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import os
 import re
 import sys
+import tempfile
 import time
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -28,6 +36,47 @@ from typing import Any
 __all__ = ["main"]
 
 DEFAULT_OUT = "ftsc-out"
+#: Figure formats ``ftsc.plot.save`` writes.
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+
+class _UsageError(Exception):
+    """A command line argparse refuses: reported in one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # type: ignore[override]
+        # one line (not the usage block), and no SystemExit out of main()
+        raise _UsageError(f"{self.prog}: error: {message} (see {self.prog} --help)")
+
+
+def _line(text: object) -> str:
+    """`text` on one line, of a readable length."""
+    from .errors import MESSAGE_LIMIT, shorten
+
+    return shorten(" ".join(str(text).split()), MESSAGE_LIMIT)
+
+
+def _whole(low: int):
+    """An argparse type: a whole number >= `low` (``1000``, ``1_000``, ``1e3``)."""
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            try:
+                x = float(text)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+            if not (math.isfinite(x) and x == int(x)):
+                raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+            v = int(x)
+        if v < low:
+            raise argparse.ArgumentTypeError(f"{text!r}: must be >= {low}")
+        return v
+
+    parse.__name__ = "whole number"
+    return parse
 
 
 def _agg() -> None:
@@ -38,7 +87,7 @@ def _agg() -> None:
 
 def _formats(text: str) -> list[str]:
     fmts = [f.strip().lower().lstrip(".") for f in text.split(",") if f.strip()]
-    bad = [f for f in fmts if f not in ("png", "pdf", "svg")]
+    bad = [f for f in fmts if f not in FIGURE_FORMATS]
     if bad or not fmts:
         raise argparse.ArgumentTypeError(f"formats are png, pdf, svg (comma-separated), not {text!r}")
     return fmts
@@ -52,10 +101,14 @@ def _override(text: str) -> tuple[str, Any]:
     path, raw = (p.strip() for p in text.split("=", 1))
     if not path:
         raise argparse.ArgumentTypeError(f"--set {text!r}: empty path")
+    if "\n" in raw or "\r" in raw:
+        raise argparse.ArgumentTypeError(f"--set {path}: the value must be on one line")
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw  # a bare word: a string (e.g. controller.kind=tsmc)
+    except RecursionError:
+        raise argparse.ArgumentTypeError(f"--set {path}: the value is nested too deeply") from None
     return path, value
 
 
@@ -63,13 +116,15 @@ def _vary(text: str) -> tuple[str, str]:
     if "=" not in text:
         raise argparse.ArgumentTypeError(f"--vary takes PATH=DIST (e.g. plant.m='relative(0.2)'), not {text!r}")
     path, dist = (p.strip() for p in text.split("=", 1))
+    if not path:
+        raise argparse.ArgumentTypeError(f"--vary {text!r}: empty path")
     return path, dist
 
 
 def _parser() -> argparse.ArgumentParser:
     from ._core import __version__
 
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="ftsc", description="Finite-time synergetic control of quadrotors: simulate, compare, reproduce the paper."
     )
     p.add_argument("--version", action="version", version=f"ftsc {__version__}")
@@ -85,7 +140,7 @@ def _parser() -> argparse.ArgumentParser:
         metavar="FMT",
         help="figure formats, comma-separated: png, pdf, svg (default: png)",
     )
-    rp.add_argument("--dpi", type=int, default=150, help="PNG resolution (default: 150)")
+    rp.add_argument("--dpi", type=_whole(1), default=150, help="PNG resolution (default: 150)")
     rp.add_argument("--quiet", "-q", action="store_true", help="print only the summary")
 
     run = sub.add_parser("run", help="run one scenario (built-in name or TOML file) and print its metrics")
@@ -104,14 +159,16 @@ def _parser() -> argparse.ArgumentParser:
         help="change a field, e.g. --set controller.position.alpha=2 (repeatable)",
     )
     run.add_argument("--format", type=_formats, default=["png"], metavar="FMT", help="figure formats (default: png)")
-    run.add_argument("--dpi", type=int, default=150, help="PNG resolution (default: 150)")
+    run.add_argument("--dpi", type=_whole(1), default=150, help="PNG resolution (default: 150)")
 
     mc = sub.add_parser("montecarlo", help="run a Monte Carlo batch of a scenario; print a summary, save the table")
     mc.add_argument(
         "scenario", metavar="SCENARIO", help="built-in name or .toml file (its [montecarlo] table gives the defaults)"
     )
-    mc.add_argument("--n", type=int, default=None, help="number of runs (default: montecarlo.n of the file)")
-    mc.add_argument("--seed", type=int, default=None, help="seed (default: montecarlo.seed of the file, else 0)")
+    mc.add_argument(
+        "--n", type=_whole(0), default=None, help="number of runs (default: montecarlo.n of the file; one is needed)"
+    )
+    mc.add_argument("--seed", type=_whole(0), default=None, help="seed (default: montecarlo.seed of the file, else 0)")
     mc.add_argument(
         "--vary",
         type=_vary,
@@ -122,10 +179,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     mc.add_argument("--out", default=None, metavar="FILE", help="write the table: .parquet, .csv or .npz")
     mc.add_argument(
-        "--threads", type=int, default=None, help="threads per chunk (default: all cores; 1 per task with --dask)"
+        "--threads",
+        type=_whole(0),
+        default=None,
+        help="threads per chunk (default: all cores; 1 per task with --dask)",
     )
     mc.add_argument(
-        "--chunk-size", type=int, default=None, help="runs per chunk (progress and Ctrl-C act between chunks)"
+        "--chunk-size", type=_whole(1), default=None, help="runs per chunk (progress and Ctrl-C act between chunks)"
     )
     mc.add_argument(
         "--dask",
@@ -277,24 +337,61 @@ def _plot_run(result: Any, out: Path, formats: Sequence[str], dpi: int) -> list[
     return files
 
 
+def _writable_dir(path: Path, what: str) -> Path:
+    """Makes directory `path` (and its parents) and checks that it takes a file,
+    before anything runs; a :class:`ftsc.ConfigError` saying why not."""
+    from .errors import ConfigError, shorten
+
+    where = shorten(str(path))
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".ftsc-check-"):
+            pass  # the one sure test (permission bits do not bind root)
+    except OSError as e:
+        raise ConfigError(f"{what} {where}: cannot write there: {e.strerror or e}") from None
+    return path
+
+
+def _figure_path(text: str) -> Path:
+    """A figure file `--plot` names, checked before the batch runs."""
+    from .errors import ConfigError, shorten
+
+    p = Path(text)
+    fmt = p.suffix.lower().lstrip(".") or "png"
+    if fmt not in FIGURE_FORMATS:
+        raise ConfigError(f"--plot {shorten(text)}: figures are {', '.join(FIGURE_FORMATS)}, not {fmt!r}")
+    if p.is_dir():
+        raise ConfigError(f"--plot {shorten(text)}: is a directory; give a file name")
+    _writable_dir(p.parent, "--plot")
+    return p
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .errors import DivergenceError
+    from .errors import DivergenceError, NumericalWarning
     from .scenario import as_scenario
     from .simulation import simulate
 
     sc = as_scenario(args.scenario)
     if args.overrides:
         sc = sc.replace(dict(args.overrides))
+    if args.out is not None:
+        _writable_dir(Path(args.out), "--out")
+    if args.plot:
+        _writable_dir(Path(args.out or DEFAULT_OUT), "--plot: figures go to")
     t0 = time.perf_counter()
     status = 0
     try:
-        result = simulate(sc)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NumericalWarning)  # said below, on one line
+            result = simulate(sc)
     except DivergenceError as e:
-        print(f"ftsc run: {sc.name}: {e.message} (t = {e.t:g} s)", file=sys.stderr)
+        print(f"ftsc run: {sc.name}: {_line(e.message)} (t = {e.t:g} s)", file=sys.stderr)
         if e.result is None:
             return 1
         result, status = e.result, 1
     elapsed = time.perf_counter() - t0
+    if result.warning:
+        print(f"ftsc run: warning: {sc.name}: {_line(result.warning)}", file=sys.stderr)
     desc = sc["description"]
     print(f"{result.name}: {desc}" if desc else result.name)
     print(
@@ -315,11 +412,54 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return status
 
 
+def _save_table(res: Any, out: str) -> int:
+    """Writes the batch's table to `out`; if that fails, to a new ``.npz`` file in
+    the current directory, else in the temporary one, and says where. The exit
+    status: 0, or 1 when the table is not where it was asked for."""
+    try:
+        print(f"  wrote {res.save(out)}")
+        return 0
+    except (OSError, ImportError, ValueError) as e:
+        reason = _line(getattr(e, "strerror", None) or e)
+    stem = f"ftsc-montecarlo-{_slug(res.scenario.name)}-"
+    for folder in (Path.cwd(), Path(tempfile.gettempdir())):
+        try:
+            fd, name = tempfile.mkstemp(suffix=".npz", prefix=stem, dir=folder)  # a name of its own
+            os.close(fd)
+            fallback = res.save(name)
+        except OSError:
+            continue
+        print(
+            f"ftsc montecarlo: error: could not write {out} ({reason}); the table is saved in {fallback} instead",
+            file=sys.stderr,
+        )
+        return 1
+    print(
+        f"ftsc montecarlo: error: could not write {out} ({reason}), nor a copy in the current or the temporary "
+        "directory: the table is lost",
+        file=sys.stderr,
+    )
+    return 1
+
+
 def _cmd_montecarlo(args: argparse.Namespace) -> int:
     import contextlib
 
+    from .errors import ConfigError
     from .montecarlo import monte_carlo
+    from .montecarlo_result import METRIC_COLUMNS, check_output
+    from .scenario import as_scenario
 
+    # everything that can be checked is, before the batch (and a Dask cluster) starts
+    sc = as_scenario(args.scenario)
+    if args.n is None and "n" not in sc.montecarlo:
+        raise ConfigError(f"{sc.name}: how many runs? give --n N, or an n in the scenario's [montecarlo] table")
+    if args.metric not in METRIC_COLUMNS:
+        raise ConfigError(f"--metric {args.metric!r}: not a metric column (e.g. IAE.x, settling_time.z, effort.Ux)")
+    if args.out:
+        check_output(args.out)
+    if args.plot:
+        _figure_path(args.plot)
     vary = dict(args.vary) if args.vary else None
     with contextlib.ExitStack() as stack:
         executor = None
@@ -327,22 +467,24 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
             try:
                 import distributed
             except ImportError:
-                print("ftsc montecarlo: --dask needs dask.distributed: pip install 'ftsc[dask]'", file=sys.stderr)
-                return 2
-            if args.dask == "local":
-                cluster = stack.enter_context(
-                    distributed.LocalCluster(host="127.0.0.1", dashboard_address=None, processes=True)
-                )
-                client = stack.enter_context(distributed.Client(cluster))
-            else:
-                client = stack.enter_context(distributed.Client(args.dask))
+                raise ConfigError("--dask needs dask.distributed: pip install 'ftsc[dask]'") from None
+            try:
+                if args.dask == "local":
+                    cluster = stack.enter_context(
+                        distributed.LocalCluster(host="127.0.0.1", dashboard_address=None, processes=True)
+                    )
+                    client = stack.enter_context(distributed.Client(cluster))
+                else:
+                    client = stack.enter_context(distributed.Client(args.dask, timeout="10s"))
+            except (OSError, ValueError, TypeError) as e:
+                raise ConfigError(f"--dask {args.dask}: cannot connect: {_line(e)}") from None
             executor = client.get_executor()
             print(
                 f"ftsc montecarlo: dask scheduler {client.scheduler.address}, {len(client.scheduler_info()['workers'])} workers"
             )
         t0 = time.perf_counter()
         res = monte_carlo(
-            args.scenario,
+            sc,
             n=args.n,
             seed=args.seed,
             vary=vary,
@@ -354,8 +496,7 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
         elapsed = time.perf_counter() - t0
     print(res.report(by=args.metric))
     print(f"{len(res)} runs in {elapsed:.2f} s ({len(res) / elapsed if elapsed else float('nan'):.0f} runs/s)")
-    if args.out:
-        print(f"  wrote {res.save(args.out)}")
+    status = _save_table(res, args.out) if args.out else 0
     if args.plot:
         _agg()
         import matplotlib.pyplot as plt
@@ -368,23 +509,46 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
                 print(f"  wrote {f}")
         finally:
             plt.close(fig)
-    return 130 if res.partial else 0
+    return 130 if res.partial else status
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``ftsc`` console script; returns the exit status."""
-    from .errors import ConfigError
+    """Entry point of the ``ftsc`` console script; returns the exit status.
+
+    A user's error is one line on stderr: status 2 for a bad command line or
+    input, 1 for a file that cannot be written or read, 130 on Ctrl-C."""
+    from .errors import ConfigError, FtscError
 
     parser = _parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except _UsageError as e:
+        print(_line(e), file=sys.stderr)
+        return 2
+    except SystemExit as e:  # --help and --version print and stop
+        return e.code if isinstance(e.code, int) else 0
+    where = f"ftsc {args.command}"
     try:
         commands = {"reproduce": _cmd_reproduce, "run": _cmd_run, "montecarlo": _cmd_montecarlo, "list": _cmd_list}
         return commands[args.command](args)
     except ConfigError as e:
-        print(f"ftsc {args.command}: error: {e}", file=sys.stderr)
+        print(f"{where}: error: {_line(e)}", file=sys.stderr)
         return 2
+    except FtscError as e:
+        print(f"{where}: error: {_line(e)}", file=sys.stderr)
+        return 1
     except BrokenPipeError:  # pragma: no cover - e.g. `ftsc list | head`
         return 0
+    except OSError as e:
+        name = f"{e.filename}: " if e.filename else ""
+        print(f"{where}: error: {_line(name + (e.strerror or str(e)))}", file=sys.stderr)
+        return 1
+    except ImportError as e:
+        print(f"{where}: error: {_line(e)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{where}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

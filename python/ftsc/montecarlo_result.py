@@ -14,12 +14,16 @@ from typing import Any
 
 import numpy as np
 
-from . import _core, schema
-from .errors import ConfigError
-from .scenario import Scenario
+from . import _core, distributions, schema
+from .errors import ConfigError, FileFormatError, quote, shorten
+from .result import read_npz
+from .scenario import N_LIMIT, SEED_LIMIT, Scenario
 from .table import Table
 
-__all__ = ["METRIC_COLUMNS", "MonteCarloResult", "load_montecarlo"]
+__all__ = ["FORMATS", "METRIC_COLUMNS", "MonteCarloResult", "check_output", "load_montecarlo"]
+
+#: The file formats of :meth:`MonteCarloResult.save`, by suffix.
+FORMATS = (".parquet", ".csv", ".npz")
 
 #: Flat metric columns of the table: ``IAE.x`` … ``chattering.tau_z``.
 METRIC_COLUMNS: tuple[str, ...] = schema.metric_columns()
@@ -93,10 +97,8 @@ class MonteCarloResult:
 
     def __repr__(self) -> str:
         state = ", partial" if self.partial else ""
-        return (
-            f"<MonteCarloResult {self.scenario.name!r}: {len(self)}/{self.n} runs, "
-            f"{self.failure_rate:.1%} failed{state}>"
-        )
+        failed = f", {self.failure_rate:.1%} failed" if len(self) else ""
+        return f"<MonteCarloResult {self.scenario.name!r}: {len(self)}/{self.n} runs{failed}{state}>"
 
     # --- summaries --------------------------------------------------------------------
     def summary(self, columns: Sequence[str] | None = None, percentiles: Sequence[float] = (5, 50, 95)) -> Table:
@@ -140,10 +142,20 @@ class MonteCarloResult:
         return self.table[_RUN][ok[order]]
 
     def report(self, by: str = "IAE.x") -> str:
-        """A few lines for a terminal: counts, failure rate, a metric's spread, worst runs."""
+        """A few lines for a terminal: counts, failure rate, a metric's spread, worst
+        runs, and for each status but ``ok`` how many runs have it and why (the
+        first such run's message): runs that are ``unsound`` finished, with
+        metrics, but their step does not resolve a fast mode (docs/semantics.md §25)."""
         lines = [repr(self)]
         counts = {s: int(np.sum(self.table[_STATUS] == s)) for s in schema.STATUS}
         lines.append("status: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+        for status, k in counts.items():
+            if status != schema.OK and k:
+                first = int(np.argmax(self.table[_STATUS] == status))
+                lines.append(
+                    f"{status}: {k} run{'s' if k > 1 else ''}, e.g. run {self.table[_RUN][first]}: "
+                    f"{shorten(str(self.table[_MESSAGE][first]))}"
+                )
         if np.any(self.ok):
             x = self.table[by][self.ok]
             lines.append(
@@ -151,8 +163,6 @@ class MonteCarloResult:
                 f"p95 {np.nanpercentile(x, 95):.4g}"
             )
             lines.append(f"worst runs by {by}: {', '.join(map(str, self.worst(by)))}")
-        for i in np.flatnonzero(~self.ok)[:3]:
-            lines.append(f"run {self.table[_RUN][i]} {self.table[_STATUS][i]}: {self.table[_MESSAGE][i]}")
         return "\n".join(lines)
 
     # --- conversions --------------------------------------------------------------------
@@ -183,7 +193,7 @@ class MonteCarloResult:
         The scenario, seed and distributions go along (Parquet/npz metadata, a CSV
         header comment), so :func:`load_montecarlo` restores everything.
         """
-        p = Path(path)
+        p = check_output(path, create=False)
         meta = self._meta()
         if p.suffix == ".parquet":
             pa, pq = _pyarrow()
@@ -200,9 +210,49 @@ class MonteCarloResult:
                     w.writerow([_csv_cell(self.table[c][i]) for c in columns])
         elif p.suffix == ".npz":
             np.savez_compressed(p, __meta__=np.array(meta), **self.table)
-        else:
-            raise ValueError(f"{p}: use a .parquet, .csv or .npz file name")
         return p
+
+
+def check_output(path: str | os.PathLike[str], create: bool = True) -> Path:
+    """Checks, before a batch runs, that :meth:`MonteCarloResult.save` can write
+    `path`: a known suffix, its writer importable (pyarrow for ``.parquet``), not
+    a directory, in a directory that exists (made if `create`) and takes a file.
+
+    Raises
+    ------
+    ConfigError
+        Saying what is wrong and what to do.
+    """
+    p = Path(path)
+    where = shorten(str(p))
+    if p.suffix not in FORMATS:
+        raise ConfigError(f"{where}: use a file name ending in {', '.join(FORMATS)}")
+    if p.suffix == ".parquet":
+        try:
+            _pyarrow()
+        except ImportError:
+            raise ConfigError(
+                f"{where}: Parquet files need pyarrow (pip install pyarrow), or use .csv / .npz"
+            ) from None
+    if p.is_dir():
+        raise ConfigError(f"{where}: is a directory; give a file name")
+    folder = p.parent
+    if create:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise ConfigError(f"{where}: cannot make its directory: {e.strerror or e}") from None
+    if not folder.is_dir():
+        raise ConfigError(f"{where}: directory {shorten(str(folder))} does not exist")
+    if create:
+        import tempfile
+
+        try:  # the one sure test: write a file there (permission bits do not bind root)
+            with tempfile.NamedTemporaryFile(dir=folder, prefix=".ftsc-check-"):
+                pass
+        except OSError as e:
+            raise ConfigError(f"{where}: cannot write in {shorten(str(folder))}: {e.strerror or e}") from None
+    return p
 
 
 def _csv_cell(v: Any) -> str:
@@ -219,24 +269,146 @@ def _pyarrow():
     return pa, pq
 
 
-def _read_csv(p: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+def _read_csv(p: Path) -> tuple[Any, dict[str, np.ndarray]]:
+    where = shorten(str(p))
     with p.open(encoding="utf-8", newline="") as f:
         first = f.readline()
         if not first.startswith("# ftsc "):
-            raise ValueError(f"{p}: not a table written by MonteCarloResult.save (no '# ftsc' header)")
-        meta = json.loads(first[len("# ftsc ") :])
+            raise FileFormatError(f"{where}: not a table written by MonteCarloResult.save (no '# ftsc' header)")
+        meta = _json(where, first[len("# ftsc ") :], "the '# ftsc' header")
         reader = csv.reader(f)
-        header = next(reader)
+        header = next(reader, None)
+        if header is None:
+            raise FileFormatError(f"{where}: no header row after the '# ftsc' line")
         cells = list(reader)
+    if len(set(header)) != len(header):
+        raise FileFormatError(f"{where}: a column name is repeated in the header")
+    for i, row in enumerate(cells):
+        if len(row) != len(header):
+            raise FileFormatError(f"{where}: row {i + 1} has {len(row)} cells, the header {len(header)}")
     text = {c: [row[j] for row in cells] for j, c in enumerate(header)}
     table: dict[str, np.ndarray] = {}
     for c, values in text.items():
         if c in (_STATUS, _MESSAGE):
             table[c] = np.array(values, dtype=str)
-        else:
-            # an empty cell is a missing number (files written with pandas)
-            table[c] = np.array([float(v) if v else float("nan") for v in values], dtype=np.float64)
+            continue
+        out = np.empty(len(values))
+        for i, v in enumerate(values):
+            try:
+                # an empty cell is a missing number (files written with pandas)
+                out[i] = float(v) if v else float("nan")
+            except ValueError:
+                raise FileFormatError(
+                    f"{where}: column {shorten(c)!r}, row {i + 1}: {quote(v)} is not a number"
+                ) from None
+        table[c] = out
     return meta, table
+
+
+def _json(where: str, text: str | bytes, what: str) -> Any:
+    try:
+        return json.loads(text)
+    except (ValueError, RecursionError) as e:  # UnicodeDecodeError is a ValueError
+        raise FileFormatError(f"{where}: {what} is not valid JSON ({shorten(str(e))})") from None
+
+
+def _read_parquet(p: Path) -> tuple[Any, dict[str, np.ndarray]]:
+    where = shorten(str(p))
+    pa, pq = _pyarrow()
+    try:
+        t = pq.read_table(p)
+    except (pa.ArrowException, OSError, ValueError) as e:
+        raise FileFormatError(f"{where}: not a Parquet file ftsc can read ({shorten(str(e))})") from None
+    metadata = t.schema.metadata or {}
+    if b"ftsc" not in metadata:
+        raise FileFormatError(f"{where}: not a table written by MonteCarloResult.save (no 'ftsc' metadata)")
+    meta = _json(where, metadata[b"ftsc"], "its 'ftsc' metadata")
+    if len(set(t.column_names)) != len(t.column_names):
+        raise FileFormatError(f"{where}: a column name is repeated")
+    table = {}
+    for name in t.column_names:
+        column = t.column(name)
+        if pa.types.is_nested(column.type) or pa.types.is_dictionary(column.type):
+            raise FileFormatError(f"{where}: column {shorten(name)!r} is of type {column.type}, not numbers or text")
+        table[name] = column.to_numpy(zero_copy_only=False)
+    return meta, table
+
+
+def _read_npz(p: Path) -> tuple[Any, dict[str, np.ndarray]]:
+    where = shorten(str(p))
+    z = read_npz(p, {"__meta__": ()}, other=(-1,))
+    if "__meta__" not in z:
+        raise FileFormatError(f"{where}: not a table written by MonteCarloResult.save (no '__meta__')")
+    meta = z.pop("__meta__")
+    if meta.dtype.kind != "U":
+        raise FileFormatError(f"{where}: '__meta__' must be a string, not {meta.dtype}")
+    return _json(where, str(meta), "its '__meta__'"), z
+
+
+def _checked(p: Path, meta: Any, table: dict[str, np.ndarray]) -> MonteCarloResult:
+    """The table and metadata read from `p` as a :class:`MonteCarloResult`, after
+    checking that they are what :meth:`MonteCarloResult.save` writes."""
+    where = shorten(str(p))
+
+    def bad(what: str) -> FileFormatError:
+        return FileFormatError(f"{where}: {what}")
+
+    types = {"scenario": dict, "vary": list, "seed": int, "n": int, "partial": bool}
+    if not isinstance(meta, dict) or any(type(meta.get(k)) is not v for k, v in types.items()):
+        raise bad(f"its metadata must hold {', '.join(f'{k} ({v.__name__})' for k, v in types.items())}")
+    if not 0 <= meta["seed"] < SEED_LIMIT or not 0 <= meta["n"] < N_LIMIT:
+        raise bad(f"its metadata has seed = {quote(meta['seed'])}, n = {quote(meta['n'])}: out of range")
+    try:
+        scenario = Scenario(meta["scenario"])
+    except ConfigError as e:
+        raise bad(f"its scenario: {e}") from None
+    entries = meta["vary"]
+    if not all(isinstance(v, dict) and isinstance(v.get("path"), str) and "dist" in v for v in entries):
+        raise bad('its metadata\'s vary must be a list of {"path": …, "dist": …}')
+    paths = [v["path"] for v in entries]
+    if len(set(paths)) != len(paths):
+        raise bad("its metadata varies a field twice")
+    try:
+        vary = distributions.vary_spec(scenario, {v["path"]: v["dist"] for v in entries})
+    except ConfigError as e:
+        raise bad(f"its variations: {e}") from None
+    want = [_RUN, *paths, _STATUS, _MESSAGE, *METRIC_COLUMNS]
+    missing = [c for c in want if c not in table]
+    extra = [c for c in table if c not in want]
+    if missing or extra:
+        what = []
+        if missing:
+            what.append(f"missing column(s) {shorten(', '.join(missing))}")
+        if extra:
+            what.append(f"unexpected column(s) {shorten(', '.join(map(str, extra)))}")
+        raise bad("; ".join(what))
+    rows = {c: np.shape(table[c]) for c in want}
+    if any(len(shape) != 1 for shape in rows.values()) or len({shape[0] for shape in rows.values()}) != 1:
+        odd = next(c for c in want if rows[c] != rows[_RUN])
+        raise bad(f"columns of different shapes: {_RUN!r} {rows[_RUN]}, {shorten(odd)!r} {rows[odd]}")
+    out: dict[str, np.ndarray] = {}
+    for c in want:
+        a = np.asarray(table[c])
+        if c in (_STATUS, _MESSAGE):
+            if a.dtype.kind not in "UO" or not all(isinstance(x, str) for x in a.tolist()):
+                raise bad(f"column {c!r} must be text")
+            out[c] = a.astype(str)
+        else:
+            if a.dtype.kind not in "fiu":
+                raise bad(f"column {shorten(c)!r} must be numbers, not {a.dtype}")
+            out[c] = a.astype(np.float64)
+    run = out[_RUN]
+    if not (np.all(np.isfinite(run)) and np.all(run == np.floor(run)) and np.all(run >= 0)):
+        raise bad(f"column {_RUN!r} must hold run indices (whole numbers >= 0)")
+    if len(run) and (np.any(np.diff(run) <= 0) or run[-1] >= meta["n"]):
+        raise bad(f"column {_RUN!r} must be increasing run indices below n = {meta['n']}")
+    if not meta["partial"] and len(run) != meta["n"]:
+        raise bad(f"{len(run)} rows, but the batch was of n = {meta['n']} runs and is not marked partial")
+    unknown = set(np.unique(out[_STATUS]).tolist()) - set(schema.STATUS)
+    if unknown:
+        raise bad(f"column {_STATUS!r} holds {quote(sorted(unknown))}, not one of {', '.join(schema.STATUS)}")
+    out[_RUN] = run.astype(np.int64)
+    return MonteCarloResult(out, scenario, vary, meta["seed"], meta["n"], meta["partial"])
 
 
 def load_montecarlo(path: str | os.PathLike[str]) -> MonteCarloResult:
@@ -251,25 +423,30 @@ def load_montecarlo(path: str | os.PathLike[str]) -> MonteCarloResult:
     -------
     MonteCarloResult
         With the scenario, distributions, seed and ``partial`` flag it was saved with.
+
+    Raises
+    ------
+    FileFormatError
+        (a :class:`ftsc.ConfigError`) naming the file and what is wrong: not
+        readable, not the format its suffix says, metadata missing or not parsing,
+        a column missing, unexpected, of another length or type, run indices out
+        of order, unknown statuses. Pickled objects are never loaded.
+    ImportError
+        For a ``.parquet`` file without pyarrow.
     """
     p = Path(path)
-    if p.suffix == ".parquet":
-        _, pq = _pyarrow()
-        t = pq.read_table(p)
-        meta = json.loads(t.schema.metadata[b"ftsc"])
-        table = {name: t.column(name).to_numpy(zero_copy_only=False) for name in t.column_names}
-    elif p.suffix == ".csv":
-        meta, table = _read_csv(p)
-    elif p.suffix == ".npz":
-        with np.load(p, allow_pickle=False) as z:
-            meta = json.loads(str(z["__meta__"]))
-            table = {k: z[k] for k in z.files if k != "__meta__"}
-    else:
-        raise ValueError(f"{p}: not a .parquet, .csv or .npz file")
-    table[_STATUS] = np.asarray(table[_STATUS]).astype(str)
-    table[_MESSAGE] = np.asarray(table[_MESSAGE]).astype(str)
-    table[_RUN] = np.asarray(table[_RUN]).astype(np.int64)
-    for c in table:
-        if c not in (_STATUS, _MESSAGE, _RUN):
-            table[c] = np.asarray(table[c], dtype=np.float64)
-    return MonteCarloResult(table, Scenario(meta["scenario"]), meta["vary"], meta["seed"], meta["n"], meta["partial"])
+    where = shorten(str(p))
+    if p.suffix not in FORMATS:
+        raise FileFormatError(f"{where}: not a {', '.join(FORMATS)} file")
+    if not p.is_file():
+        raise FileFormatError(f"{where}: " + ("is a directory, not a file" if p.is_dir() else "no such file"))
+    try:
+        if p.suffix == ".parquet":
+            meta, table = _read_parquet(p)
+        elif p.suffix == ".csv":
+            meta, table = _read_csv(p)
+        else:
+            meta, table = _read_npz(p)
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        raise FileFormatError(f"{where}: cannot be read ({shorten(str(e))})") from None
+    return _checked(p, meta, table)

@@ -282,11 +282,28 @@ def _claim3(book: _Book) -> Claim:
     ry = book.results[d]
     late = ry.t >= ry.t[-1] - 2.0
     amp = np.max(np.abs(ry.error[late, :3]), axis=0)
-    c.notes.append(
+    note = (
         "Against a perfect rejection: with the DO (kd = 50) a residual remains on the sinusoidal axes — over the last 2 s "
         f"max |e| is {_fmt(amp[0])} / {_fmt(amp[1])} / {_fmt(amp[2])} m on x/y/z — because the observer lags a moving disturbance "
-        f"(Fig. 12); y (4 sin 5t) stays outside the {BAND} band, so its settling time is — (not settled)."
+        "(Fig. 12)"
     )
+    # what the residual does to the settling times of the table, from the same numbers
+    step = _metrics.step_sizes(ry)
+    for k, ch in enumerate(POSITION):
+        band = schema.SETTLING_BAND * abs(step[k])
+        if not amp[k] > band:
+            continue
+        where = f"{_SYM[ch]} ({_disturbance_text(ry.scenario, ch)})"
+        settle = book(d, "settling_time", ch)
+        if math.isnan(settle):
+            note += f"; {where} ends outside the {BAND} band ({_fmt(band)} m), so its settling time is — (not settled)"
+        else:
+            note += (
+                f"; on {where} the residual exceeds the {BAND} band ({_fmt(band)} m), so {_SYM[ch]} keeps leaving it: "
+                f"its settling time of {_fmt(settle)} s is its last exit before the run ends at {_fmt(float(ry.t[-1]))} s, "
+                "not a settled response"
+            )
+    c.notes.append(note + ".")
     eff = [book(d, "effort", u, T_DISTURBANCE) / book(n, "effort", u, T_DISTURBANCE) for u in CONTROLS[:3]]
     more = [f"{_SYM[u]} ({_fmt(x)}×)" for u, x in zip(CONTROLS[:3], eff) if x > 1.05]
     if more:
@@ -294,6 +311,23 @@ def _claim3(book: _Book) -> Claim:
             f"The price: after t = {T_DISTURBANCE:g} s the DO run spends more control effort on {', '.join(more)}."
         )
     return c
+
+
+def _disturbance_text(scenario: Any, channel: str) -> str:
+    """The disturbance terms of `channel`, as the paper writes them (``4 sin 5t``)."""
+    terms = []
+    for term in scenario["disturbance"]:
+        if term["channel"] != channel:
+            continue
+        a = _fmt(term["amplitude"])
+        if term["kind"] == "sine":
+            phase = f" + {_fmt(term['phase'])}" if term["phase"] else ""
+            terms.append(
+                f"{a} sin({_fmt(term['frequency'])}t{phase})" if phase else f"{a} sin {_fmt(term['frequency'])}t"
+            )
+        else:
+            terms.append(a)
+    return " + ".join(terms) or "no disturbance"
 
 
 # --- theory ---------------------------------------------------------------------------------

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import _core, schema
 from . import metrics as _metrics
+from .errors import ConfigError, FileFormatError, quote, shorten
 from .plot import overview
 from .scenario import Scenario
 from .table import Table
@@ -256,24 +257,174 @@ class SimResult:
         return overview(self, **kwargs)
 
 
+def read_npz(
+    path: str | os.PathLike[str], limits: dict[str, tuple[int, ...]], other: tuple[int, ...] | None = None
+) -> dict[str, np.ndarray]:
+    """Every array of an ``.npz`` file, each checked before it is read.
+
+    Parameters
+    ----------
+    path : str or path
+        The file.
+    limits : dict of str to tuple of int
+        Per array name, its number of axes and the most elements each may have
+        (-1: no limit of its own).
+    other : tuple of int, optional
+        The same for the names not in `limits`; without it, such an array (of a
+        later version, say) may have at most 2^16 elements. Every array must fit
+        its entry in the zip file, so a header that claims more than the file
+        holds is refused before memory is taken.
+
+    Returns
+    -------
+    dict of str to ndarray
+
+    Raises
+    ------
+    FileFormatError
+        Naming the file: not readable, not an ``.npz`` archive, pickled objects
+        (never loaded), an array larger than its limit or its entry.
+    """
+    import zipfile
+    import zlib
+
+    p = Path(path)
+    where = shorten(str(p))
+    if not p.is_file():
+        raise FileFormatError(f"{where}: " + ("is a directory, not a file" if p.is_dir() else "no such file"))
+    out: dict[str, np.ndarray] = {}
+    try:
+        with zipfile.ZipFile(p) as z:
+            for info in z.infolist():
+                name = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+                shown = repr(shorten(name))
+                with z.open(info) as f:
+                    version = np.lib.format.read_magic(f)
+                    if version == (1, 0):
+                        shape, _, dtype = np.lib.format.read_array_header_1_0(f)
+                    else:
+                        shape, _, dtype = np.lib.format.read_array_header_2_0(f)
+                if dtype.hasobject:
+                    raise FileFormatError(f"{where}: array {shown} holds Python objects, which ftsc never loads")
+                limit = limits.get(name, other)
+                size = float(np.prod(shape, dtype=np.float64))  # a float: no overflow on a crafted shape
+                if limit is None:
+                    if size > 2**16:
+                        raise FileFormatError(f"{where}: array {shown} of shape {shape} is not one ftsc reads")
+                elif len(shape) != len(limit):
+                    raise FileFormatError(f"{where}: array {shown} of shape {shape}: must have {len(limit)} axes")
+                elif any(0 <= m < k for k, m in zip(shape, limit)):
+                    raise FileFormatError(f"{where}: array {shown} of shape {shape} is larger than allowed {limit}")
+                if size * dtype.itemsize > info.file_size:
+                    raise FileFormatError(f"{where}: array {shown} claims more data than the file holds")
+            with np.load(p, allow_pickle=False) as arrays:
+                for name in arrays.files:
+                    out[name] = arrays[name]
+    except FileFormatError:
+        raise
+    except (OSError, EOFError, ValueError, KeyError, RuntimeError, NotImplementedError, zlib.error) as e:
+        raise FileFormatError(
+            f"{where}: not an .npz file ftsc can read ({shorten(str(e) or type(e).__name__)})"
+        ) from None
+    except (zipfile.BadZipFile, zipfile.LargeZipFile) as e:
+        raise FileFormatError(
+            f"{where}: not an .npz file ftsc can read ({shorten(str(e) or type(e).__name__)})"
+        ) from None
+    return out
+
+
+def _text(where: str, arrays: dict[str, np.ndarray], name: str) -> str:
+    a = arrays[name]
+    if a.shape != () or a.dtype.kind != "U":
+        raise FileFormatError(f"{where}: {name!r} must be one string, not an array of {a.dtype} of shape {a.shape}")
+    return str(a)
+
+
+def _json(where: str, text: str, name: str) -> Any:
+    try:
+        return json.loads(text)
+    except (ValueError, RecursionError) as e:
+        raise FileFormatError(f"{where}: {name!r} is not valid JSON ({shorten(str(e))})") from None
+
+
+def _floats(where: str, arrays: dict[str, np.ndarray], name: str, shape: tuple[int, ...]) -> np.ndarray:
+    a = arrays[name]
+    if a.dtype.kind not in "fiu" or a.shape != shape:
+        raise FileFormatError(f"{where}: {name!r} must be numbers of shape {shape}, not {a.dtype} of shape {a.shape}")
+    return a.astype(np.float64)
+
+
 def load(path: str | os.PathLike[str]) -> SimResult:
-    """Reads a result written by :meth:`SimResult.save`."""
-    with np.load(Path(path), allow_pickle=False) as z:
-        columns = tuple(str(c) for c in z["columns"])
-        if columns != COLUMNS:
-            raise ValueError(f"{path}: columns {columns} do not match this version's {COLUMNS}")
-        scenario = Scenario(json.loads(str(z["scenario"])))
-        status = json.loads(str(z["status"]))
-        metrics = {k[len("metric.") :]: z[k] for k in z.files if k.startswith("metric.")}
-        step = z["step"] if "step" in z.files else None
-        set_point = z["set_point"] if "set_point" in z.files else None
-        return SimResult(
-            z["data"],
-            metrics,
-            scenario,
-            steps=status["steps"],
-            step=step,
-            set_point=set_point,
-            success=status["success"],
-            message=status["message"],
+    """Reads a result written by :meth:`SimResult.save`.
+
+    Raises
+    ------
+    FileFormatError
+        (a :class:`ftsc.ConfigError`) naming the file and what is wrong with it:
+        not an ``.npz`` file, an array missing or of the wrong shape or type,
+        columns of another version, a scenario or status that does not parse.
+        Pickled objects are never loaded.
+    """
+    where = shorten(str(path))
+    width = len(COLUMNS)
+    rows = schema.MAX_RECORD_BYTES // (8 * width)
+    limits = {
+        "data": (rows, width),
+        "columns": (width,),
+        "scenario": (),
+        "status": (),
+        "step": (len(schema.CHANNELS),),
+        "set_point": (len(schema.CHANNELS),),
+        **{f"metric.{m}": (len(schema.metric_channels(m)),) for m in schema.METRICS},
+    }
+    z = read_npz(path, limits)
+    missing = [k for k in ("data", "columns", "scenario", "status") if k not in z]
+    if missing:
+        raise FileFormatError(f"{where}: not a result saved by SimResult.save (no {', '.join(map(repr, missing))})")
+    if z["columns"].dtype.kind != "U" or tuple(str(c) for c in z["columns"]) != COLUMNS:
+        got = shorten(", ".join(str(c) for c in z["columns"].ravel()))
+        raise FileFormatError(f"{where}: columns [{got}] do not match this version's {', '.join(COLUMNS)}")
+    data = z["data"]
+    if data.ndim != 2 or data.shape[1] != width or data.dtype.kind not in "fiu":
+        raise FileFormatError(
+            f"{where}: 'data' must be numbers of shape (rows, {width}), not {data.dtype} {data.shape}"
         )
+    data = data.astype(np.float64)
+    t = data[:, 0]
+    if len(t) and not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0)):
+        raise FileFormatError(f"{where}: the time column of 'data' must be finite and strictly increasing")
+    try:
+        scenario = Scenario(_json(where, _text(where, z, "scenario"), "scenario"))
+    except FileFormatError:
+        raise
+    except ConfigError as e:
+        raise FileFormatError(f"{where}: its scenario: {e}") from None
+    status = _json(where, _text(where, z, "status"), "status")
+    kinds = {"success": bool, "message": str, "steps": int}
+    if not isinstance(status, dict) or any(type(status.get(k)) is not v for k, v in kinds.items()):
+        raise FileFormatError(
+            f'{where}: \'status\' must be {{"success": bool, "message": str, "steps": int}}, not {quote(status)}'
+        )
+    if status["steps"] < 0:
+        raise FileFormatError(f"{where}: 'status' has steps = {status['steps']} < 0")
+    metrics = {}
+    for m in schema.METRICS:
+        key = f"metric.{m}"
+        if key in z:
+            metrics[m] = _floats(where, z, key, (len(schema.metric_channels(m)),))
+    absent = [m for m in schema.METRICS if m not in metrics]
+    if absent and len(absent) < len(schema.METRICS):
+        raise FileFormatError(f"{where}: metrics {', '.join(absent)} are missing (the file has the others)")
+    shape6 = (len(schema.CHANNELS),)
+    step = _floats(where, z, "step", shape6) if "step" in z else None
+    set_point = _floats(where, z, "set_point", shape6) if "set_point" in z else None
+    return SimResult(
+        data,
+        metrics,
+        scenario,
+        steps=status["steps"],
+        step=step,
+        set_point=set_point,
+        success=status["success"],
+        message=status["message"],
+    )
