@@ -128,8 +128,10 @@ def test_a_python_loop_reproduces_sampled_simulate_bit_for_bit(case):
     assert_same_as_simulate(sc, looped)
 
 
-def test_n_vehicles_at_once_equal_single_vehicles():
-    # 11 vehicles (a block of eight and a padded one): masses, gains, starts, seeds differ
+@pytest.mark.parametrize("threads", [1, 2])
+def test_n_vehicles_at_once_equal_single_vehicles(threads):
+    # 11 vehicles (a block of eight and a padded one): masses, gains, starts, seeds
+    # differ; on one thread or with the blocks spread over two
     base = noisy_windy(duration=0.5)
     scs = [
         base.replace(
@@ -142,7 +144,9 @@ def test_n_vehicles_at_once_equal_single_vehicles():
         )
         for i in range(11)
     ]
-    looped = run_loop(ftsc.Plant(scs), ftsc.Controller(scs), updates_of(base))
+    plant, ctrl = ftsc.Plant(scs, threads=threads), ftsc.Controller(scs, threads=threads)
+    assert plant.threads == ctrl.threads == threads
+    looped = run_loop(plant, ctrl, updates_of(base))
     assert looped.state[0].shape == (11, 12)
     for i, sc in enumerate(scs):
         assert_same_as_simulate(sc, looped, vehicle=i)
@@ -351,6 +355,9 @@ def test_shapes_follow_the_state_and_the_plant():
     for bad in (0, -1, 1.5, True):
         with pytest.raises(ftsc.ConfigError, match="n = "):
             ftsc.Plant(sc, n=bad)
+    for bad in (-1, 1.5, 10**6):
+        with pytest.raises(ftsc.ConfigError, match="threads = "):
+            ftsc.Controller(sc, threads=bad)
     # a command is read-only
     with pytest.raises(AttributeError):
         c.thrust = 1.0

@@ -14,7 +14,10 @@ import numpy as np
 from .errors import ConfigError
 from .scenario import Scenario, ScenarioLike, as_scenario
 
-__all__ = ["control_period", "count", "rows", "scalars", "vehicle_scenarios"]
+__all__ = ["MAX_THREADS", "control_period", "count", "rows", "scalars", "threads", "vehicle_scenarios"]
+
+#: The most threads a stepping object may start.
+MAX_THREADS = 1024
 
 
 def count(n: Any) -> int:
@@ -22,6 +25,14 @@ def count(n: Any) -> int:
     if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
         raise ConfigError(f"n = {n!r}: the number of vehicles must be an integer >= 1")
     return int(n)
+
+
+def threads(value: Any) -> int:
+    """`value` as the core's thread count: 1 (the caller's thread), 0 (all cores)
+    or up to :data:`MAX_THREADS`."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 0 <= value <= MAX_THREADS:
+        raise ConfigError(f"threads = {value!r}: must be an integer in [0, {MAX_THREADS}] (0: all cores)")
+    return int(value)
 
 
 def vehicle_scenarios(scenario: ScenarioLike | Sequence[ScenarioLike], n: int | None) -> tuple[list[Scenario], bool]:

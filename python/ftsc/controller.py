@@ -21,6 +21,7 @@ import numpy as np
 
 from . import _core
 from ._vehicles import control_period, rows, vehicle_scenarios
+from ._vehicles import threads as _threads
 from .errors import ConfigError
 from .scenario import Scenario, ScenarioLike
 
@@ -160,6 +161,10 @@ class Controller:
         structure; gains, masses and reference values may differ).
     n : int, optional
         Number of vehicles (default 1; for a list, its length).
+    threads : int
+        Threads the vehicles' blocks of eight are spread over in each call: 1 (the
+        default, the caller's thread), 0 (all cores) or a count. The results are
+        the same bits whatever the count.
 
     Notes
     -----
@@ -173,10 +178,11 @@ class Controller:
     (the last one is kept for reuse). See docs/loop.md for the conventions.
     """
 
-    def __init__(self, scenario: ScenarioLike | Sequence[ScenarioLike], n: int | None = None):
+    def __init__(self, scenario: ScenarioLike | Sequence[ScenarioLike], n: int | None = None, *, threads: int = 1):
         scs, _ = vehicle_scenarios(scenario, n)
+        self._threads = _threads(threads)
         jsons = [s.to_json() for s in scs]
-        self._core = _core.ControllerStepper(jsons)
+        self._core = _core.ControllerStepper(jsons, self._threads)
         self._scenarios = scs
         self._n = len(scs)
         self._t: float | None = None
@@ -186,6 +192,11 @@ class Controller:
     def n(self) -> int:
         """Number of vehicles."""
         return self._n
+
+    @property
+    def threads(self) -> int:
+        """The threads each call runs on (1: the caller's; 0: all cores)."""
+        return self._threads
 
     @property
     def scenario(self) -> Scenario:

@@ -22,6 +22,7 @@ import numpy as np
 
 from . import _core, schema
 from ._vehicles import control_period, rows, scalars, vehicle_scenarios
+from ._vehicles import threads as _threads
 from .controller import ROTORS, STATE_WIDTH, Command
 from .errors import ConfigError, DivergenceError
 from .scenario import Scenario, ScenarioLike
@@ -74,6 +75,10 @@ class Plant:
         raise :class:`ftsc.DivergenceError` after the step (default), or only mark
         it in :attr:`diverged`. Either way the vehicle stays where it left the
         range and the others go on.
+    threads : int
+        Threads the vehicles' blocks of eight are spread over in each step: 1 (the
+        default, the caller's thread), 0 (all cores) or a count; the same bits
+        whatever the count.
 
     Notes
     -----
@@ -91,6 +96,7 @@ class Plant:
         seed: int | Sequence[int] | None = None,
         *,
         on_divergence: str = "raise",
+        threads: int = 1,
     ):
         if on_divergence not in ON_DIVERGENCE:
             raise ConfigError(
@@ -103,7 +109,8 @@ class Plant:
         self._seeds = self._vehicle_seeds(scs, seed, listed)
         self._jsons = self._vehicle_jsons(scs, self._seeds)
         self._scenarios = scs
-        self._core = _core.PlantStepper(self._jsons)
+        self._threads = _threads(threads)
+        self._core = _core.PlantStepper(self._jsons, self._threads)
         self._dt = float(self._core.dt)
         self._on_divergence = on_divergence
         self._diverged_at = np.full(self._n, np.nan)
@@ -242,6 +249,11 @@ class Plant:
     @property
     def on_divergence(self) -> str:
         return self._on_divergence
+
+    @property
+    def threads(self) -> int:
+        """The threads each step runs on (1: the caller's; 0: all cores)."""
+        return self._threads
 
     # --- state ----------------------------------------------------------------------
     @property
