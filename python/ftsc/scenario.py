@@ -512,6 +512,8 @@ def _parse_toml(load: Any, what: str) -> dict[str, Any]:
         raise ConfigError(f"{what}: {shorten(str(e), MESSAGE_LIMIT)}") from None
     except UnicodeDecodeError as e:
         raise ConfigError(f"{what}: the file is not UTF-8 text (byte {e.start}: {e.reason})") from None
+    except ValueError as e:  # an integer of more digits than Python converts
+        raise ConfigError(f"{what}: {shorten(str(e))}") from None
     except RecursionError:
         raise ConfigError(f"{what}: nested too deeply (arrays or inline tables inside each other)") from None
 
