@@ -166,6 +166,8 @@ class Recorder:
         for what in (plant, command):
             if what is not None and what.n != self._n:
                 raise ConfigError(f"record(): {type(what).__name__} of {what.n} vehicle(s), the recorder has {self._n}")
+        if plant is not None and self._plant is None:
+            self._plant = plant  # its seeds and divergence go into the results
         n = self._n
         if _TIME in signals:
             t = float(np.asarray(signals.pop(_TIME), dtype=np.float64))
