@@ -81,13 +81,26 @@ def step_response(scenario_json: str) -> tuple[list[float], list[float]]:
 class ControllerStepper:
     """The controller of n vehicles, one per scenario JSON (docs/loop.md)."""
 
-    def __new__(cls, scenarios_json: list[str], threads: int = 1) -> ControllerStepper: ...
+    def __new__(cls, scenarios_json: list[str], threads: int = 1, independent: bool = False) -> ControllerStepper: ...
     @property
     def n(self) -> int: ...
     @property
     def rotors_lag(self) -> bool: ...
     def reset(self, t0: float, states: _Array) -> dict[str, _Array]:
         """Starts over at `t0` from the true `states` (n, 12); returns the initial command."""
+    def reset_vehicles(
+        self, vehicles: list[int], t0: float, states: _Array, scenarios_json: list[str] | None = None
+    ) -> dict[str, _Array]:
+        """Resets `vehicles` only (an independent stepper); their initial commands."""
+    def step_each(
+        self,
+        times: _Array,
+        states: _Array,
+        reference: _Array | None = None,
+        rotor_speed: _Array | None = None,
+        offset: _Array | None = None,
+    ) -> dict[str, _Array]:
+        """The command of each vehicle at its own time, with an optional residual on U_p."""
     def step(
         self, t: float, states: _Array, reference: _Array | None = None, rotor_speed: _Array | None = None
     ) -> dict[str, _Array]:
@@ -100,7 +113,7 @@ class ControllerStepper:
 class PlantStepper:
     """The plant of n vehicles, one per scenario JSON (docs/loop.md)."""
 
-    def __new__(cls, scenarios_json: list[str], threads: int = 1) -> PlantStepper: ...
+    def __new__(cls, scenarios_json: list[str], threads: int = 1, independent: bool = False) -> PlantStepper: ...
     @property
     def n(self) -> int: ...
     @property
@@ -108,6 +121,14 @@ class PlantStepper:
     @property
     def t(self) -> float: ...
     def reset(self, states: _Array | None = None, rotor_speed: _Array | None = None) -> None: ...
+    def times(self) -> _Array: ...
+    def reset_vehicles(
+        self,
+        vehicles: list[int],
+        scenarios_json: list[str] | None = None,
+        states: _Array | None = None,
+        rotor_speed: _Array | None = None,
+    ) -> None: ...
     def step_exact(self, thrust: _Array, torque: _Array, rotor_speed_squared: _Array, n_steps: int) -> None: ...
     def step_rotor_speeds(self, rotor_speed: _Array, n_steps: int) -> None: ...
     def step_wrench(self, thrust: _Array, torque: _Array, n_steps: int) -> None: ...

@@ -10,8 +10,10 @@ use serde::Serialize;
 use serde_json::{json, Value};
 
 use crate::batch::runner::Status;
+use crate::scenario::reference::{MAX_INTERVAL_RATIO, MAX_WAYPOINT_TIME};
 use crate::scenario::{
     Channel, ControllerSpec, DisturbanceKind, Intensity, PlantModel, PlantSpec, ReferenceSpec, WaypointOrder, YawMode,
+    MAX_WAYPOINTS,
 };
 use crate::simulation::block::BLOCK;
 use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
@@ -120,6 +122,9 @@ pub fn schema_json() -> String {
         "settling_band": SETTLING_BAND,
         "divergence_limit": DIVERGENCE_LIMIT,
         "block": BLOCK,
+        "max_waypoints": MAX_WAYPOINTS,
+        "max_waypoint_time": MAX_WAYPOINT_TIME,
+        "max_interval_ratio": MAX_INTERVAL_RATIO,
         "max_record_bytes": MAX_RECORD_BYTES,
     })
     .to_string()

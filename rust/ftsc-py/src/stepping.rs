@@ -50,11 +50,12 @@ pub struct ControllerStepperPy {
 #[pymethods]
 impl ControllerStepperPy {
     #[new]
-    #[pyo3(signature = (scenarios_json, threads = 1))]
-    fn new(scenarios_json: Vec<String>, threads: usize) -> PyResult<Self> {
+    #[pyo3(signature = (scenarios_json, threads = 1, independent = false))]
+    fn new(scenarios_json: Vec<String>, threads: usize, independent: bool) -> PyResult<Self> {
         let scs = scenarios(scenarios_json)?;
         Python::attach(|py| {
-            let mut inner = ControllerStepper::new(&scs).map_err(|e| to_py_err(py, e))?;
+            let built = if independent { ControllerStepper::independent(&scs) } else { ControllerStepper::new(&scs) };
+            let mut inner = built.map_err(|e| to_py_err(py, e))?;
             inner.set_threads(threads).map_err(|e| to_py_err(py, e))?;
             Ok(Self { inner })
         })
@@ -79,6 +80,45 @@ impl ControllerStepperPy {
     ) -> PyResult<Bound<'py, PyDict>> {
         let s = slice("state", &states)?;
         let out = self.inner.reset(t0, s).map_err(|e| to_py_err(py, e))?;
+        commands_to_dict(py, out)
+    }
+
+    /// Resets `vehicles` only (an independent stepper) at `t0` from `states`
+    /// (len(vehicles), 12), with new scenarios if given; their initial commands.
+    #[pyo3(signature = (vehicles, t0, states, scenarios_json = None))]
+    fn reset_vehicles<'py>(
+        &mut self,
+        py: Python<'py>,
+        vehicles: Vec<usize>,
+        t0: f64,
+        states: PyReadonlyArrayDyn<'py, f64>,
+        scenarios_json: Option<Vec<String>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let s = slice("state", &states)?;
+        let scs = scenarios_json.map(scenarios).transpose()?;
+        let out = self.inner.reset_vehicles(&vehicles, t0, s, scs.as_deref()).map_err(|e| to_py_err(py, e))?;
+        commands_to_dict(py, out)
+    }
+
+    /// The command of each vehicle at its own time `times` (n,), with an optional
+    /// residual `offset` (n, 3) added to `U_p`.
+    #[pyo3(signature = (times, states, reference = None, rotor_speed = None, offset = None))]
+    fn step_each<'py>(
+        &mut self,
+        py: Python<'py>,
+        times: PyReadonlyArrayDyn<'py, f64>,
+        states: PyReadonlyArrayDyn<'py, f64>,
+        reference: Option<PyReadonlyArrayDyn<'py, f64>>,
+        rotor_speed: Option<PyReadonlyArrayDyn<'py, f64>>,
+        offset: Option<PyReadonlyArrayDyn<'py, f64>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let ts = slice("t", &times)?;
+        let s = slice("state", &states)?;
+        let r = reference.as_ref().map(|r| slice("reference", r)).transpose()?;
+        let w = rotor_speed.as_ref().map(|w| slice("rotor_speed", w)).transpose()?;
+        let o = offset.as_ref().map(|o| slice("offset", o)).transpose()?;
+        let inner = &mut self.inner;
+        let out = py.detach(|| inner.step_each(ts, s, r, w, o)).map_err(|e| to_py_err(py, e))?;
         commands_to_dict(py, out)
     }
 
@@ -130,11 +170,12 @@ fn inputs_to_dict(py: Python<'_>, i: Inputs, n: usize) -> PyResult<Bound<'_, PyD
 #[pymethods]
 impl PlantStepperPy {
     #[new]
-    #[pyo3(signature = (scenarios_json, threads = 1))]
-    fn new(scenarios_json: Vec<String>, threads: usize) -> PyResult<Self> {
+    #[pyo3(signature = (scenarios_json, threads = 1, independent = false))]
+    fn new(scenarios_json: Vec<String>, threads: usize, independent: bool) -> PyResult<Self> {
         let scs = scenarios(scenarios_json)?;
         Python::attach(|py| {
-            let mut inner = PlantStepper::new(&scs).map_err(|e| to_py_err(py, e))?;
+            let built = if independent { PlantStepper::independent(&scs) } else { PlantStepper::new(&scs) };
+            let mut inner = built.map_err(|e| to_py_err(py, e))?;
             inner.set_threads(threads).map_err(|e| to_py_err(py, e))?;
             Ok(Self { inner: Mutex::new(inner) })
         })
@@ -166,6 +207,29 @@ impl PlantStepperPy {
         let s = states.as_ref().map(|s| slice("state", s)).transpose()?;
         let w = rotor_speed.as_ref().map(|w| slice("rotor_speed", w)).transpose()?;
         self.get().reset(s, w).map_err(|e| to_py_err(py, e))
+    }
+
+    /// Every vehicle's clock (n,).
+    fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.get().times())
+    }
+
+    /// Resets `vehicles` only (an independent stepper) to t = 0, with new
+    /// scenarios, states (len(vehicles), 12) and rotor speeds (len(vehicles), 4)
+    /// if given.
+    #[pyo3(signature = (vehicles, scenarios_json = None, states = None, rotor_speed = None))]
+    fn reset_vehicles(
+        &mut self,
+        py: Python<'_>,
+        vehicles: Vec<usize>,
+        scenarios_json: Option<Vec<String>>,
+        states: Option<PyReadonlyArrayDyn<'_, f64>>,
+        rotor_speed: Option<PyReadonlyArrayDyn<'_, f64>>,
+    ) -> PyResult<()> {
+        let scs = scenarios_json.map(scenarios).transpose()?;
+        let s = states.as_ref().map(|s| slice("state", s)).transpose()?;
+        let w = rotor_speed.as_ref().map(|w| slice("rotor_speed", w)).transpose()?;
+        self.get().reset_vehicles(&vehicles, scs.as_deref(), s, w).map_err(|e| to_py_err(py, e))
     }
 
     /// Holds a controller's exact command for `n_steps` RK4 steps.

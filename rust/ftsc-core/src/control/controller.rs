@@ -166,6 +166,20 @@ impl<const N: usize, R: Reference<N>, L: ControlLaw<N>> Controller<N, R, L> {
     /// derivatives at the time of the evaluation).
     #[inline(always)]
     pub fn evaluate_at(&self, r: &RefSample<N>, s: &[F<N>], y: &[F<N>; 12]) -> Control<N> {
+        self.evaluate_offset(r, s, y, None)
+    }
+
+    /// [`Self::evaluate_at`] with `offset` added to the position input `U_p` of
+    /// (25) before the decoupling (5): a residual on the paper's controller, as a
+    /// learning agent may add one (the observers see what is applied, as always).
+    #[inline(always)]
+    pub fn evaluate_offset(
+        &self,
+        r: &RefSample<N>,
+        s: &[F<N>],
+        y: &[F<N>; 12],
+        offset: Option<&[F<N>; 3]>,
+    ) -> Control<N> {
         let xi = [s[XI], s[XI + 1]];
         let xi_dot = [s[XI_DOT], s[XI_DOT + 1]];
         let (e, e_dot) = Self::errors(r, y, &xi, &xi_dot);
@@ -174,11 +188,16 @@ impl<const N: usize, R: Reference<N>, L: ControlLaw<N>> Controller<N, R, L> {
 
         // (25) for the position group, B = I, f = 0: U_p = ẍ_d − D̂_p − F; then (5)
         let d_hat_p = self.position_observer.estimate(&s[Z_P..Z_P + 3], &y[6..9]);
-        let up = [
+        let mut up = [
             r.acceleration[0] - d_hat_p[0] - feedback[0],
             r.acceleration[1] - d_hat_p[1] - feedback[1],
             r.acceleration[2] - d_hat_p[2] - feedback[2],
         ];
+        if let Some(o) = offset {
+            for i in 0..3 {
+                up[i] += o[i];
+            }
+        }
         let cmd = decouple(&up, self.m, self.g, r.sin_yaw, r.cos_yaw);
 
         let xi_ddot = [

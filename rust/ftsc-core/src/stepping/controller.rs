@@ -18,7 +18,7 @@ use crate::control::law::ControlLaw;
 use crate::control::pid::Pid;
 use crate::control::tsmc::Tsmc;
 use crate::error::{Error, Result};
-use crate::inputs::reference::{assemble, Trajectory};
+use crate::inputs::reference::{assemble, Reference, Trajectory};
 use crate::model::plant::{AttitudeTrig, Wrench};
 use crate::model::rotors::Rotors;
 use crate::numerics::lanes::F;
@@ -113,6 +113,12 @@ struct Block<const N: usize, L: ControlLaw<N>> {
     last: Option<Discretisation<N>>,
     states: [F<N>; 16],
     pending: Option<Pending<N>>,
+    /// The block's clock: the scenario's control period, the reset time, the
+    /// last step's time and the last interval of another length.
+    nominal_period: Option<f64>,
+    t0: Option<f64>,
+    t_last: Option<f64>,
+    last_period: Option<f64>,
 }
 
 /// The interval a call advances over, and which discretisation it uses.
@@ -140,25 +146,63 @@ impl<const N: usize, L: ControlLaw<N>> Block<N, L> {
             last: None,
             states: [F::splat(0.0); 16],
             pending: None,
+            nominal_period: nominal,
+            t0: None,
+            t_last: None,
+            last_period: None,
         })
     }
 
     fn reset(&mut self, t0: f64, y: &[F<N>; 12]) -> Control<N> {
         self.states = [F::splat(0.0); 16];
         self.pending = None;
+        self.t0 = Some(t0);
+        self.t_last = None;
+        self.last_period = None;
         self.controller.initialise(t0, &mut self.states, y);
         self.controller.evaluate_outlined(F::splat(t0), &self.states, y)
+    }
+
+    /// Whether a step at `t` is allowed (after a reset, later than the last).
+    fn check_time(&self, t: f64, vehicle: usize) -> Result<()> {
+        let who = |what: String| if vehicle == usize::MAX { what } else { format!("{what} (vehicle {vehicle})") };
+        let t0 = self.t0.ok_or_else(|| Error::config("t", t, who("call reset(state, t0) before step()".into())))?;
+        match self.t_last {
+            Some(prev) if !(t > prev) => {
+                Err(Error::config("t", t, who(format!("must be > the previous step's t = {prev}"))))
+            }
+            None if !(t >= t0) => Err(Error::config("t", t, who(format!("must be >= the reset time t0 = {t0}")))),
+            _ => Ok(()),
+        }
+    }
+
+    /// The interval since the last step and which discretisation it uses.
+    fn interval(&self, t: f64) -> Option<Interval> {
+        let period = t - self.t_last?;
+        let near = |p: Option<f64>| p.is_some_and(|p| (period - p).abs() <= PERIOD_TOLERANCE * p);
+        Some(if near(self.nominal_period) {
+            Interval::Nominal
+        } else if near(self.last_period) {
+            Interval::Last
+        } else {
+            Interval::New(period)
+        })
     }
 
     #[inline(always)]
     fn step(
         &mut self,
         t: f64,
-        interval: Option<Interval>,
         y: &[F<N>; 12],
         reference: Option<[F<N>; REFERENCE_WIDTH]>,
         speeds: Option<[F<N>; 4]>,
+        offset: Option<[F<N>; 3]>,
     ) -> Control<N> {
+        let interval = self.interval(t);
+        if let Some(Interval::New(period)) = interval {
+            self.last_period = Some(period);
+        }
+        self.t_last = Some(t);
         if let (Some(p), Some(interval)) = (self.pending.take(), interval) {
             let z = match interval {
                 Interval::Nominal => self.nominal.as_ref().expect("a nominal period"),
@@ -170,11 +214,15 @@ impl<const N: usize, L: ControlLaw<N>> Block<N, L> {
             };
             self.controller.discrete_step(z, &mut self.states, &p.c, &p.trig, &p.applied, &p.y);
         }
-        let c = match reference {
-            None => self.controller.evaluate(F::splat(t), &self.states, y),
-            Some(r) => {
+        let c = match (reference, offset) {
+            (None, None) => self.controller.evaluate(F::splat(t), &self.states, y),
+            (Some(r), _) => {
                 let at = |i: usize| [r[i], r[i + 1], r[i + 2], r[9 + i / 3]];
-                self.controller.evaluate_at(&assemble(at(0), at(3), at(6)), &self.states, y)
+                self.controller.evaluate_offset(&assemble(at(0), at(3), at(6)), &self.states, y, offset.as_ref())
+            }
+            (None, Some(o)) => {
+                let r = self.controller.reference().sample(F::splat(t));
+                self.controller.evaluate_offset(&r, &self.states, y, Some(&o))
             }
         };
         let speeds = speeds.unwrap_or_else(|| Rotors::steady_speeds(&c.w2));
@@ -208,6 +256,29 @@ impl<const N: usize, L: ControlLaw<N>> Lanes<N, L> {
             out.write(b, &c);
         }
     }
+
+    /// Resets the one-lane blocks `vehicles` (with new scenarios if given).
+    fn reset_some(
+        &mut self,
+        vehicles: &[usize],
+        t0: f64,
+        states: &[f64],
+        scenarios: Option<&[Scenario]>,
+        law: impl Fn(&[&Scenario; N]) -> L,
+        out: &mut Commands,
+    ) -> Result<()> {
+        debug_assert_eq!(N, 1, "per-vehicle resets need one lane per block");
+        let nominal = self.blocks.first().and_then(|b| b.nominal_period);
+        for (j, &v) in vehicles.iter().enumerate() {
+            if let Some(scs) = scenarios {
+                let block = [&scs[j]; N];
+                self.blocks[v] = Block::new(&block, law(&block), nominal)?;
+            }
+            let c = self.blocks[v].reset(t0, &gather(states, vehicles.len(), j));
+            out.write(j, &c);
+        }
+        Ok(())
+    }
 }
 
 /// One step of blocks `b0..`, their commands in `out` (per block, in order).
@@ -223,7 +294,9 @@ fn step_blocks<const N: usize, L: ControlLaw<N>>(
         let b = b0 + i;
         let reference = call.reference.map(|r| gather::<N, REFERENCE_WIDTH>(r, n, b));
         let speeds = call.rotor_speed.map(|r| gather::<N, 4>(r, n, b));
-        out.push(block.step(call.t, call.interval, &gather(call.states, n, b), reference, speeds));
+        let offset = call.offset.map(|r| gather::<N, 3>(r, n, b));
+        let t = call.times.map_or(call.t, |ts| ts[b]);
+        out.push(block.step(t, &gather(call.states, n, b), reference, speeds, offset));
     }
 }
 
@@ -275,11 +348,13 @@ impl<const N: usize, L: ControlLaw<N>> Lanes<N, L> {
 
 /// The arguments of one step, checked.
 struct Call<'a> {
+    /// One time for every block, or one per block (one-lane blocks).
     t: f64,
-    interval: Option<Interval>,
+    times: Option<&'a [f64]>,
     states: &'a [f64],
     reference: Option<&'a [f64]>,
     rotor_speed: Option<&'a [f64]>,
+    offset: Option<&'a [f64]>,
 }
 
 /// Every law × one lane or blocks of eight.
@@ -322,59 +397,59 @@ macro_rules! gains {
 pub struct ControllerStepper {
     n: usize,
     engine: Engine,
-    /// The scenario's control period, if it has one.
-    nominal: Option<f64>,
-    /// The last interval of another length.
-    last_period: Option<f64>,
-    /// Time of the reset and of the last step.
-    t0: Option<f64>,
-    t_last: Option<f64>,
+    /// One lane per vehicle, each with its own clock (vehicles reset one by one).
+    independent: bool,
     lags: bool,
     threads: Threads,
 }
 
+/// Builds the engine of one law for `scs`; `$one` picks one lane per vehicle.
+macro_rules! engine_of {
+    ($scs:expr, $nominal:expr, $one:expr, $law:ident, $e1:ident, $e8:ident) => {
+        if $one {
+            Engine::$e1(Lanes::new($scs, $nominal, |s| {
+                let (p, a) = gains!(s, $law);
+                $law::new(&p, &a)
+            })?)
+        } else {
+            Engine::$e8(Lanes::new($scs, $nominal, |s| {
+                let (p, a) = gains!(s, $law);
+                $law::new(&p, &a)
+            })?)
+        }
+    };
+}
+
 impl ControllerStepper {
     /// One vehicle per scenario; the scenarios must be valid and share one
-    /// structure (their values may differ).
+    /// structure (their values may differ). The vehicles share one clock.
     pub fn new(scenarios: &[Scenario]) -> Result<Self> {
+        Self::build(scenarios, scenarios.len() == 1)
+    }
+
+    /// As [`Self::new`], one lane per vehicle, each with its own clock: vehicles
+    /// can be reset one by one ([`Self::reset_vehicles`], [`Self::step_each`]),
+    /// as a vector environment resets its sub-environments.
+    pub fn independent(scenarios: &[Scenario]) -> Result<Self> {
+        let mut out = Self::build(scenarios, true)?;
+        out.independent = true;
+        Ok(out)
+    }
+
+    fn build(scenarios: &[Scenario], one_lane: bool) -> Result<Self> {
         check_scenarios(scenarios)?;
         let first = &scenarios[0];
-        let n = scenarios.len();
         let every = first.control_every();
         let nominal = (every > 0).then_some(every as f64 * first.simulation.dt);
-        let engine = match (&first.controller, n) {
-            (ControllerSpec::Ftsc { .. }, 1) => Engine::Ftsc1(Lanes::new(scenarios, nominal, |s| {
-                let (p, a) = gains!(s, Ftsc);
-                Ftsc::new(&p, &a)
-            })?),
-            (ControllerSpec::Ftsc { .. }, _) => Engine::Ftsc8(Lanes::new(scenarios, nominal, |s| {
-                let (p, a) = gains!(s, Ftsc);
-                Ftsc::new(&p, &a)
-            })?),
-            (ControllerSpec::Tsmc { .. }, 1) => Engine::Tsmc1(Lanes::new(scenarios, nominal, |s| {
-                let (p, a) = gains!(s, Tsmc);
-                Tsmc::new(&p, &a)
-            })?),
-            (ControllerSpec::Tsmc { .. }, _) => Engine::Tsmc8(Lanes::new(scenarios, nominal, |s| {
-                let (p, a) = gains!(s, Tsmc);
-                Tsmc::new(&p, &a)
-            })?),
-            (ControllerSpec::Pid { .. }, 1) => Engine::Pid1(Lanes::new(scenarios, nominal, |s| {
-                let (p, a) = gains!(s, Pid);
-                Pid::new(&p, &a)
-            })?),
-            (ControllerSpec::Pid { .. }, _) => Engine::Pid8(Lanes::new(scenarios, nominal, |s| {
-                let (p, a) = gains!(s, Pid);
-                Pid::new(&p, &a)
-            })?),
+        let engine = match &first.controller {
+            ControllerSpec::Ftsc { .. } => engine_of!(scenarios, nominal, one_lane, Ftsc, Ftsc1, Ftsc8),
+            ControllerSpec::Tsmc { .. } => engine_of!(scenarios, nominal, one_lane, Tsmc, Tsmc1, Tsmc8),
+            ControllerSpec::Pid { .. } => engine_of!(scenarios, nominal, one_lane, Pid, Pid1, Pid8),
         };
         Ok(Self {
-            n,
+            n: scenarios.len(),
             engine,
-            nominal,
-            last_period: None,
-            t0: None,
-            t_last: None,
+            independent: false,
             lags: first.actuators.time_constant > 0.0,
             threads: Threads::default(),
         })
@@ -409,9 +484,85 @@ impl ControllerStepper {
         check_array("state", states, self.n, 12)?;
         let mut out = Commands::new(self.n);
         each_engine!(&mut self.engine, lanes => lanes.reset(t0, states, &mut out));
-        self.t0 = Some(t0);
-        self.t_last = None;
-        self.last_period = None;
+        Ok(out)
+    }
+
+    /// Resets `vehicles` only (an independent stepper): each at `t0` from its row
+    /// of `states` (len(vehicles) × 12), with its row of `scenarios` replacing its
+    /// parameters when given (same structure). Returns their initial commands, in
+    /// the order of `vehicles`.
+    pub fn reset_vehicles(
+        &mut self,
+        vehicles: &[usize],
+        t0: f64,
+        states: &[f64],
+        scenarios: Option<&[Scenario]>,
+    ) -> Result<Commands> {
+        if !self.independent {
+            return Err(Error::config(
+                "vehicles",
+                format!("{vehicles:?}"),
+                "resetting some vehicles needs an independent stepper",
+            ));
+        }
+        if !t0.is_finite() {
+            return Err(Error::config("t", t0, "must be finite"));
+        }
+        let k = vehicles.len();
+        if let Some(&bad) = vehicles.iter().find(|&&v| v >= self.n) {
+            return Err(Error::config("vehicles", bad, format!("must be < n = {}", self.n)));
+        }
+        check_array("state", states, k, 12)?;
+        if let Some(scs) = scenarios {
+            if scs.len() != k {
+                return Err(Error::config("scenarios", scs.len(), format!("must be one per vehicle reset ({k})")));
+            }
+            check_scenarios(scs)?;
+            let kind = |c: &ControllerSpec| std::mem::discriminant(c);
+            let ours = each_engine!(&self.engine, lanes => lanes.blocks[0].scenarios[0].clone());
+            if scs.iter().any(|s| {
+                !crate::simulation::block::compatible(&ours, s) || kind(&s.controller) != kind(&ours.controller)
+            }) {
+                return Err(Error::config("scenarios", "[…]", "must have the structure of the stepper's vehicles"));
+            }
+        }
+        let mut out = Commands::new(k);
+        match &mut self.engine {
+            Engine::Ftsc1(l) => l.reset_some(
+                vehicles,
+                t0,
+                states,
+                scenarios,
+                |s| {
+                    let (p, a) = gains!(s, Ftsc);
+                    Ftsc::new(&p, &a)
+                },
+                &mut out,
+            )?,
+            Engine::Tsmc1(l) => l.reset_some(
+                vehicles,
+                t0,
+                states,
+                scenarios,
+                |s| {
+                    let (p, a) = gains!(s, Tsmc);
+                    Tsmc::new(&p, &a)
+                },
+                &mut out,
+            )?,
+            Engine::Pid1(l) => l.reset_some(
+                vehicles,
+                t0,
+                states,
+                scenarios,
+                |s| {
+                    let (p, a) = gains!(s, Pid);
+                    Pid::new(&p, &a)
+                },
+                &mut out,
+            )?,
+            _ => unreachable!("an independent stepper has one lane per block"),
+        }
         Ok(out)
     }
 
@@ -427,25 +578,69 @@ impl ControllerStepper {
         reference: Option<&[f64]>,
         rotor_speed: Option<&[f64]>,
     ) -> Result<Commands> {
-        let t0 = self.t0.ok_or_else(|| Error::config("t", t, "call reset(state, t0) before step()"))?;
-        if !t.is_finite() {
-            return Err(Error::config("t", t, "must be finite"));
+        self.step_call(t, None, states, reference, rotor_speed, None)
+    }
+
+    /// [`Self::step`] with a time per vehicle (`times`, n; an independent stepper)
+    /// and an optional residual `offset` (n × 3, m/s²) added to each vehicle's
+    /// position input `U_p` before the decoupling (5).
+    pub fn step_each(
+        &mut self,
+        times: &[f64],
+        states: &[f64],
+        reference: Option<&[f64]>,
+        rotor_speed: Option<&[f64]>,
+        offset: Option<&[f64]>,
+    ) -> Result<Commands> {
+        if times.len() != self.n {
+            return Err(Error::config(
+                "t",
+                format!("[{} times]", times.len()),
+                format!("must have one time per vehicle ({})", self.n),
+            ));
         }
-        match self.t_last {
-            Some(prev) if !(t > prev) => {
-                return Err(Error::config("t", t, format!("must be > the previous step's t = {prev}")));
-            }
-            None if !(t >= t0) => {
-                return Err(Error::config("t", t, format!("must be >= the reset time t0 = {t0}")));
-            }
-            _ => {}
+        if !self.independent && times.windows(2).any(|w| w[0] != w[1]) {
+            return Err(Error::config("t", "[…]", "vehicles with their own times need an independent stepper"));
         }
-        check_array("state", states, self.n, 12)?;
+        self.step_call(times[0], Some(times), states, reference, rotor_speed, offset)
+    }
+
+    fn step_call(
+        &mut self,
+        t: f64,
+        times: Option<&[f64]>,
+        states: &[f64],
+        reference: Option<&[f64]>,
+        rotor_speed: Option<&[f64]>,
+        offset: Option<&[f64]>,
+    ) -> Result<Commands> {
+        let n = self.n;
+        for (i, &ti) in times.unwrap_or(&[t]).iter().enumerate() {
+            if !ti.is_finite() {
+                return Err(Error::config(
+                    if times.is_some() { format!("t[{i}]") } else { "t".into() },
+                    ti,
+                    "must be finite",
+                ));
+            }
+        }
+        // every block's clock, before anything moves
+        let single = times.is_none();
+        each_engine!(&self.engine, lanes => {
+            for (b, block) in lanes.blocks.iter().enumerate() {
+                let tb = times.map_or(t, |ts| ts[b.min(ts.len() - 1)]);
+                block.check_time(tb, if single { usize::MAX } else { b })?;
+            }
+        });
+        check_array("state", states, n, 12)?;
         if let Some(r) = reference {
-            check_array("reference", r, self.n, REFERENCE_WIDTH)?;
+            check_array("reference", r, n, REFERENCE_WIDTH)?;
+        }
+        if let Some(o) = offset {
+            check_array("offset", o, n, 3)?;
         }
         if let Some(w) = rotor_speed {
-            check_array("rotor_speed", w, self.n, 4)?;
+            check_array("rotor_speed", w, n, 4)?;
             if let Some(at) = w.iter().position(|v| *v < 0.0) {
                 return Err(Error::config(
                     format!("rotor_speed[{}][{}]", at / 4, at % 4),
@@ -454,26 +649,10 @@ impl ControllerStepper {
                 ));
             }
         }
-        let interval = self.t_last.map(|prev| self.interval(t - prev));
-        let call = Call { t, interval, states, reference, rotor_speed };
-        let mut out = Commands::new(self.n);
+        let call = Call { t, times, states, reference, rotor_speed, offset };
+        let mut out = Commands::new(n);
         step_engine(&mut self.engine, &self.threads, &call, &mut out);
-        if let Some(Interval::New(period)) = interval {
-            self.last_period = Some(period);
-        }
-        self.t_last = Some(t);
         Ok(out)
-    }
-
-    fn interval(&self, period: f64) -> Interval {
-        let near = |p: Option<f64>| p.is_some_and(|p| (period - p).abs() <= PERIOD_TOLERANCE * p);
-        if near(self.nominal) {
-            Interval::Nominal
-        } else if near(self.last_period) {
-            Interval::Last
-        } else {
-            Interval::New(period)
-        }
     }
 }
 

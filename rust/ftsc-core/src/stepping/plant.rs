@@ -60,6 +60,9 @@ struct Block<const N: usize, P: Plant<N>> {
     last_exo: Option<ExoStep<N>>,
     /// Time and state at which a lane left the finite range.
     diverged: [Option<f64>; N],
+    /// The block's clock: RK4 steps and sensor samples since its reset.
+    k: u64,
+    samples: u64,
 }
 
 impl<const N: usize, P: Plant<N>> Block<N, P> {
@@ -81,7 +84,22 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
             w2: [F::splat(0.0); 4],
             last_exo: None,
             diverged: [None; N],
+            k: 0,
+            samples: 0,
         }
+    }
+
+    /// Back to its clock's start at plant state `q` and rotor speeds `w`.
+    fn restart(&mut self, q: [F<N>; NQ], w: [F<N>; 4]) {
+        self.x[..NQ].copy_from_slice(&q);
+        self.x[NQ..].copy_from_slice(&w);
+        self.w2 = w.map(|v| v * v);
+        self.command = Wrench::default();
+        self.exogenous = self.side.exogenous.clone();
+        self.last_exo = None;
+        self.diverged = [None; N];
+        self.k = 0;
+        self.samples = 0;
     }
 
     /// The right-hand side of one RK4 step: the vehicle under the held command.
@@ -100,7 +118,10 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
     }
 
     #[inline(always)]
-    fn advance(&mut self, k0: u64, n_steps: u64, dt: f64) {
+    fn advance(&mut self, n_steps: u64, dt: f64) {
+        let k0 = self.k;
+        self.k += n_steps;
+        self.samples += 1;
         for k in k0..k0 + n_steps {
             let t = k as f64 * dt; // multiplied, not accumulated (docs/semantics.md §9)
             let exo = self.exo_on.then(|| self.exogenous.step(k));
@@ -141,15 +162,7 @@ struct Lanes<const N: usize, P: Plant<N>> {
 impl<const N: usize, P: Plant<N>> Lanes<N, P> {
     fn reset(&mut self, n: usize, initial: &[f64], speeds: &[f64]) {
         for (b, block) in self.blocks.iter_mut().enumerate() {
-            let q: [F<N>; NQ] = gather(initial, n, b);
-            let w: [F<N>; 4] = gather(speeds, n, b);
-            block.x[..NQ].copy_from_slice(&q);
-            block.x[NQ..].copy_from_slice(&w);
-            block.w2 = w.map(|v| v * v);
-            block.command = Wrench::default();
-            block.exogenous = block.side.exogenous.clone();
-            block.last_exo = None;
-            block.diverged = [None; N];
+            block.restart(gather(initial, n, b), gather(speeds, n, b));
         }
     }
 
@@ -161,10 +174,10 @@ impl<const N: usize, P: Plant<N>> Lanes<N, P> {
         }
     }
 
-    fn measured(&self, n: usize, sample: u64, out: &mut [f64]) {
+    fn measured(&self, n: usize, out: &mut [f64]) {
         for (b, block) in self.blocks.iter().enumerate() {
             let q: &[F<N>; NQ] = block.x[..NQ].try_into().unwrap();
-            let error = (!block.side.sensors.is_ideal()).then(|| block.side.sensors.errors(sample));
+            let error = (!block.side.sensors.is_ideal()).then(|| block.side.sensors.errors(block.samples));
             let (_, _, y, _) = block.side.measure(q, error.as_ref());
             scatter(&y, out, n, b);
         }
@@ -177,9 +190,9 @@ impl<const N: usize, P: Plant<N>> Lanes<N, P> {
         }
     }
 
-    fn inputs(&self, n: usize, t: f64, out: &mut Inputs) {
+    fn inputs(&self, n: usize, dt: f64, out: &mut Inputs) {
         for (b, block) in self.blocks.iter().enumerate() {
-            let r = block.rates_now(t);
+            let r = block.rates_now(block.k as f64 * dt);
             let speeds: [F<N>; 4] = if block.side.rotors.lags() {
                 block.x[NQ..].try_into().unwrap()
             } else {
@@ -190,6 +203,32 @@ impl<const N: usize, P: Plant<N>> Lanes<N, P> {
             scatter(&r.act.applied.torque, &mut out.torque, n, b);
             scatter(&r.d, &mut out.disturbance, n, b);
             scatter(&r.wind, &mut out.wind, n, b);
+        }
+    }
+
+    fn reset_some(
+        &mut self,
+        vehicles: &[usize],
+        scenarios: &[Scenario],
+        rebuild: bool,
+        initial: &[f64],
+        speeds: &[f64],
+        plant: impl Fn(&[&Scenario; N]) -> P,
+    ) {
+        debug_assert_eq!(N, 1, "per-vehicle resets need one lane per block");
+        let k = vehicles.len();
+        for (j, &v) in vehicles.iter().enumerate() {
+            if rebuild {
+                let block = [&scenarios[j]; N];
+                self.blocks[v] = Block::new(&block, plant(&block));
+            }
+            self.blocks[v].restart(gather(initial, k, j), gather(speeds, k, j));
+        }
+    }
+
+    fn times(&self, n: usize, dt: f64, out: &mut [f64]) {
+        for (b, block) in self.blocks.iter().enumerate() {
+            scatter(&[F::<N>::splat(block.k as f64 * dt)], out, n, b);
         }
     }
 
@@ -240,9 +279,8 @@ pub struct PlantStepper {
     dt: f64,
     rigid: bool,
     engine: Engine,
-    /// RK4 steps and sensor samples since the reset.
-    k: u64,
-    samples: u64,
+    /// One lane per vehicle, each with its own clock (vehicles reset one by one).
+    independent: bool,
     scenarios: Vec<Scenario>,
     threads: Threads,
 }
@@ -251,9 +289,22 @@ impl PlantStepper {
     /// One vehicle per scenario (valid, one structure; each keeps its own seed
     /// for turbulence, random disturbances and sensor noise). Starts reset.
     pub fn new(scenarios: &[Scenario]) -> Result<Self> {
+        Self::build(scenarios, scenarios.len() == 1)
+    }
+
+    /// As [`Self::new`], one lane per vehicle, each with its own clock: vehicles
+    /// can be reset one by one ([`Self::reset_vehicles`]), as a vector environment
+    /// resets its sub-environments.
+    pub fn independent(scenarios: &[Scenario]) -> Result<Self> {
+        let mut out = Self::build(scenarios, true)?;
+        out.independent = true;
+        Ok(out)
+    }
+
+    fn build(scenarios: &[Scenario], one_lane: bool) -> Result<Self> {
         check_scenarios(scenarios)?;
         let first = &scenarios[0];
-        let n = scenarios.len();
+        let n = if one_lane { 1 } else { scenarios.len() };
         let vehicles = |s: &[&Scenario; 1]| s.map(|s| s.plant.vehicle(&s.vehicle));
         let engine = match (first.plant.model, n) {
             (PlantModel::Paper, 1) => Engine::Paper1(Lanes::new(scenarios, |s| PaperPlant::new(&vehicles(s)))),
@@ -268,12 +319,11 @@ impl PlantStepper {
             })),
         };
         let mut out = Self {
-            n,
+            n: scenarios.len(),
             dt: first.simulation.dt,
             rigid: first.plant.model == PlantModel::RigidBody,
             engine,
-            k: 0,
-            samples: 0,
+            independent: false,
             scenarios: scenarios.to_vec(),
             threads: Threads::default(),
         };
@@ -297,9 +347,17 @@ impl PlantStepper {
         self.dt
     }
 
-    /// The plant's clock, `k dt` after `k` RK4 steps since the reset.
+    /// The plant's clock, `k dt` after `k` RK4 steps since the reset (the first
+    /// vehicle's, for an independent stepper).
     pub fn t(&self) -> f64 {
-        self.k as f64 * self.dt
+        self.times()[0]
+    }
+
+    /// Every vehicle's clock.
+    pub fn times(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.n];
+        each_engine!(&self.engine, lanes => lanes.times(self.n, self.dt, &mut out));
+        out
     }
 
     /// Back to `t = 0` at `states` (n × 12: position, attitude, velocity,
@@ -321,34 +379,83 @@ impl PlantStepper {
                 ));
             }
         }
-        let (n, rigid) = (self.n, self.rigid);
-        let initial: Vec<f64> = (0..n)
-            .flat_map(|i| match states {
-                None => model::initial_state(&self.scenarios[i]).to_vec(),
-                Some(s) => {
-                    let mut q: [f64; NQ] = s[12 * i..12 * i + 12].try_into().unwrap();
-                    if rigid {
-                        let rates = body_rates(&[q[3], q[4], q[5]], &[q[9], q[10], q[11]]);
-                        q[9..12].copy_from_slice(&rates);
-                    }
-                    q.to_vec()
-                }
-            })
-            .collect();
-        let speeds: Vec<f64> = match rotor_speed {
-            Some(w) => w.to_vec(),
-            None => self
-                .scenarios
-                .iter()
-                .flat_map(|sc| {
-                    let v = sc.plant.vehicle(&sc.vehicle);
-                    [(v.m * v.g / (4.0 * v.kf)).sqrt(); 4]
-                })
-                .collect(),
-        };
+        let n = self.n;
+        let initial = initial_rows(&self.scenarios, states, self.rigid);
+        let speeds = rotor_speed.map_or_else(|| hover_speeds(&self.scenarios), <[f64]>::to_vec);
         each_engine!(&mut self.engine, lanes => lanes.reset(n, &initial, &speeds));
-        self.k = 0;
-        self.samples = 0;
+        Ok(())
+    }
+
+    /// Resets `vehicles` only (an independent stepper) to `t = 0`, each with its
+    /// row of `scenarios` replacing its parameters (same structure) when given,
+    /// at its row of `states` and `rotor_speed` (len(vehicles) × 12 and × 4;
+    /// defaults as in [`Self::reset`]), its generators and sensors at their first
+    /// sample: the vehicle's next episode is a function of its scenario and its
+    /// commands alone. On an error nothing changes.
+    pub fn reset_vehicles(
+        &mut self,
+        vehicles: &[usize],
+        scenarios: Option<&[Scenario]>,
+        states: Option<&[f64]>,
+        rotor_speed: Option<&[f64]>,
+    ) -> Result<()> {
+        if !self.independent {
+            return Err(Error::config(
+                "vehicles",
+                format!("{vehicles:?}"),
+                "resetting some vehicles needs an independent stepper",
+            ));
+        }
+        let k = vehicles.len();
+        if let Some(&bad) = vehicles.iter().find(|&&v| v >= self.n) {
+            return Err(Error::config("vehicles", bad, format!("must be < n = {}", self.n)));
+        }
+        if let Some(s) = states {
+            check_array("state", s, k, 12)?;
+        }
+        if let Some(w) = rotor_speed {
+            check_array("rotor_speed", w, k, 4)?;
+            if let Some(at) = w.iter().position(|v| *v < 0.0) {
+                return Err(Error::config(
+                    format!("rotor_speed[{}][{}]", at / 4, at % 4),
+                    w[at],
+                    "must be >= 0 (rad/s)",
+                ));
+            }
+        }
+        let new: Vec<Scenario> = match scenarios {
+            Some(scs) => {
+                if scs.len() != k {
+                    return Err(Error::config("scenarios", scs.len(), format!("must be one per vehicle reset ({k})")));
+                }
+                check_scenarios(scs)?;
+                if let Some(bad) = scs.iter().position(|s| !crate::simulation::block::compatible(&self.scenarios[0], s))
+                {
+                    return Err(Error::config(
+                        format!("scenarios[{bad}]"),
+                        &scs[bad].name,
+                        "must have the structure of the stepper's vehicles",
+                    ));
+                }
+                scs.to_vec()
+            }
+            None => vehicles.iter().map(|&v| self.scenarios[v].clone()).collect(),
+        };
+        let initial = initial_rows(&new, states, self.rigid);
+        let speeds = rotor_speed.map_or_else(|| hover_speeds(&new), <[f64]>::to_vec);
+        let rebuild = scenarios.is_some();
+        match &mut self.engine {
+            Engine::Paper1(l) => l.reset_some(vehicles, &new, rebuild, &initial, &speeds, |s| {
+                PaperPlant::new(&s.map(|s| s.plant.vehicle(&s.vehicle)))
+            }),
+            Engine::Rigid1(l) => l.reset_some(vehicles, &new, rebuild, &initial, &speeds, |s| {
+                RigidBody::new(&s.map(|s| s.plant.vehicle(&s.vehicle)), &s.map(|s| s.plant))
+            }),
+            _ => unreachable!("an independent stepper has one lane per block"),
+        }
+        for (j, &v) in vehicles.iter().enumerate() {
+            self.scenarios[v] = new[j].clone();
+        }
         Ok(())
     }
 
@@ -378,13 +485,11 @@ impl PlantStepper {
                 check_array("torque", torque, n, 3)?;
             }
         }
-        if self.k.checked_add(n_steps).is_none_or(|k| k > 1 << 53) {
+        let k = (self.times().iter().cloned().fold(0.0, f64::max) / self.dt).round() as u64;
+        if k.checked_add(n_steps).is_none_or(|k| k > 1 << 53) {
             return Err(Error::config("duration", n_steps, "takes the plant's clock past 2^53 steps"));
         }
-        let (k0, dt) = (self.k, self.dt);
-        step_engine(&mut self.engine, &self.threads, n, &command, k0, n_steps, dt);
-        self.k += n_steps;
-        self.samples += 1;
+        step_engine(&mut self.engine, &self.threads, n, &command, n_steps, self.dt);
         Ok(())
     }
 
@@ -400,7 +505,7 @@ impl PlantStepper {
     /// bias and noise of the current sample.
     pub fn measured(&self) -> Vec<f64> {
         let mut out = vec![0.0; 12 * self.n];
-        each_engine!(&self.engine, lanes => lanes.measured(self.n, self.samples, &mut out));
+        each_engine!(&self.engine, lanes => lanes.measured(self.n, &mut out));
         out
     }
 
@@ -423,8 +528,8 @@ impl PlantStepper {
             disturbance: vec![0.0; 6 * n],
             wind: vec![0.0; 3 * n],
         };
-        let t = self.t();
-        each_engine!(&self.engine, lanes => lanes.inputs(n, t, &mut out));
+        let dt = self.dt;
+        each_engine!(&self.engine, lanes => lanes.inputs(n, dt, &mut out));
         out
     }
 
@@ -434,6 +539,34 @@ impl PlantStepper {
         each_engine!(&self.engine, lanes => lanes.diverged(self.n, &mut out));
         out
     }
+}
+
+/// The initial plant states of `scs` (rows of `states`, in the controller's
+/// convention, converted for the rigid body; default: their `[initial]`).
+fn initial_rows(scs: &[Scenario], states: Option<&[f64]>, rigid: bool) -> Vec<f64> {
+    (0..scs.len())
+        .flat_map(|i| match states {
+            None => model::initial_state(&scs[i]).to_vec(),
+            Some(s) => {
+                let mut q: [f64; NQ] = s[12 * i..12 * i + 12].try_into().unwrap();
+                if rigid {
+                    let rates = body_rates(&[q[3], q[4], q[5]], &[q[9], q[10], q[11]]);
+                    q[9..12].copy_from_slice(&rates);
+                }
+                q.to_vec()
+            }
+        })
+        .collect()
+}
+
+/// Each vehicle's hover rotor speed `sqrt(m g / (4 kF))`, four times.
+fn hover_speeds(scs: &[Scenario]) -> Vec<f64> {
+    scs.iter()
+        .flat_map(|sc| {
+            let v = sc.plant.vehicle(&sc.vehicle);
+            [(v.m * v.g / (4.0 * v.kf)).sqrt(); 4]
+        })
+        .collect()
 }
 
 /// What acts on the vehicles (flat row-major arrays).
@@ -456,7 +589,6 @@ fn step_blocks<const N: usize, P: Plant<N>>(
     b0: usize,
     n: usize,
     command: &PlantCommand,
-    k0: u64,
     n_steps: u64,
     dt: f64,
 ) {
@@ -484,7 +616,7 @@ fn step_blocks<const N: usize, P: Plant<N>>(
                 block.w2 = block.inverter.command(&block.command);
             }
         }
-        block.advance(k0, n_steps, dt);
+        block.advance(n_steps, dt);
     }
 }
 
@@ -496,7 +628,6 @@ fn step_blocks_cpu<const N: usize, P: Plant<N>>(
     b0: usize,
     n: usize,
     command: &PlantCommand,
-    k0: u64,
     n_steps: u64,
     dt: f64,
 ) {
@@ -508,30 +639,21 @@ fn step_blocks_cpu<const N: usize, P: Plant<N>>(
             b0: usize,
             n: usize,
             command: &PlantCommand,
-            k0: u64,
             n_steps: u64,
             dt: f64,
         ) {
-            step_blocks(blocks, b0, n, command, k0, n_steps, dt)
+            step_blocks(blocks, b0, n, command, n_steps, dt)
         }
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             // SAFETY: the features were just detected on this CPU
-            return unsafe { avx2(blocks, b0, n, command, k0, n_steps, dt) };
+            return unsafe { avx2(blocks, b0, n, command, n_steps, dt) };
         }
     }
-    step_blocks(blocks, b0, n, command, k0, n_steps, dt)
+    step_blocks(blocks, b0, n, command, n_steps, dt)
 }
 
-fn step_engine(
-    engine: &mut Engine,
-    threads: &Threads,
-    n: usize,
-    command: &PlantCommand,
-    k0: u64,
-    n_steps: u64,
-    dt: f64,
-) {
+fn step_engine(engine: &mut Engine, threads: &Threads, n: usize, command: &PlantCommand, n_steps: u64, dt: f64) {
     each_engine!(engine, lanes => threads.for_chunks(&mut lanes.blocks, |b0, chunk| {
-        step_blocks_cpu(chunk, b0, n, command, k0, n_steps, dt)
+        step_blocks_cpu(chunk, b0, n, command, n_steps, dt)
     }))
 }

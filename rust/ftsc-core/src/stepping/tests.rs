@@ -298,3 +298,97 @@ fn intervals_of_other_lengths_are_discretised_for_their_length() {
     assert!(g4 > g2 && g2 > g1, "{g4} {g2} {g1}");
     assert!(g1 < 0.35 * g4, "{g4} {g2} {g1}");
 }
+
+#[test]
+fn independent_vehicles_reset_one_by_one_and_keep_their_episodes() {
+    let base = rigid_windy_noisy();
+    let scs: Vec<Scenario> = (0..5)
+        .map(|i| {
+            let mut s = base.clone();
+            s.simulation.seed = 10 + i;
+            s
+        })
+        .collect();
+    let every = base.control_every();
+    let hold = |p: &mut PlantStepper, c: &Commands| {
+        p.step(
+            PlantCommand::Exact { thrust: &c.thrust, torque: &c.torque, rotor_speed_squared: &c.rotor_speed_squared },
+            every,
+        )
+        .unwrap()
+    };
+    // in step, independent vehicles are the shared stepper's vehicles
+    let mut shared = PlantStepper::new(&scs).unwrap();
+    let mut own = PlantStepper::independent(&scs).unwrap();
+    let mut ctrl = ControllerStepper::independent(&scs).unwrap();
+    let mut ctrl_shared = ControllerStepper::new(&scs).unwrap();
+    ctrl.reset(0.0, &own.state()).unwrap();
+    ctrl_shared.reset(0.0, &shared.state()).unwrap();
+    for j in 0..20 {
+        let t = j as f64 * 0.004;
+        let c = ctrl.step_each(&[t; 5], &own.measured(), None, Some(&own.inputs().rotor_speed), None).unwrap();
+        let cs = ctrl_shared.step(t, &shared.measured(), None, Some(&shared.inputs().rotor_speed)).unwrap();
+        assert_eq!(c, cs);
+        hold(&mut own, &c);
+        hold(&mut shared, &cs);
+        assert_eq!(own.state(), shared.state());
+    }
+    // vehicle 2 restarts with another mass and seed: from there it is a fresh
+    // single vehicle of that scenario; the others go on as if nothing happened
+    let mut other = scs[2].clone();
+    other.plant.m = Some(0.7);
+    other.simulation.seed = 99;
+    let before = own.state();
+    own.reset_vehicles(&[2], Some(std::slice::from_ref(&other)), None, None).unwrap();
+    let init = ctrl.reset_vehicles(&[2], 0.0, &own.state()[24..36], Some(std::slice::from_ref(&other))).unwrap();
+    assert_eq!(own.times()[2], 0.0);
+    assert_eq!(&own.state()[..24], &before[..24]);
+    let mut fresh = PlantStepper::new(std::slice::from_ref(&other)).unwrap();
+    let mut fresh_ctrl = ControllerStepper::new(std::slice::from_ref(&other)).unwrap();
+    assert_eq!(fresh_ctrl.reset(0.0, &fresh.state()).unwrap(), init);
+    for j in 20..40 {
+        let mut times = [j as f64 * 0.004; 5];
+        times[2] = (j - 20) as f64 * 0.004;
+        let c = ctrl.step_each(&times, &own.measured(), None, Some(&own.inputs().rotor_speed), None).unwrap();
+        let cs = ctrl_shared.step(times[0], &shared.measured(), None, Some(&shared.inputs().rotor_speed)).unwrap();
+        let cf = fresh_ctrl.step(times[2], &fresh.measured(), None, Some(&fresh.inputs().rotor_speed)).unwrap();
+        assert_eq!(&c.virtual_control[6..9], &cf.virtual_control[..]);
+        assert_eq!(&c.virtual_control[..6], &cs.virtual_control[..6]);
+        hold(&mut own, &c);
+        hold(&mut shared, &cs);
+        hold(&mut fresh, &cf);
+        let (a, b, f) = (own.state(), shared.state(), fresh.state());
+        assert_eq!(&a[24..36], &f[..], "step {j}");
+        assert_eq!((&a[..24], &a[36..]), (&b[..24], &b[36..]), "step {j}");
+    }
+    // a shared stepper refuses per-vehicle resets; an unknown vehicle is named
+    assert!(shared.reset_vehicles(&[0], None, None, None).unwrap_err().to_string().contains("independent"));
+    assert!(own
+        .reset_vehicles(&[7], None, None, None)
+        .unwrap_err()
+        .to_string()
+        .starts_with("vehicles = 7: must be < n = 5"));
+}
+
+#[test]
+fn a_residual_is_added_to_the_position_input() {
+    let sc = sampled("case2-do", 500.0, 1.0);
+    let plant = PlantStepper::new(std::slice::from_ref(&sc)).unwrap();
+    let mut a = ControllerStepper::independent(std::slice::from_ref(&sc)).unwrap();
+    a.reset(0.0, &plant.state()).unwrap();
+    let mut b = a.clone();
+    let y = plant.measured();
+    let plain = a.step_each(&[0.0], &y, None, None, None).unwrap();
+    let zero = b.clone().step_each(&[0.0], &y, None, None, Some(&[0.0; 3])).unwrap();
+    assert_eq!(plain, zero);
+    let o = [0.3, -0.2, 0.5];
+    let pushed = b.step_each(&[0.0], &y, None, None, Some(&o)).unwrap();
+    for i in 0..3 {
+        assert!((pushed.virtual_control[i] - plain.virtual_control[i] - o[i]).abs() < 1e-12);
+    }
+    // more upward acceleration asks for more thrust: U_F = m |U_p + g e3| of (5)
+    let m = sc.vehicle.m;
+    let up = &pushed.virtual_control;
+    let want = m * (up[0] * up[0] + up[1] * up[1] + (up[2] + sc.vehicle.g).powi(2)).sqrt();
+    assert!((pushed.thrust[0] - want).abs() < 1e-12, "{} vs {want}", pushed.thrust[0]);
+}
