@@ -2,11 +2,11 @@
 
 - the maps: RotorPy's vehicle parameters ↔ ftsc's tables both ways, the layouts
   refused, states and flat outputs, rotations against scipy's;
-- the plants agree: ftsc's rigid body and RotorPy's Multirotor, driven by the same
-  held rotor speeds (also with isotropic drag in wind, and with lagging,
-  saturated rotors), converge to each other as dt⁴: ftsc's RK4 at dt against
-  RotorPy's dynamics integrated by solve_ivp at tight tolerances; a mirrored spin
-  map does not;
+- the plants agree (examples/rotorpy_agreement.py): ftsc's rigid body and
+  RotorPy's Multirotor, driven by the same held rotor speeds (also with isotropic
+  drag in wind, and with lagging, saturated rotors), converge to each other as
+  dt⁴: ftsc's RK4 at dt against RotorPy's dynamics integrated by solve_ivp at
+  tight tolerances; a mirrored spin map does not;
 - the controller: RotorPy's Environment flown by FTSCControl (aero off) is
   ``ftsc.simulate`` of the same scenario in sampled mode, to integration accuracy,
   on a hover step and on RotorPy's circle; in RotorPy's world (aero on, wind) it
@@ -43,6 +43,14 @@ from rotorpy.wind.default_winds import ConstantWind  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 TIGHT = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-12}
+
+
+def _example(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.fixture(scope="module")
@@ -253,53 +261,9 @@ def test_aerodynamics_and_plants_rotorpy_cannot_represent_are_refused(hb):
 
 
 # --- the plants agree -----------------------------------------------------------------
-def _held_speeds(k, period, hover):
-    t = k * period
-    return hover * (
-        1.02
-        + np.array(
-            [0.03 * math.sin(3 * t), 0.025 * math.sin(2 * t + 1), 0.03 * math.cos(2.5 * t), 0.02 * math.sin(4 * t + 2)]
-        )
-    )
-
-
-def _fly_both(params, dt, *, aero=False, wind=(0.0, 0.0, 0.0), lag=0.0, limit=None, rotorpy_params=None, seconds=1.0):
-    """ftsc's Plant (RK4 at dt) and RotorPy's Multirotor (solve_ivp, tight) from the
-    same state under the same held rotor speeds; the largest state difference over
-    the hold instants (position, velocity, rotation angle, body rates, rotor speeds)."""
-    period = 0.02
-    tables = frp.to_ftsc(params, aero=aero)
-    tables["actuators"].update(saturation=limit is not None, time_constant=lag)
-    if limit is not None:
-        tables["actuators"]["omega_max"] = limit
-    wind = np.array(wind, dtype=float)
-    sc = ftsc.Scenario({**tables, "simulation": {"dt": dt}, "wind": {"mean": wind.tolist()}})
-    rp = rotorpy_params or frp.from_ftsc(sc, tau_m=1.0)
-    x0 = np.array([0.1, -0.2, 1.0, 0.1, -0.05, 0.3, 0.5, -0.3, 0.2, 0.4, -0.6, 0.8])
-    hover = math.sqrt(params["mass"] * 9.81 / (4 * params["k_eta"]))
-    plant = ftsc.Plant(sc)
-    plant.reset(state=x0, rotor_speed=np.full(4, hover))
-    state = frp.state_from_ftsc(x0, np.full(4, hover))  # from_ftsc: RotorPy's rotors in ftsc's order
-    vehicle = Multirotor(rp, initial_state=state, aero=aero, integrator_kwargs=TIGHT)
-    worst = 0.0
-    for k in range(round(seconds / period)):
-        w = _held_speeds(k, period, hover)
-        plant.step(rotor_speed=w, duration=period)
-        if not lag:
-            state["rotor_speeds"] = w.copy()  # RotorPy's rotors held at the speeds: no lag
-        state["wind"] = wind.copy()
-        state = vehicle.step(state, {"cmd_motor_speeds": w}, period)
-        raw = plant.raw_state
-        a, b = _rotate(state["q"], raw[3:6])
-        worst = max(
-            worst,
-            np.abs(raw[0:3] - state["x"]).max(),
-            np.abs(raw[6:9] - state["v"]).max(),
-            (a.inv() * b).magnitude(),
-            np.abs(raw[9:12] - state["w"]).max(),
-            np.abs(plant.rotor_speed - state["rotor_speeds"]).max() / hover,
-        )
-    return worst, plant, state
+@pytest.fixture(scope="module")
+def agreement():
+    return _example("rotorpy_agreement")
 
 
 def _assert_fourth_order(errors):
@@ -309,39 +273,38 @@ def _assert_fourth_order(errors):
     return ratios
 
 
-def test_rigid_bodies_agree_to_dt4_under_held_rotor_speeds(hb):
-    errors = [_fly_both(hb, dt)[0] for dt in (0.02, 0.01, 0.005)]
+def test_rigid_bodies_agree_to_dt4_under_held_rotor_speeds(hb, agreement):
+    errors = [agreement.fly_both(hb, dt)[0] for dt in (0.02, 0.01, 0.005)]
     _assert_fourth_order(errors)
     assert errors[-1] < 1e-9
-    _, plant, _ = _fly_both(hb, 0.005)
+    _, plant, _ = agreement.fly_both(hb, 0.005)
     assert np.degrees(np.abs(plant.state[3:5])).max() > 30  # a real manoeuvre, not a hover
 
 
-def test_rigid_bodies_agree_to_dt4_with_drag_in_wind(hb):
-    draggy = {**hb, "c_Dx": 0.05, "c_Dy": 0.05, "c_Dz": 0.05, "k_d": 0.0, "k_z": 0.0, "k_h": 0.0, "k_flap": 0.0}
-    wind = (3.0, -2.0, 0.5)
-    errors = [_fly_both(draggy, dt, aero=True, wind=wind)[0] for dt in (0.02, 0.01, 0.005)]
+def test_rigid_bodies_agree_to_dt4_with_drag_in_wind(hb, agreement):
+    p, kw = agreement.case(hb, "drag 0.05 N/(m/s)² in wind (3, −2, 0.5) m/s")
+    errors = [agreement.fly_both(p, dt, **kw)[0] for dt in (0.02, 0.01, 0.005)]
     _assert_fourth_order(errors)
     # the drag matters: far more than the agreement
-    _, calm, _ = _fly_both(draggy, 0.005, aero=False)
-    _, windy, _ = _fly_both(draggy, 0.005, aero=True, wind=wind)
+    _, calm, _ = agreement.fly_both(p, 0.005)
+    _, windy, _ = agreement.fly_both(p, 0.005, **kw)
     assert np.abs(windy.state[:3] - calm.state[:3]).max() > 1e4 * errors[-1]
 
 
-def test_rigid_bodies_agree_to_dt4_with_lagging_saturated_rotors(hb):
+def test_rigid_bodies_agree_to_dt4_with_lagging_saturated_rotors(hb, agreement):
+    p, kw = agreement.case(hb, "lagging rotors (40 ms), clipped at 1.04 × hover")
     hover = math.sqrt(hb["mass"] * 9.81 / (4 * hb["k_eta"]))
-    limit = 1.04 * hover  # some held speeds above it: clipped by both
-    assert max(_held_speeds(k, 0.02, hover).max() for k in range(50)) > limit
-    errors = [_fly_both(hb, dt, lag=0.04, limit=limit)[0] for dt in (0.02, 0.01, 0.005)]
+    assert max(agreement.held_speeds(k, hover).max() for k in range(50)) > kw["limit"]  # some are clipped
+    errors = [agreement.fly_both(p, dt, **kw)[0] for dt in (0.02, 0.01, 0.005)]
     _assert_fourth_order(errors)
 
 
-def test_a_mirrored_spin_map_does_not_agree(hb):
+def test_a_mirrored_spin_map_does_not_agree(hb, agreement):
     """The comparison sees the map: RotorPy's vehicle with the opposite spins."""
     sc = ftsc.Scenario(frp.to_ftsc(hb))
     mirrored = {**frp.from_ftsc(sc, tau_m=1.0), "rotor_directions": -np.array(frp.SPIN)}
-    good, _, _ = _fly_both(hb, 0.005)
-    bad, _, _ = _fly_both(hb, 0.005, rotorpy_params=mirrored)
+    good, _, _ = agreement.fly_both(hb, 0.005)
+    bad, _, _ = agreement.fly_both(hb, 0.005, rotorpy_params=mirrored)
     assert bad > 1e-2 > 1e6 * good
 
 
@@ -490,14 +453,6 @@ def test_ftsc_wind_in_rotorpy_is_ftscs_wind():
     np.testing.assert_array_equal(a, [b.update(t) for t in np.arange(1, 200) * 0.01])
     c = frp.FtscWind(turbulent, seed=5)
     assert not np.array_equal(a, [c.update(t) for t in np.arange(1, 200) * 0.01])
-
-
-def _example(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_rotorpys_dryden_variance_is_sigma2_dt_over_3pi():
