@@ -45,8 +45,8 @@ ACTIONS: dict[str, int] = {"rotor_speed": 4, "wrench": 4, "residual": 3}
 #: The observation, in order: (name, width, unit). docs/gym.md documents each.
 OBSERVATION: tuple[tuple[str, int, str], ...] = (
     ("position_error", 3, "m"),
-    ("velocity_error", 3, "m/s"),
     ("attitude", 3, "rad"),
+    ("velocity_error", 3, "m/s"),
     ("attitude_rate", 3, "rad/s"),
     ("reference_acceleration", 3, "m/s²"),
     ("rotor_speed", 4, "1"),
@@ -54,8 +54,8 @@ OBSERVATION: tuple[tuple[str, int, str], ...] = (
 OBSERVATION_SIZE = sum(w for _, w, _ in OBSERVATION)
 
 #: The reward's terms and their default weights (docs/gym.md): the reward is
-#: ``alive − (position ‖e_p‖² + velocity ‖e_v‖² + attitude (φ² + θ² + e_ψ²) +
-#: rate ‖η̇ − [0, 0, ψ̇_d]‖² + action ‖a‖²)`` per step.
+#: ``alive − min(position ‖e_p‖² + attitude (φ² + θ² + e_ψ²) + velocity ‖e_v‖² +
+#: rate ‖η̇ − [0, 0, ψ̇_d]‖² + action ‖a‖², COST_CAP)`` per step.
 REWARD_WEIGHTS: dict[str, float] = {
     "alive": 1.0,
     "position": 1.0,
@@ -320,6 +320,13 @@ class Lanes:
         self._ref: tuple[np.ndarray, ...] = ()
         self._bad = np.zeros(n, dtype=bool)  # non-finite commands or measurements this step
         self._m = config.substeps
+        w = config.weights
+        terms = ("position", "attitude", "velocity", "rate")  # the state's order
+        self._error_weights = np.repeat([w[k] for k in terms], 3).astype(np.float64)
+        self._action_weights = np.full(ACTIONS[config.action], w["action"])
+        self._alive = w["alive"]
+        self._errors = np.zeros((n, 12))
+        self._measured_errors = self._errors
 
     # --- episodes ---------------------------------------------------------------------
     def sample(self, seed: int, episode: int) -> tuple[list[float], str]:
@@ -414,31 +421,33 @@ class Lanes:
         self.steps += 1
 
     def read(self) -> None:
-        """Reads the state of every sub-environment and the references at their times."""
+        """Reads the state of every sub-environment and the references at their
+        times, and forms the tracking errors the observation and reward share."""
         p = self.plant
         self.state = p.state()
         self.measured = p.measured() if self.config.sensors else self.state
         self.rotor_speed = p.inputs()["rotor_speed"]
         self.diverged = ~np.isnan(p.diverged())
         self.t = self.times()
-        self._ref = self.reference.sample(self.t)
+        self._ref = self.reference.state(self.t)
+        self._errors = self._tracking(self.state)
+        self._measured_errors = self._tracking(self.measured) if self.config.sensors else self._errors
+
+    def _tracking(self, x: np.ndarray) -> np.ndarray:
+        """The errors of states `x` against the reference state, in the state's order
+        (n, 12): ``[P − P_d, φ, θ, wrap(ψ − ψ_d), Ṗ − Ṗ_d, φ̇, θ̇, ψ̇ − ψ̇_d]``."""
+        e = x - self._ref[0]
+        e[:, 5] = _wrap(e[:, 5])
+        return e
 
     # --- what the agent gets ------------------------------------------------------------
     def observation(self) -> np.ndarray:
         """(n, 19) float32: docs/gym.md, "Observation"."""
         cfg = self.config
-        x = self.measured
-        pd, vd, ad, yd, ydot = self._ref
-        obs = np.empty((self.n, 19), dtype=np.float32)
-        obs[:, 0:3] = x[:, 0:3] - pd
-        obs[:, 3:6] = x[:, 6:9] - vd
-        obs[:, 6:8] = x[:, 3:5]
-        obs[:, 8] = _wrap(x[:, 5] - yd)
-        obs[:, 9:11] = x[:, 9:11]
-        obs[:, 11] = x[:, 11] - ydot
-        obs[:, 12:15] = ad
-        obs[:, 15:19] = (self.rotor_speed - cfg.hover_speed) / cfg.rotor_half_range
-        np.nan_to_num(obs, copy=False, nan=0.0)
+        obs = np.empty((self.n, OBSERVATION_SIZE), dtype=np.float32)
+        obs[:, 0:12] = self._measured_errors
+        obs[:, 12:15] = self._ref[1]
+        obs[:, 15:19] = (self.rotor_speed - cfg.hover_speed) * (1.0 / cfg.rotor_half_range)
         np.clip(obs, -cfg.obs_clip, cfg.obs_clip, out=obs)
         return obs
 
@@ -447,27 +456,19 @@ class Lanes:
         ground, or roll or pitch beyond the limit), out of the box around the
         reference, diverged (the plant's divergence, or a non-finite measurement
         or command); and truncated (the time limit, not terminated)."""
-        cfg, w = self.config, self.config.weights
+        cfg = self.config
+        e = self._errors
+        cost = (e * e) @ self._error_weights
+        cost += (actions * actions) @ self._action_weights
+        diverged = self.diverged | self._bad
+        cost[diverged | ~(cost < COST_CAP)] = COST_CAP
+        reward = self._alive - cost
         x = self.state
-        pd, vd, _, yd, ydot = self._ref
-        ep = x[:, 0:3] - pd
-        ev = x[:, 6:9] - vd
-        ey = _wrap(x[:, 5] - yd)
-        phi, theta = x[:, 3], x[:, 4]
-        cost = w["position"] * (ep * ep).sum(axis=1)
-        cost += w["velocity"] * (ev * ev).sum(axis=1)
-        cost += w["attitude"] * (phi * phi + theta * theta + ey * ey)
-        rates = x[:, 9:12].copy()
-        rates[:, 2] -= ydot
-        cost += w["rate"] * (rates * rates).sum(axis=1)
-        cost += w["action"] * (actions * actions).sum(axis=1)
-        diverged = self.diverged | self._bad | ~np.isfinite(x).all(axis=1)
-        cost = np.where(diverged | ~(cost < COST_CAP), COST_CAP, cost)
-        reward = w["alive"] - cost
-        crashed = (x[:, 2] < cfg.ground) | (np.abs(phi) > cfg.attitude_limit) | (np.abs(theta) > cfg.attitude_limit)
-        out = (np.abs(ep) > cfg.box).any(axis=1)
-        terminated = crashed | out | diverged
-        truncated = (self.steps >= cfg.max_steps) & ~terminated
+        lim = cfg.attitude_limit
+        crashed = (x[:, 2] < cfg.ground) | (np.abs(x[:, 3]) > lim) | (np.abs(x[:, 4]) > lim)
+        box = cfg.box
+        out = (np.abs(e[:, 0]) > box[0]) | (np.abs(e[:, 1]) > box[1]) | (np.abs(e[:, 2]) > box[2])
+        truncated = (self.steps >= cfg.max_steps) & ~(crashed | out | diverged)
         return reward, crashed, out, diverged, truncated
 
 

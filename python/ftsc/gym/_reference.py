@@ -111,21 +111,42 @@ class References:
             self._af = a * f
             self._af2 = a * f * f
         elif self.kind == "constant":
-            self._fixed = self._p.copy()
+            n = self.n
+            z3 = np.zeros((n, 3))
+            self._fixed = (self._p[:, :3].copy(), z3, z3, self._p[:, 3].copy(), np.zeros(n))
+            r = np.zeros((n, 12))
+            r[:, 0:3] = self._p[:, :3]
+            r[:, 5] = self._p[:, 3]
+            self._fixed_state = (r, z3)
+            for a in (*self._fixed, r):
+                a.flags.writeable = False
 
     @property
     def moving(self) -> bool:
         """Whether the samples depend on time."""
         return self.kind != "constant"
 
+    def state(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The reference as a state at the lanes' times `t`: ``[P_d, 0, 0, ψ_d, Ṗ_d,
+        0, 0, ψ̇_d]`` (n, 12) and ``P̈_d`` (n, 3), not to be changed (a constant
+        reference's are read-only arrays kept between calls)."""
+        if self.kind == "constant":
+            return self._fixed_state
+        pos, vel, acc, yaw, rate = self.sample(t)
+        r = np.zeros((self.n, 12))
+        r[:, 0:3] = pos
+        r[:, 5] = yaw
+        r[:, 6:9] = vel
+        r[:, 11] = rate
+        return r, acc
+
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``P_d`` (n, 3), ``Ṗ_d`` (n, 3), ``P̈_d`` (n, 3), ``ψ_d`` (n,), ``ψ̇_d`` (n,)
-        at the lanes' times `t` (n,)."""
+        at the lanes' times `t` (n,), not to be changed (a constant reference's
+        are read-only arrays kept between calls)."""
         n = self.n
         if self.kind == "constant":
-            p = self._fixed
-            z3 = np.zeros((n, 3))
-            return p[:, :3].copy(), z3, z3.copy(), p[:, 3].copy(), np.zeros(n)
+            return self._fixed
         if self.kind == "helix":
             c = self._p
             th = c[:, 4] * t + c[:, 5]
