@@ -427,11 +427,12 @@ class QuadrotorVectorEnv(VectorEnv):
         step: np.ndarray | None,
         causes: Mapping[str, np.ndarray] | None = None,
     ) -> dict[str, Any]:
-        """The infos in Gymnasium's vector form (each key an array over the
-        sub-environments with its mask ``_key``): ``t`` and ``episode`` of every
-        sub-environment that reports; ``seed`` and ``vary`` of those that started an
-        episode (`reset`); the causes of termination of those that stepped
-        (`step`; every sub-environment when both are None)."""
+        """The infos in Gymnasium's vector form, as ``SyncVectorEnv`` gathers the
+        sub-environments' infos: each key an array over the sub-environments with
+        its mask ``_key``, zero where the mask is False. ``t`` and ``episode`` of
+        every sub-environment that reports; ``seed`` and ``vary`` of those that
+        started an episode (`reset`); the causes of termination of those that
+        stepped (`step`; every sub-environment when both are None)."""
         n = self.num_envs
         lanes = self.lanes
         if reset is None and step is None:
@@ -440,22 +441,30 @@ class QuadrotorVectorEnv(VectorEnv):
         for m in (reset, step):
             if m is not None:
                 reports |= m
+        every = bool(reports.all())
+
+        def masked(values: np.ndarray, mask: np.ndarray, whole: bool = False) -> np.ndarray:
+            return values.copy() if whole else np.where(mask, values, values.dtype.type(0))
+
         info: dict[str, Any] = {
-            "t": lanes.t.copy(),
+            "t": masked(lanes.t, reports, every),
             "_t": reports.copy(),
-            "episode": lanes.episode.copy(),
+            "episode": masked(lanes.episode, reports, every),
             "_episode": reports.copy(),
         }
         if reset is not None and reset.any():
-            info["seed"], info["_seed"] = lanes.seed.copy(), reset.copy()
+            seeds = lanes.seed
+            seeds = seeds.astype(np.int64) if int(seeds.max()) < 2**63 else seeds
+            info["seed"], info["_seed"] = masked(seeds, reset), reset.copy()
             if self.config.vary:
                 vary: dict[str, Any] = {}
                 for j, p in enumerate(self.config.vary_paths):
-                    vary[p], vary[f"_{p}"] = lanes.values[:, j].copy(), reset.copy()
+                    vary[p], vary[f"_{p}"] = masked(lanes.values[:, j], reset), reset.copy()
                 info["vary"], info["_vary"] = vary, reset.copy()
         if step is not None and step.any() and causes is not None:
+            whole = bool(step.all())
             for k, v in causes.items():
-                info[k], info[f"_{k}"] = v.copy(), step.copy()
+                info[k], info[f"_{k}"] = masked(v, step, whole), step.copy()
         return info
 
     # --- ftsc -----------------------------------------------------------------------

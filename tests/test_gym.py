@@ -1,0 +1,227 @@
+"""ftsc.gym's API (docs/gym.md): Gymnasium's own checker on every task and action
+mode, the registered ids and their vector entry point, the spaces, the shapes and
+dtypes a vector environment returns, bad arguments named, and the layout
+(Gymnasium imported by ftsc.gym only).
+
+The semantics (actions, reward, termination) are in tests/test_gym_semantics.py,
+autoreset in tests/test_gym_autoreset.py, seeds in tests/test_gym_determinism.py,
+the references in tests/test_gym_reference.py.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+from gymnasium.vector import AutoresetMode  # noqa: E402
+
+import ftsc  # noqa: E402
+import ftsc.gym as fg  # noqa: E402
+
+ACTIONS = ("rotor_speed", "wrench", "residual")
+WIDTH = {"rotor_speed": 4, "wrench": 4, "residual": 3}
+
+
+@pytest.mark.parametrize("action", ACTIONS)
+@pytest.mark.parametrize("env_id", ["ftsc/Hover-v0", "ftsc/Track-v0"])
+def test_gymnasiums_checker_passes_without_a_warning(env_id, action):
+    env = gym.make(env_id, action=action)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # every warning of the checker is an error here
+        check_env(env.unwrapped)
+    env.close()
+
+
+@pytest.mark.parametrize("action", ACTIONS)
+def test_the_checker_passes_on_a_plain_instance(action):
+    check_env(fg.QuadrotorEnv("hover", action=action), skip_render_check=True)
+
+
+def test_ids_are_registered_with_a_vector_entry_point():
+    assert set(fg.IDS) == {"ftsc/Hover-v0", "ftsc/Track-v0"}
+    for env_id, task in fg.IDS.items():
+        spec = gym.spec(env_id)
+        assert spec.kwargs == {"task": task}
+        assert spec.vector_entry_point == "ftsc.gym.env:QuadrotorVectorEnv"
+        assert spec.entry_point == "ftsc.gym.env:QuadrotorEnv"
+    envs = gym.make_vec("ftsc/Track-v0", num_envs=3, action="wrench")
+    assert isinstance(envs, fg.QuadrotorVectorEnv)
+    assert envs.num_envs == 3 and envs.config.task == "track" and envs.config.action == "wrench"
+    assert envs.spec.id == "ftsc/Track-v0"
+    single = gym.make("ftsc/Hover-v0").unwrapped
+    assert isinstance(single, fg.QuadrotorEnv) and single.spec.id == "ftsc/Hover-v0"
+
+
+def test_the_module_prefix_imports_ftsc_gym_itself():
+    # gym.make("module:id") imports the module first: no explicit import needed
+    code = "import gymnasium as gym; e = gym.make('ftsc.gym:ftsc/Hover-v0'); print(type(e.unwrapped).__name__)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "QuadrotorEnv"
+
+
+@pytest.mark.parametrize("action", ACTIONS)
+def test_spaces(action):
+    env = fg.QuadrotorEnv("hover", action=action, obs_clip=50.0)
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (WIDTH[action],), np.float32)
+    assert env.observation_space == gym.spaces.Box(-50.0, 50.0, (fg.OBSERVATION_SIZE,), np.float32)
+    assert fg.OBSERVATION_SIZE == 19 == sum(w for _, w, _ in fg.OBSERVATION)
+    envs = fg.QuadrotorVectorEnv(5, "track", action=action, threads=1)
+    assert envs.single_action_space == env.action_space
+    assert envs.single_observation_space == gym.spaces.Box(-100.0, 100.0, (19,), np.float32)
+    assert envs.action_space == gym.vector.utils.batch_space(envs.single_action_space, 5)
+    assert envs.observation_space.shape == (5, 19) and envs.observation_space.dtype == np.float32
+    assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+
+
+@pytest.mark.parametrize("action", ACTIONS)
+def test_vector_reset_and_step_shapes_and_dtypes(action):
+    n = 6
+    envs = fg.QuadrotorVectorEnv(n, "hover", action=action, threads=1)
+    obs, info = envs.reset(seed=5)
+    assert obs.shape == (n, 19) and obs.dtype == np.float32 and obs in envs.observation_space
+    assert info["t"].shape == (n,) and info["_t"].all() and (info["t"] == 0).all()
+    assert info["episode"].dtype == np.int64 and (info["episode"] == 0).all()
+    assert info["seed"].tolist() == [5 + i for i in range(n)]
+    assert set(info["vary"]) == {"initial.position.0", "_initial.position.0", "initial.position.1",
+                                 "_initial.position.1", "initial.position.2", "_initial.position.2"}  # fmt: skip
+    envs.action_space.seed(1)
+    for _ in range(3):
+        obs, rew, term, trunc, info = envs.step(envs.action_space.sample())
+        assert obs.shape == (n, 19) and obs.dtype == np.float32 and obs in envs.observation_space
+        assert rew.shape == (n,) and rew.dtype == np.float64
+        assert term.shape == trunc.shape == (n,) and term.dtype == trunc.dtype == np.bool_
+        for k in ("t", "episode", "crashed", "out_of_box", "diverged"):
+            assert info[k].shape == (n,) and info[f"_{k}"].dtype == np.bool_
+    np.testing.assert_allclose(info["t"][~info["_t"] | True], 0.03, rtol=0, atol=1e-15)
+
+
+def test_single_env_returns_python_scalars_and_the_state():
+    env = fg.QuadrotorEnv("track", action="residual")
+    obs, info = env.reset(seed=2)
+    assert obs.shape == (19,) and obs.dtype == np.float32
+    assert isinstance(info["seed"], int) and info["episode"] == 0 and info["t"] == 0.0
+    obs, r, term, trunc, info = env.step(np.zeros(3, dtype=np.float32))
+    assert type(r) is float and type(term) is bool and type(trunc) is bool
+    assert info == {"t": 0.01, "episode": 0, "crashed": False, "out_of_box": False, "diverged": False}
+    assert env.state.shape == (12,) and env.state.dtype == np.float64
+    assert env.t == 0.01
+    assert isinstance(env.scenario, ftsc.Scenario)
+
+
+def test_actions_out_of_range_are_clipped():
+    a = fg.QuadrotorEnv("hover")
+    b = fg.QuadrotorEnv("hover")
+    a.reset(seed=3)
+    b.reset(seed=3)
+    oa = a.step(np.array([5.0, -7.0, 1.0, 0.2]))[0]
+    ob = b.step(np.array([1.0, -1.0, 1.0, 0.2]))[0]
+    assert np.array_equal(oa, ob)
+
+
+def test_bad_arguments_are_named():
+    with pytest.raises(ftsc.ConfigError, match="action = 'thrust'"):
+        fg.QuadrotorEnv(action="thrust")
+    with pytest.raises(ftsc.ConfigError, match="task = 'land'"):
+        fg.QuadrotorEnv("land")
+    with pytest.raises(ftsc.ConfigError, match="reward_weights: unknown term 'speed'"):
+        fg.QuadrotorEnv(reward_weights={"speed": 1.0})
+    with pytest.raises(ftsc.ConfigError, match=r"montecarlo\.vary\.plant\.mass"):
+        fg.QuadrotorEnv(vary={"plant.mass": "relative(0.2)"})
+    with pytest.raises(ftsc.ConfigError, match="time_limit and max_episode_steps"):
+        fg.QuadrotorEnv(time_limit=1.0, max_episode_steps=3)
+    with pytest.raises(ftsc.ConfigError, match="render_mode"):
+        fg.QuadrotorEnv(render_mode="human")
+    with pytest.raises(ftsc.ConfigError, match=r"reference\.kind = 'waypoints'"):
+        fg.QuadrotorEnv(overrides={"reference.kind": "waypoints"})
+    with pytest.raises(ftsc.ConfigError, match="num_envs"):
+        fg.QuadrotorVectorEnv(0)
+    with pytest.raises(ftsc.ConfigError, match="autoreset_mode"):
+        fg.QuadrotorVectorEnv(2, autoreset_mode="Sometimes")
+    env = fg.QuadrotorEnv()
+    with pytest.raises(gym.error.ResetNeeded):
+        env.step(np.zeros(4))
+    env.reset(seed=0)
+    with pytest.raises(ftsc.ConfigError, match=r"shape \(3,\)"):
+        env.step(np.zeros(3))
+    with pytest.raises(ftsc.ConfigError, match="finite"):
+        env.step(np.array([0.0, np.nan, 0.0, 0.0]))
+    with pytest.raises(ftsc.ConfigError, match="unknown key 'state'"):
+        env.reset(options={"state": np.zeros(12)})
+    with pytest.raises(ftsc.ConfigError, match="seed"):
+        env.reset(seed=-1)
+    envs = fg.QuadrotorVectorEnv(3, threads=1)
+    with pytest.raises(gym.error.ResetNeeded):
+        envs.step(np.zeros((3, 4)))
+    with pytest.raises(ftsc.ConfigError, match="3 environments"):
+        envs.reset(seed=[1, 2])
+    with pytest.raises(ftsc.ConfigError, match="reset_mask"):
+        envs.reset(options={"reset_mask": np.zeros(3, dtype=bool)})
+    envs.reset(seed=0)
+    with pytest.raises(ftsc.ConfigError, match=r"shape \(3, 4\)"):
+        envs.step(np.zeros(4))
+
+
+def test_time_limit_and_max_episode_steps():
+    assert fg.QuadrotorEnv("hover").config.max_steps == 1000  # 10 s at 100 Hz
+    assert fg.QuadrotorEnv("track").config.max_steps == 2000
+    assert fg.QuadrotorEnv("hover", time_limit=2.5, control_rate=50.0).config.max_steps == 125
+    assert fg.QuadrotorEnv("hover", max_episode_steps=7).config.max_steps == 7
+    # a scenario of one's own: its duration, its [montecarlo.vary]
+    env = fg.QuadrotorEnv(scenario="figure8-mismatch")
+    assert env.config.max_steps == 2000 and env.config.task is None
+    assert env.config.vary_paths == ["plant.m", "plant.Ix", "plant.Iy", "plant.Iz"]
+    assert env.config.substeps == 10 and env.config.period == 0.01
+
+
+# --- layout -------------------------------------------------------------------------
+PACKAGE = Path(ftsc.__file__).resolve().parent
+
+
+def _imports(path: Path) -> set[str]:
+    """The modules `path` imports anywhere (inside functions too), relative ones
+    written ``ftsc.<module>`` (the flat package) or ``ftsc.gym.<module>``."""
+    here = "ftsc.gym" if path.parent.name == "gym" else "ftsc"
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = here if node.level == 1 else "ftsc"
+                out |= {f"{base}.{node.module}" if node.module else f"{base}.{a.name}" for a in node.names}
+            elif node.module:
+                out.add(node.module)
+    return out
+
+
+def test_gymnasium_is_imported_by_ftsc_gym_only():
+    gym_dir = PACKAGE / "gym"
+    for path in PACKAGE.rglob("*.py"):
+        if gym_dir in path.parents:
+            continue
+        mods = _imports(path)
+        assert not any(m.split(".")[0] in ("gymnasium", "gym") for m in mods), path
+        assert not any(m == "ftsc.gym" or m.startswith("ftsc.gym.") for m in mods), f"{path} imports ftsc.gym"
+    code = "import sys, ftsc, ftsc.integrations; print('gymnasium' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_ftsc_gym_imports_absolutely_and_in_one_direction():
+    # _reference ← _lanes ← env ← __init__, on top of the front
+    order = ["_reference", "_lanes", "env", "__init__"]
+    for k, stem in enumerate(order):
+        path = PACKAGE / "gym" / f"{stem}.py"
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        assert not any(isinstance(n, ast.ImportFrom) and n.level for n in ast.walk(tree)), path
+        mods = {m for m in _imports(path) if m.startswith("ftsc.gym")}
+        assert mods <= {f"ftsc.gym.{s}" for s in order[:k]}, (stem, mods)
