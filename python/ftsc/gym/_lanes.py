@@ -321,9 +321,8 @@ class Lanes:
         self._bad = np.zeros(n, dtype=bool)  # non-finite commands or measurements this step
         self._m = config.substeps
         w = config.weights
-        terms = ("position", "attitude", "velocity", "rate")  # the state's order
-        self._error_weights = np.repeat([w[k] for k in terms], 3).astype(np.float64)
-        self._action_weights = np.full(ACTIONS[config.action], w["action"])
+        # the error terms in the state's order, then the action's
+        self._w = [w[k] for k in ("position", "attitude", "velocity", "rate", "action")]
         self._alive = w["alive"]
         self._errors = np.zeros((n, 12))
         self._measured_errors = self._errors
@@ -458,8 +457,17 @@ class Lanes:
         or command); and truncated (the time limit, not terminated)."""
         cfg = self.config
         e = self._errors
-        cost = (e * e) @ self._error_weights
-        cost += (actions * actions) @ self._action_weights
+        # element-wise, in a fixed order: a matrix product's summation order may
+        # change with n, and a sub-environment's bits must not
+        sq = e * e
+        cost = self._w[0] * (sq[:, 0] + sq[:, 1] + sq[:, 2])
+        for k in range(1, 4):
+            cost += self._w[k] * (sq[:, 3 * k] + sq[:, 3 * k + 1] + sq[:, 3 * k + 2])
+        a2 = actions * actions
+        u = a2[:, 0].copy()
+        for k in range(1, a2.shape[1]):
+            u += a2[:, k]
+        cost += self._w[4] * u
         diverged = self.diverged | self._bad
         cost[diverged | ~(cost < COST_CAP)] = COST_CAP
         reward = self._alive - cost
