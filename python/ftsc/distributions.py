@@ -26,7 +26,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from . import _core, schema
-from .errors import MESSAGE_LIMIT, ConfigError, quote, shorten
+from .errors import MESSAGE_LIMIT, ConfigError, one_line, quote, shorten
+from .errors import name as named
 
 __all__ = ["Distribution", "choice", "normal", "parse", "relative", "uniform", "vary_spec"]
 
@@ -169,7 +170,7 @@ def parse(field: str, spec: Any) -> Distribution:
     """
     if isinstance(spec, Distribution):
         return spec
-    field = shorten(str(field))
+    field = shorten(str(field)) if str(field).isprintable() else quote(str(field))
     if isinstance(spec, str) and len(spec) > MAX_SPEC_LENGTH:
         raise ConfigError(f"{field} = {quote(spec)}: longer than {MAX_SPEC_LENGTH} characters")
     try:
@@ -197,7 +198,7 @@ def parse(field: str, spec: Any) -> Distribution:
     except ConfigError as e:
         raise ConfigError(f"{field} = {quote(spec)}: {e}") from None
     except (ValueError, TypeError, SyntaxError, ArithmeticError, RecursionError, MemoryError) as e:
-        why = "nested too deeply" if isinstance(e, (RecursionError, MemoryError)) else shorten(str(e))
+        why = "nested too deeply" if isinstance(e, (RecursionError, MemoryError)) else one_line(e)
         raise ConfigError(
             f"{field} = {quote(spec)}: not a distribution ({why}); write uniform(low, high), "
             "normal(mean, sd[, low, high]), relative(fraction) or choice([v1, v2, ...])"
@@ -217,7 +218,7 @@ def _nominal(scenario: Any, path: str) -> Any:
 
 
 def _check_path(scenario: Any, path: str) -> None:
-    field = shorten(f"montecarlo.vary.{path}")
+    field = f"montecarlo.vary.{named(path)}"
     try:
         nominal = _nominal(scenario, path)
     except (KeyError, IndexError, ValueError, TypeError):
@@ -228,7 +229,7 @@ def _check_path(scenario: Any, path: str) -> None:
         raise ConfigError(f"{field}: no such field") from None
     if isinstance(nominal, bool) or not isinstance(nominal, (int, float)):
         raise ConfigError(
-            f"{field}: {shorten(path)} = {quote(nominal)} is not a number; "
+            f"{field}: {named(path)} = {quote(nominal)} is not a number; "
             "vary numeric fields only (arrays by index, e.g. initial.position.0)"
         )
 
@@ -262,7 +263,7 @@ def vary_spec(scenario: Any, vary: Mapping[str, Any]) -> list[dict[str, Any]]:
     for path, spec in vary.items():
         if not isinstance(path, str):
             raise ConfigError(f"montecarlo.vary: key {quote(path)}: a field path must be a string, e.g. 'plant.m'")
-        field = shorten(f"montecarlo.vary.{path}")
+        field = f"montecarlo.vary.{named(path)}"
         d = parse(field, spec)
         _check_path(scenario, path)
         if not all(math.isfinite(v) for v in _numbers(d)):
@@ -272,5 +273,5 @@ def vary_spec(scenario: Any, vary: Mapping[str, Any]) -> list[dict[str, Any]]:
     try:
         _core.check_vary(scenario.to_json(), json.dumps(out))
     except ConfigError as e:
-        raise ConfigError(shorten(str(e), MESSAGE_LIMIT)) from None
+        raise ConfigError(one_line(e, MESSAGE_LIMIT)) from None
     return out

@@ -31,6 +31,23 @@ def quote(value: Any) -> str:
     return shorten(" ".join(text.split()) if "\n" in text else text)
 
 
+def name(where: object) -> str:
+    """A field path or a file name as messages show it: as it is when printable
+    and without spaces, else quoted (so a key with a newline cannot break the
+    message's one line); long ones cut by :func:`shorten`."""
+    text = str(where)
+    if text and text.isprintable() and not any(c.isspace() for c in text):
+        return shorten(text)
+    return quote(text)
+
+
+def one_line(text: object, limit: int = QUOTE_LIMIT) -> str:
+    """Another library's message (pyarrow, zipfile, json, …) as a part of ours:
+    its whitespace runs, newlines included, made single spaces, then
+    :func:`shorten`."""
+    return shorten(" ".join(str(text).split()), limit)
+
+
 def shorten(text: str, limit: int = QUOTE_LIMIT) -> str:
     """`text` with its middle replaced by "…" when it is longer than `limit`."""
     if len(text) <= limit:

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 
 from . import _core, distributions, schema
-from .errors import ConfigError, FileFormatError, quote, shorten
+from .errors import ConfigError, FileFormatError, one_line, quote, shorten
+from .errors import name as named
 from .result import read_npz
 from .scenario import N_LIMIT, SEED_LIMIT, Scenario
 from .table import Table
@@ -224,7 +225,7 @@ def check_output(path: str | os.PathLike[str], create: bool = True) -> Path:
         Saying what is wrong and what to do.
     """
     p = Path(path)
-    where = shorten(str(p))
+    where = named(p)
     if p.suffix not in FORMATS:
         raise ConfigError(f"{where}: use a file name ending in {', '.join(FORMATS)}")
     if p.suffix == ".parquet":
@@ -243,7 +244,7 @@ def check_output(path: str | os.PathLike[str], create: bool = True) -> Path:
         except OSError as e:
             raise ConfigError(f"{where}: cannot make its directory: {e.strerror or e}") from None
     if not folder.is_dir():
-        raise ConfigError(f"{where}: directory {shorten(str(folder))} does not exist")
+        raise ConfigError(f"{where}: directory {named(folder)} does not exist")
     if create:
         import tempfile
 
@@ -251,7 +252,7 @@ def check_output(path: str | os.PathLike[str], create: bool = True) -> Path:
             with tempfile.NamedTemporaryFile(dir=folder, prefix=".ftsc-check-"):
                 pass
         except OSError as e:
-            raise ConfigError(f"{where}: cannot write in {shorten(str(folder))}: {e.strerror or e}") from None
+            raise ConfigError(f"{where}: cannot write in {named(folder)}: {e.strerror or e}") from None
     return p
 
 
@@ -270,7 +271,7 @@ def _pyarrow():
 
 
 def _read_csv(p: Path) -> tuple[Any, dict[str, np.ndarray]]:
-    where = shorten(str(p))
+    where = named(p)
     with p.open(encoding="utf-8", newline="") as f:
         first = f.readline()
         if not first.startswith("# ftsc "):
@@ -298,9 +299,7 @@ def _read_csv(p: Path) -> tuple[Any, dict[str, np.ndarray]]:
                 # an empty cell is a missing number (files written with pandas)
                 out[i] = float(v) if v else float("nan")
             except ValueError:
-                raise FileFormatError(
-                    f"{where}: column {shorten(c)!r}, row {i + 1}: {quote(v)} is not a number"
-                ) from None
+                raise FileFormatError(f"{where}: column {quote(c)}, row {i + 1}: {quote(v)} is not a number") from None
         table[c] = out
     return meta, table
 
@@ -309,16 +308,16 @@ def _json(where: str, text: str | bytes, what: str) -> Any:
     try:
         return json.loads(text)
     except (ValueError, RecursionError) as e:  # UnicodeDecodeError is a ValueError
-        raise FileFormatError(f"{where}: {what} is not valid JSON ({shorten(str(e))})") from None
+        raise FileFormatError(f"{where}: {what} is not valid JSON ({one_line(e)})") from None
 
 
 def _read_parquet(p: Path) -> tuple[Any, dict[str, np.ndarray]]:
-    where = shorten(str(p))
+    where = named(p)
     pa, pq = _pyarrow()
     try:
         t = pq.read_table(p)
     except (pa.ArrowException, OSError, ValueError) as e:
-        raise FileFormatError(f"{where}: not a Parquet file ftsc can read ({shorten(str(e))})") from None
+        raise FileFormatError(f"{where}: not a Parquet file ftsc can read ({one_line(e)})") from None
     metadata = t.schema.metadata or {}
     if b"ftsc" not in metadata:
         raise FileFormatError(f"{where}: not a table written by MonteCarloResult.save (no 'ftsc' metadata)")
@@ -329,13 +328,13 @@ def _read_parquet(p: Path) -> tuple[Any, dict[str, np.ndarray]]:
     for name in t.column_names:
         column = t.column(name)
         if pa.types.is_nested(column.type) or pa.types.is_dictionary(column.type):
-            raise FileFormatError(f"{where}: column {shorten(name)!r} is of type {column.type}, not numbers or text")
+            raise FileFormatError(f"{where}: column {quote(name)} is of type {column.type}, not numbers or text")
         table[name] = column.to_numpy(zero_copy_only=False)
     return meta, table
 
 
 def _read_npz(p: Path) -> tuple[Any, dict[str, np.ndarray]]:
-    where = shorten(str(p))
+    where = named(p)
     z = read_npz(p, {"__meta__": ()}, other=(-1,))
     if "__meta__" not in z:
         raise FileFormatError(f"{where}: not a table written by MonteCarloResult.save (no '__meta__')")
@@ -348,7 +347,7 @@ def _read_npz(p: Path) -> tuple[Any, dict[str, np.ndarray]]:
 def _checked(p: Path, meta: Any, table: dict[str, np.ndarray]) -> MonteCarloResult:
     """The table and metadata read from `p` as a :class:`MonteCarloResult`, after
     checking that they are what :meth:`MonteCarloResult.save` writes."""
-    where = shorten(str(p))
+    where = named(p)
 
     def bad(what: str) -> FileFormatError:
         return FileFormatError(f"{where}: {what}")
@@ -385,7 +384,7 @@ def _checked(p: Path, meta: Any, table: dict[str, np.ndarray]) -> MonteCarloResu
     rows = {c: np.shape(table[c]) for c in want}
     if any(len(shape) != 1 for shape in rows.values()) or len({shape[0] for shape in rows.values()}) != 1:
         odd = next(c for c in want if rows[c] != rows[_RUN])
-        raise bad(f"columns of different shapes: {_RUN!r} {rows[_RUN]}, {shorten(odd)!r} {rows[odd]}")
+        raise bad(f"columns of different shapes: {_RUN!r} {rows[_RUN]}, {quote(odd)} {rows[odd]}")
     out: dict[str, np.ndarray] = {}
     for c in want:
         a = np.asarray(table[c])
@@ -395,7 +394,7 @@ def _checked(p: Path, meta: Any, table: dict[str, np.ndarray]) -> MonteCarloResu
             out[c] = a.astype(str)
         else:
             if a.dtype.kind not in "fiu":
-                raise bad(f"column {shorten(c)!r} must be numbers, not {a.dtype}")
+                raise bad(f"column {quote(c)} must be numbers, not {a.dtype}")
             out[c] = a.astype(np.float64)
     run = out[_RUN]
     if not (np.all(np.isfinite(run)) and np.all(run == np.floor(run)) and np.all(run >= 0)):
@@ -435,7 +434,7 @@ def load_montecarlo(path: str | os.PathLike[str]) -> MonteCarloResult:
         For a ``.parquet`` file without pyarrow.
     """
     p = Path(path)
-    where = shorten(str(p))
+    where = named(p)
     if p.suffix not in FORMATS:
         raise FileFormatError(f"{where}: not a {', '.join(FORMATS)} file")
     if not p.is_file():
@@ -448,5 +447,5 @@ def load_montecarlo(path: str | os.PathLike[str]) -> MonteCarloResult:
         else:
             meta, table = _read_npz(p)
     except (OSError, UnicodeDecodeError, csv.Error) as e:
-        raise FileFormatError(f"{where}: cannot be read ({shorten(str(e))})") from None
+        raise FileFormatError(f"{where}: cannot be read ({one_line(e)})") from None
     return _checked(p, meta, table)

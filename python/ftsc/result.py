@@ -12,7 +12,8 @@ import numpy as np
 
 from . import _core, schema
 from . import metrics as _metrics
-from .errors import ConfigError, FileFormatError, quote, shorten
+from .errors import ConfigError, FileFormatError, one_line, quote, shorten
+from .errors import name as named
 from .plot import overview
 from .scenario import Scenario
 from .table import Table
@@ -289,7 +290,7 @@ def read_npz(
     import zlib
 
     p = Path(path)
-    where = shorten(str(p))
+    where = named(p)
     if not p.is_file():
         raise FileFormatError(f"{where}: " + ("is a directory, not a file" if p.is_dir() else "no such file"))
     out: dict[str, np.ndarray] = {}
@@ -297,7 +298,7 @@ def read_npz(
         with zipfile.ZipFile(p) as z:
             for info in z.infolist():
                 name = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
-                shown = repr(shorten(name))
+                shown = quote(name)
                 with z.open(info) as f:
                     version = np.lib.format.read_magic(f)
                     if version == (1, 0):
@@ -324,11 +325,11 @@ def read_npz(
         raise
     except (OSError, EOFError, ValueError, KeyError, RuntimeError, NotImplementedError, zlib.error) as e:
         raise FileFormatError(
-            f"{where}: not an .npz file ftsc can read ({shorten(str(e) or type(e).__name__)})"
+            f"{where}: not an .npz file ftsc can read ({one_line(str(e) or type(e).__name__)})"
         ) from None
     except (zipfile.BadZipFile, zipfile.LargeZipFile) as e:
         raise FileFormatError(
-            f"{where}: not an .npz file ftsc can read ({shorten(str(e) or type(e).__name__)})"
+            f"{where}: not an .npz file ftsc can read ({one_line(str(e) or type(e).__name__)})"
         ) from None
     return out
 
@@ -344,7 +345,7 @@ def _json(where: str, text: str, name: str) -> Any:
     try:
         return json.loads(text)
     except (ValueError, RecursionError) as e:
-        raise FileFormatError(f"{where}: {name!r} is not valid JSON ({shorten(str(e))})") from None
+        raise FileFormatError(f"{where}: {name!r} is not valid JSON ({one_line(e)})") from None
 
 
 def _floats(where: str, arrays: dict[str, np.ndarray], name: str, shape: tuple[int, ...]) -> np.ndarray:
@@ -365,7 +366,7 @@ def load(path: str | os.PathLike[str]) -> SimResult:
         columns of another version, a scenario or status that does not parse.
         Pickled objects are never loaded.
     """
-    where = shorten(str(path))
+    where = named(path)
     width = len(COLUMNS)
     rows = schema.MAX_RECORD_BYTES // (8 * width)
     limits = {

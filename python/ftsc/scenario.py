@@ -18,6 +18,7 @@ import json
 import math
 import numbers
 import os
+import re
 from collections.abc import Iterator, Mapping, Sequence
 from importlib import resources
 from pathlib import Path
@@ -26,7 +27,7 @@ from typing import Any
 from . import _core, distributions, schema
 from ._toml import dumps as _toml_dumps
 from ._toml import tomllib
-from .errors import MESSAGE_LIMIT, ConfigError, quote, shorten
+from .errors import MESSAGE_LIMIT, ConfigError, name, one_line, quote
 
 __all__ = ["Scenario", "ScenarioLike", "as_scenario", "scenarios"]
 
@@ -42,15 +43,21 @@ PLANT_OVERRIDES = schema.PLANT_OVERRIDES
 
 
 def _fail(path: str, value: Any, allowed: str) -> ConfigError:
-    return ConfigError(f"{shorten(path)} = {quote(value)}: {allowed}")
+    return ConfigError(f"{name(path)} = {quote(value)}: {allowed}")
 
 
 def _unknown(path: str, key: str, valid: Sequence[str]) -> ConfigError:
+    if not _PLAIN_KEY.fullmatch(key):  # an empty key, or one with spaces, dots, quotes: quoted
+        where = f"{name(path or 'scenario')}: key {quote(key)}"
+        return ConfigError(f"{where}: unknown key (valid keys here: {', '.join(valid)})")
     full = f"{path}.{key}" if path else key
     # a key of a megabyte is no misspelling: difflib would take long to say so
     close = difflib.get_close_matches(key, list(valid), n=1, cutoff=0.5) if len(key) <= 100 else []
     hint = f"; did you mean {close[0]!r}?" if close else ""
-    return ConfigError(f"{shorten(full)}: unknown key{hint} (valid keys here: {', '.join(valid)})")
+    return ConfigError(f"{name(full)}: unknown key{hint} (valid keys here: {', '.join(valid)})")
+
+
+_PLAIN_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 
 def index(part: str) -> int | None:
@@ -165,7 +172,7 @@ def _number(path: str, value: Any, integer: bool = False) -> float | int:
     except (OverflowError, ValueError, TypeError):
         raise _fail(path, value, "must be a finite number") from None
     if not math.isfinite(x):
-        raise ConfigError(f"{shorten(path)} = {x}: must be a finite number")
+        raise ConfigError(f"{name(path)} = {x}: must be a finite number")
     if integer:
         if x != int(x):
             raise _fail(path, value, "must be an integer")
@@ -259,7 +266,7 @@ def _set_path(data: dict[str, Any], path: Any, value: Any) -> None:
         raise ConfigError(f"{quote(path)}: a field path must be a string such as 'controller.position.alpha'")
     parts = path.split(".")
     if not all(parts):
-        raise ConfigError(f"{shorten(path)}: not a field path (an empty part between dots)")
+        raise ConfigError(f"overrides: {quote(path)}: not a field path (an empty part between dots)")
     node: Any = data
     for depth, part in enumerate(parts):
         here = ".".join(parts[:depth])
@@ -268,11 +275,11 @@ def _set_path(data: dict[str, Any], path: Any, value: Any) -> None:
             k = index(part)
             if k is None:
                 raise ConfigError(
-                    f"{shorten(path)}: {shorten(here)} is an array, and {shorten(part)!r} is not an index "
+                    f"{name(path)}: {name(here)} is an array, and {quote(part)} is not an index "
                     "(0, 1, …, in ASCII digits)"
                 )
             if k >= len(node):
-                raise ConfigError(f"{shorten(path)}: {shorten(here)} has no element {k} (it has {len(node)})")
+                raise ConfigError(f"{name(path)}: {name(here)} has no element {k} (it has {len(node)})")
             if last:
                 node[k] = value
             else:
@@ -286,8 +293,8 @@ def _set_path(data: dict[str, Any], path: Any, value: Any) -> None:
                 node = node[part]
         else:
             raise ConfigError(
-                f"{shorten(path)}: {shorten(here)} is {quote(node)}, a value, not a table or an array: "
-                f"it has no field {shorten(part)!r}"
+                f"{name(path)}: {name(here)} is {quote(node)}, a value, not a table or an array: "
+                f"it has no field {quote(part)}"
             )
 
 
@@ -341,7 +348,7 @@ class Scenario:
             with p.open("rb") as f:
                 return _from_toml_file(f, p.stem, str(p))
         except OSError as e:
-            raise ConfigError(f"{shorten(str(p))}: cannot read the file: {e.strerror or e}") from None
+            raise ConfigError(f"{name(p)}: cannot read the file: {e.strerror or e}") from None
 
     @classmethod
     def from_toml_string(cls, text: str) -> Scenario:
@@ -497,8 +504,8 @@ def _named_errors() -> Iterator[None]:
         raise ConfigError("scenario: nested too deeply (tables and arrays inside each other)") from None
     except ConfigError as e:
         text = str(e)
-        if len(text) > MESSAGE_LIMIT:
-            raise ConfigError(shorten(text, MESSAGE_LIMIT)) from None
+        if len(text) > MESSAGE_LIMIT or "\n" in text:
+            raise ConfigError(one_line(text, MESSAGE_LIMIT)) from None
         raise
 
 
@@ -509,11 +516,11 @@ def _parse_toml(load: Any, what: str) -> dict[str, Any]:
     try:
         return load()
     except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"{what}: {shorten(str(e), MESSAGE_LIMIT)}") from None
+        raise ConfigError(f"{what}: {one_line(e, MESSAGE_LIMIT)}") from None
     except UnicodeDecodeError as e:
         raise ConfigError(f"{what}: the file is not UTF-8 text (byte {e.start}: {e.reason})") from None
     except ValueError as e:  # an integer of more digits than Python converts
-        raise ConfigError(f"{what}: {shorten(str(e))}") from None
+        raise ConfigError(f"{what}: {one_line(e)}") from None
     except RecursionError:
         raise ConfigError(f"{what}: nested too deeply (arrays or inline tables inside each other)") from None
 
@@ -553,7 +560,7 @@ def _load_builtin(name: str) -> Scenario:
 def _from_toml_file(f: Any, stem: str, where: str) -> Scenario:
     """A scenario from an open binary TOML file; named `stem` unless it has a
     ``name`` (docs/semantics.md §24). Errors name the file (`where`)."""
-    where = shorten(where)
+    where = name(where)
     data = _parse_toml(lambda: tomllib.load(f), f"{where}: not valid TOML")
     data.setdefault("name", stem)
     try:
