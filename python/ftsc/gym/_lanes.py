@@ -352,8 +352,12 @@ class Lanes:
         jsons = [js for _, js in drawn]
         datas = [json.loads(js) for js in jsons]
         idx = lanes.tolist()
-        self.plant.reset_vehicles(idx, jsons)
-        if self.controller is not None:
+        if self.controller is None:
+            # lagging rotors start at the model's hover speed, what the zero action
+            # commands (the plant's own would tell the agent the drawn mass)
+            self.plant.reset_vehicles(idx, jsons, None, np.full((len(idx), 4), self.config.hover_speed))
+        else:
+            self.plant.reset_vehicles(idx, jsons)
             # the contract of docs/loop.md: the controller starts on the plant's
             # true initial state, lagging rotors at its initial command
             x0 = np.ascontiguousarray(self.plant.state()[lanes])
