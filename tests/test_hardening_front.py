@@ -162,7 +162,7 @@ def test_a_list_index_is_ascii_digits(index):
         sc.replace({f"disturbance.{index}.amplitude": 3.0})
     with pytest.raises(KeyError):
         sc[f"disturbance.{index}.amplitude"]
-    with pytest.raises(ConfigError, match=r"montecarlo\.vary\.initial\.position\."):
+    with pytest.raises(ConfigError, match=r"montecarlo\.vary\.'?initial\.position\."):
         ftsc.monte_carlo(sc, 2, vary={f"initial.position.{index}": "uniform(0, 1)"}, progress=False)
     # the ASCII indices work
     assert sc.replace({"disturbance.1.amplitude": 3.0})["disturbance.1.amplitude"] == 3.0
