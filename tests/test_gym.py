@@ -101,7 +101,7 @@ def test_vector_reset_and_step_shapes_and_dtypes(action):
         assert term.shape == trunc.shape == (n,) and term.dtype == trunc.dtype == np.bool_
         for k in ("t", "episode", "crashed", "out_of_box", "diverged"):
             assert info[k].shape == (n,) and info[f"_{k}"].dtype == np.bool_
-    np.testing.assert_allclose(info["t"][~info["_t"] | True], 0.03, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(info["t"], 0.03, rtol=0, atol=1e-15)
 
 
 def test_single_env_returns_python_scalars_and_the_state():

@@ -233,3 +233,21 @@ def test_the_observation_is_measured_the_reward_true():
     assert np.abs(obs[0:3]).max() > 1e-3  # sensor noise on the position error
     np.testing.assert_allclose(env.state[0:3], [0, 0, 2], atol=1e-12)  # the vehicle itself hovers
     assert r == pytest.approx(1.0, abs=1e-12)
+
+
+def test_a_drawn_reference_is_observed():
+    vary = {
+        "reference.radius": "uniform(1, 3)",
+        "reference.center.2": "uniform(1, 2)",
+        "reference.omega": "uniform(0.3, 0.9)",
+    }
+    envs = fg.QuadrotorVectorEnv(3, "track", threads=1, vary=vary, max_episode_steps=5)
+    obs, _ = envs.reset(seed=8)
+    for _ in range(6):  # through a restart: the new episode's reference
+        obs, *_ = envs.step(np.zeros((3, 4)))
+    for i in range(3):
+        sc = envs.scenario_of(i)
+        p, v, *_ = _helix(sc, 0.0)
+        np.testing.assert_allclose(obs[i, 0:3], np.array(sc["initial.position"]) - p, atol=1e-6)
+        np.testing.assert_allclose(obs[i, 6:9], -v, atol=1e-6)
+    assert len({envs.scenario_of(i)["reference.radius"] for i in range(3)}) == 3

@@ -285,11 +285,6 @@ class Config:
         return [d["path"] for d in self.vary]
 
 
-def _initial_state(data: Mapping[str, Any]) -> list[float]:
-    ini = data["initial"]
-    return [*ini["position"], *ini["attitude"], *ini["velocity"], *ini["attitude_rate"]]
-
-
 class Lanes:
     """`n` sub-environments of one :class:`Config` on the core's lanes.
 
@@ -310,6 +305,8 @@ class Lanes:
         self.values = np.full((n, len(config.vary)), np.nan)
         self.jsons: list[str] = [base] * n
         self.reference = References([config.scenario["reference"]] * n)
+        # the sampled scenarios are read back only when the reference is drawn
+        self._reference_varies = any(p.split(".")[0] == "reference" for p in config.vary_paths)
         self.started = False
         # what read() fills
         self.state = np.zeros((n, 12))
@@ -350,7 +347,6 @@ class Lanes:
                 raise ConfigError(f"seed = {s}: must be an integer in [0, 2^64)")
         drawn = [self.sample(s, e) for s, e in zip(seeds.tolist(), episodes.tolist())]
         jsons = [js for _, js in drawn]
-        datas = [json.loads(js) for js in jsons]
         idx = lanes.tolist()
         if self.controller is None:
             # lagging rotors start at the model's hover speed, what the zero action
@@ -364,7 +360,8 @@ class Lanes:
             init = self.controller.reset_vehicles(idx, 0.0, x0, jsons)
             if self.config.rotors_lag:
                 self.plant.reset_vehicles(idx, None, None, np.ascontiguousarray(init["rotor_speed"]))
-        self.reference.set(lanes, [d["reference"] for d in datas])
+        if self._reference_varies:
+            self.reference.set(lanes, [json.loads(js)["reference"] for js in jsons])
         self.steps[lanes] = 0
         self._bad[lanes] = False
         self.seed[lanes] = seeds.astype(np.uint64)
