@@ -115,6 +115,10 @@ def test_single_env_returns_python_scalars_and_the_state():
     assert env.state.shape == (12,) and env.state.dtype == np.float64
     assert env.t == 0.01
     assert isinstance(env.scenario, ftsc.Scenario)
+    ref = env.reference
+    assert set(ref) == {"position", "velocity", "acceleration", "yaw", "yaw_rate"}
+    np.testing.assert_allclose(env.state[0:3] - ref["position"], obs[0:3], atol=1e-6)
+    np.testing.assert_allclose(obs[12:15], ref["acceleration"], atol=1e-6)
 
 
 def test_actions_out_of_range_are_clipped():

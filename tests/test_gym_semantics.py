@@ -105,7 +105,9 @@ def _root(f, lo: float, hi: float) -> float:
 
 
 def test_a_constant_residual_leaves_ftscs_steady_error():
-    env = fg.QuadrotorEnv("hover", action="residual", overrides=CALM, vary={}, max_episode_steps=3000)
+    env = fg.QuadrotorEnv(
+        "hover", action="residual", overrides=CALM, vary={}, max_episode_steps=3000, residual_scale=2.0
+    )
     env.reset(seed=0)
     a = np.array([1.0, 0.0, -0.5])
     for _ in range(2000):

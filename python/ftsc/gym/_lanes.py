@@ -190,8 +190,8 @@ class Config:
         reward_weights: Mapping[str, float] | None = None,
         box: Any = 2.0,
         ground: float = 0.0,
-        attitude_limit: float = math.pi / 3,
-        residual_scale: Any = 2.0,
+        attitude_limit: float = 1.2,
+        residual_scale: Any = 1.0,
         obs_clip: float = 100.0,
     ) -> Config:
         if action not in ACTIONS:
@@ -295,6 +295,7 @@ class Lanes:
     def __init__(self, config: Config, n: int, threads: int = 1):
         self.config = config
         self.n = n
+        self.threads = threads
         base = config.scenario.to_json()
         self._base = base
         self.plant = _core.PlantStepper([base] * n, threads, True)
@@ -402,16 +403,16 @@ class Lanes:
         else:
             assert self.controller is not None
             x = self.measured
-            finite = np.isfinite(x).all(axis=1)
-            if not finite.all():
+            if not np.isfinite(x).all():  # (the plant keeps its states finite: a guard)
+                finite = np.isfinite(x).all(axis=1)
                 x = np.where(finite[:, None], x, 0.0)
                 bad |= ~finite
             offset = np.ascontiguousarray(a * cfg.residual_scale)
             w = self.rotor_speed if cfg.rotors_lag else None
             cmd = self.controller.step_each(self.times(), x, None, w, offset)
             thrust, torque, w2 = cmd["thrust"], cmd["torque"], cmd["rotor_speed_squared"]
-            ok = np.isfinite(thrust) & np.isfinite(torque).all(axis=1) & np.isfinite(w2).all(axis=1)
-            if not ok.all():
+            if not (np.isfinite(thrust).all() and np.isfinite(torque).all() and np.isfinite(w2).all()):
+                ok = np.isfinite(thrust) & np.isfinite(torque).all(axis=1) & np.isfinite(w2).all(axis=1)
                 # a command out of the finite range: hover instead, and the episode ends
                 bad |= ~ok
                 thrust = np.where(ok, thrust, cfg.hover_thrust)
@@ -432,6 +433,12 @@ class Lanes:
         self._ref = self.reference.state(self.t)
         self._errors = self._tracking(self.state)
         self._measured_errors = self._tracking(self.measured) if self.config.sensors else self._errors
+
+    def reference_now(self) -> dict[str, np.ndarray]:
+        """The references at each sub-environment's time now (copies)."""
+        pos, vel, acc, yaw, rate = self.reference.sample(self.t)
+        return {"position": pos.copy(), "velocity": vel.copy(), "acceleration": acc.copy(), "yaw": yaw.copy(),
+                "yaw_rate": rate.copy()}  # fmt: skip
 
     def _tracking(self, x: np.ndarray) -> np.ndarray:
         """The errors of states `x` against the reference state, in the state's order

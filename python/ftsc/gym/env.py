@@ -12,7 +12,6 @@ spaces, the reward, termination, randomisation, determinism and speed.
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -178,8 +177,8 @@ class QuadrotorEnv(gymnasium.Env):
         reward_weights: Mapping[str, float] | None = None,
         box: Any = 2.0,
         ground: float = 0.0,
-        attitude_limit: float = math.pi / 3,
-        residual_scale: Any = 2.0,
+        attitude_limit: float = 1.2,
+        residual_scale: Any = 1.0,
         obs_clip: float = 100.0,
         render_mode: str | None = None,
     ):
@@ -261,6 +260,12 @@ class QuadrotorEnv(gymnasium.Env):
     def t(self) -> float:
         """The episode's time (s)."""
         return float(self.lanes.t[0])
+
+    @property
+    def reference(self) -> dict[str, np.ndarray]:
+        """The reference now: ``position`` (3,), ``velocity`` (3,), ``acceleration``
+        (3,) (m, m/s, m/s², world frame), ``yaw`` and ``yaw_rate`` (rad, rad/s)."""
+        return {k: v[0] for k, v in self.lanes.reference_now().items()}
 
     @property
     def scenario(self) -> Scenario:
@@ -477,6 +482,12 @@ class QuadrotorVectorEnv(VectorEnv):
     def t(self) -> np.ndarray:
         """Each sub-environment's episode time (s)."""
         return self.lanes.t.copy()
+
+    @property
+    def reference(self) -> dict[str, np.ndarray]:
+        """The references now, at each sub-environment's time: ``position``,
+        ``velocity``, ``acceleration`` (num_envs, 3), ``yaw``, ``yaw_rate`` (num_envs,)."""
+        return self.lanes.reference_now()
 
     @property
     def seeds(self) -> np.ndarray:
