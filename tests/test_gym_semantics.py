@@ -253,3 +253,38 @@ def test_a_drawn_reference_is_observed():
         np.testing.assert_allclose(obs[i, 0:3], np.array(sc["initial.position"]) - p, atol=1e-6)
         np.testing.assert_allclose(obs[i, 6:9], -v, atol=1e-6)
     assert len({envs.scenario_of(i)["reference.radius"] for i in range(3)}) == 3
+
+
+def test_a_command_out_of_the_finite_range_ends_only_its_episode():
+    """The residual mode's guard: a controller command that is not finite (here
+    made so on purpose) is replaced by hover and ends that episode as diverged."""
+
+    class Poisoned:
+        def __init__(self, inner):
+            self.inner, self.calls = inner, 0
+
+        def __getattr__(self, name):
+            return getattr(self.inner, name)
+
+        def step_each(self, *args):
+            out = self.inner.step_each(*args)
+            self.calls += 1
+            if self.calls == 3:
+                out["thrust"][1] = np.nan
+            return out
+
+    runs = []
+    for poison in (False, True):
+        envs = fg.QuadrotorVectorEnv(3, "hover", action="residual", threads=1)
+        envs.reset(seed=6)
+        if poison:
+            envs.lanes.controller = Poisoned(envs.lanes.controller)
+        runs.append([envs.step(np.zeros((3, 3))) for _ in range(4)])
+    clean, poisoned = runs
+    _, rew, term, _, info = poisoned[2]
+    assert term.tolist() == [False, True, False] and info["diverged"][1]
+    assert rew[1] == 1.0 - fg.COST_CAP
+    for k in range(4):
+        for i in (0, 2):
+            assert np.array_equal(clean[k][0][i], poisoned[k][0][i]) and clean[k][1][i] == poisoned[k][1][i]
+    assert poisoned[3][4]["episode"][1] == 1  # restarted by the next step
