@@ -33,8 +33,8 @@ LOCKED = {
     "case1-pid": (("case1-pid", {}), ("97c8f92f909077cd", "212aacb506058e92")),
     "case2": (("case2", {}), ("53d99d8bfe7d66df", "474637d881dd73df")),
     "case2-do": (("case2-do", {}), ("577226e733ea0985", "1142fd39f772cfef")),
-    "helix": (("helix", {}), ("be16d1db4a68e203", "8e7d5ebef822a012")),
-    "hover-wind": (("hover-wind", {}), ("6f19bfa55d6a37b5", "b7731c536a158766")),
+    "helix": (("helix", {}), ("dc2562d44cace618", "6b8547591b6bcac3")),
+    "hover-wind": (("hover-wind", {}), ("4f020ab8af61c002", "4c343c3b6cb16adc")),
     "figure8-mismatch": (("figure8-mismatch", {}), ("cf111828d0f90ef7", "860f53e9ad184fd4")),
     "sampled-rigid": (
         (

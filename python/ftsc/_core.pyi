@@ -105,7 +105,7 @@ class ControllerStepper:
         self, t: float, states: _Array, reference: _Array | None = None, rotor_speed: _Array | None = None
     ) -> dict[str, _Array]:
         """The command at `t` for the measured `states` (n, 12): ``{"rotor_speed": (n, 4),
-        "rotor_speed_squared": (n, 4), "thrust": (n,), "torque": (n, 3), "virtual_control": (n, 3),
+        "rotor_speed_squared": (n, 4), "thrust": (n,), "torque": (n, 3), "virtual_control": (n, 3), "position_ref": (n, 3),
         "attitude_command": (n, 3), "attitude_ref": (n, 3), "disturbance_estimate": (n, 6),
         "sliding": (n, 6), "error": (n, 6)}``."""
 

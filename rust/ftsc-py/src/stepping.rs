@@ -33,6 +33,7 @@ fn commands_to_dict(py: Python<'_>, c: Commands) -> PyResult<Bound<'_, PyDict>> 
     out.set_item("thrust", PyArray1::from_vec(py, c.thrust))?;
     out.set_item("torque", table(py, c.torque, n, 3)?)?;
     out.set_item("virtual_control", table(py, c.virtual_control, n, 3)?)?;
+    out.set_item("position_ref", table(py, c.position_ref, n, 3)?)?;
     out.set_item("attitude_command", table(py, c.attitude_command, n, 3)?)?;
     out.set_item("attitude_ref", table(py, c.attitude_ref, n, 3)?)?;
     out.set_item("disturbance_estimate", table(py, c.disturbance_estimate, n, 6)?)?;

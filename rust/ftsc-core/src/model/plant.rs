@@ -88,6 +88,9 @@ pub struct PlantInput<const N: usize> {
     /// Signed rotor speed sum `Ω_r = ω1 − ω2 + ω3 − ω4` (rad/s; the rotors of (6)
     /// whose reaction torque is `+kM ω²` count positive), for the gyroscopic torque.
     pub rotor_speed_sum: F<N>,
+    /// Its rate `Ω̇_r` (rad/s², lagging rotors), for the reaction of the rotors'
+    /// acceleration on the airframe.
+    pub rotor_accel_sum: F<N>,
     /// Wind velocity in the world frame (m/s).
     pub wind: [F<N>; 3],
     /// Additive disturbance accelerations `d` over x, y, z, φ, θ, ψ (m/s², rad/s²).

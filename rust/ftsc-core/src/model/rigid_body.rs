@@ -99,9 +99,19 @@ pub struct RigidBody<const N: usize> {
     /// Linear drag per body axis.
     c_lin: [F<N>; 3],
     c_quad: F<N>,
+    /// The rotors lag and have inertia: their acceleration reacts on the yaw axis.
+    reaction: bool,
 }
 
 impl<const N: usize> RigidBody<N> {
+    /// With lagging rotors (`lag`) of nonzero inertia, the reaction
+    /// `+J_r Ω̇_r e3` of their acceleration acts on the airframe (module doc).
+    /// Every lane must have the same switch (the batch engine groups runs so).
+    pub fn with_motor_lag(mut self, lag: bool) -> Self {
+        self.reaction = lag && self.jr.0.iter().any(|&j| j != 0.0);
+        self
+    }
+
     /// `vehicles` are the plant's parameters (`PlantSpec::vehicle` of the
     /// nominal); `specs` give the rotor inertia and the drag coefficients.
     pub fn new(vehicles: &[Vehicle; N], specs: &[PlantSpec; N]) -> Self {
@@ -112,6 +122,7 @@ impl<const N: usize> RigidBody<N> {
             jr: gather(specs, |s| s.rotor_inertia),
             c_lin: std::array::from_fn(|i| gather(specs, |s| s.drag_linear[i])),
             c_quad: gather(specs, |s| s.drag_quadratic),
+            reaction: false,
         }
     }
 
@@ -183,7 +194,8 @@ impl<const N: usize> Plant<N> for RigidBody<N> {
             thrust[2] + drag[2] + d[2],
             f[0] + b[0] * (w.torque[0] + h * omega[1]) + d[3],
             f[1] + b[1] * (w.torque[1] - h * omega[0]) + d[4],
-            f[2] + b[2] * w.torque[2] + d[5],
+            f[2] + b[2] * if self.reaction { w.torque[2] + self.jr * input.rotor_accel_sum } else { w.torque[2] }
+                + d[5],
         ]
     }
 
@@ -246,6 +258,7 @@ mod tests {
             PlantInput {
                 wrench: Wrench { thrust: F([self.thrust]), torque: lanes1(self.torque) },
                 rotor_speed_sum: F([self.omega_r]),
+                rotor_accel_sum: F([0.0]),
                 wind: lanes1(self.wind),
                 d: lanes1(self.d),
             }
@@ -571,6 +584,7 @@ mod tests {
         let input = PlantInput {
             wrench: Wrench { thrust: l(&|u| u.thrust), torque: std::array::from_fn(|i| l(&|u| u.torque[i])) },
             rotor_speed_sum: l(&|u| u.omega_r),
+            rotor_accel_sum: F([0.0; 2]),
             wind: std::array::from_fn(|i| l(&|u| u.wind[i])),
             d: std::array::from_fn(|i| l(&|u| u.d[i])),
         };

@@ -48,6 +48,9 @@ pub struct Actuation<const N: usize> {
     pub rotor_rate: [F<N>; 4],
     /// `Ω_r = ω1 − ω2 + ω3 − ω4` (computed only when the plant needs it).
     pub speed_sum: F<N>,
+    /// `Ω̇_r = ω̇1 − ω̇2 + ω̇3 − ω̇4` of lagging rotors (zero otherwise, and
+    /// computed only when the plant needs `Ω_r`).
+    pub accel_sum: F<N>,
 }
 
 impl<const N: usize> Rotors<N> {
@@ -100,7 +103,9 @@ impl<const N: usize> Rotors<N> {
             Wrench { thrust: f[0], torque: [f[1], f[2], f[3]] }
         };
         let speed_sum = if self.speed_sum { omega[0] - omega[1] + omega[2] - omega[3] } else { zero };
-        Actuation { applied, omega_sq, rotor_rate, speed_sum }
+        let r = &rotor_rate;
+        let accel_sum = if self.speed_sum && self.inv_lag.is_some() { r[0] - r[1] + r[2] - r[3] } else { zero };
+        Actuation { applied, omega_sq, rotor_rate, speed_sum, accel_sum }
     }
 }
 

@@ -33,6 +33,7 @@ pub fn compatible(a: &Scenario, b: &Scenario) -> bool {
         && a.observer.attitude.enabled == b.observer.attitude.enabled
         && a.actuators.saturation == b.actuators.saturation
         && (a.actuators.time_constant > 0.0) == (b.actuators.time_constant > 0.0)
+        && (a.plant.rotor_inertia != 0.0) == (b.plant.rotor_inertia != 0.0)
         && Rotors::<1>::passes_through(&a.actuators, &a.vehicle, &a.plant.vehicle(&a.vehicle))
             == Rotors::<1>::passes_through(&b.actuators, &b.vehicle, &b.plant.vehicle(&b.vehicle))
         && Disturbance::<1>::same_structure(&a.disturbance, &b.disturbance)

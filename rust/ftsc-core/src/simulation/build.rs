@@ -61,6 +61,8 @@ pub(crate) fn run_lanes<const N: usize>(scs: &[&Scenario; N], opts: &RunOptions)
     let vehicles = scs.map(|s| s.plant.vehicle(&s.vehicle));
     match first.plant.model {
         PlantModel::Paper => with_law!(PaperPlant::new(&vehicles)),
-        PlantModel::RigidBody => with_law!(RigidBody::new(&vehicles, &scs.map(|s| s.plant))),
+        PlantModel::RigidBody => with_law!(
+            RigidBody::new(&vehicles, &scs.map(|s| s.plant)).with_motor_lag(first.actuators.time_constant > 0.0)
+        ),
     }
 }

@@ -100,7 +100,8 @@ impl<const N: usize, P: Plant<N>> PlantSide<N, P> {
             }
             wind = exo.wind(t);
         }
-        let input = PlantInput { wrench: act.applied, rotor_speed_sum: act.speed_sum, wind, d };
+        let input =
+            PlantInput { wrench: act.applied, rotor_speed_sum: act.speed_sum, rotor_accel_sum: act.accel_sum, wind, d };
         let dq = self.plant.derivative(q, trig, &input);
         VehicleRates { dq, act, d, wind }
     }

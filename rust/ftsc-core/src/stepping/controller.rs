@@ -48,6 +48,8 @@ pub struct Commands {
     pub torque: Vec<f64>,
     /// `U_p = [Ux, Uy, Uz]` (n × 3, m/s²).
     pub virtual_control: Vec<f64>,
+    /// The position reference `P_d` the evaluation used (n × 3, m).
+    pub position_ref: Vec<f64>,
     /// `[φ_cmd, θ_cmd, ψ_d]` of (5) (n × 3, rad).
     pub attitude_command: Vec<f64>,
     /// The filtered attitude reference `[φ_d, θ_d, ψ_d]` (n × 3, rad).
@@ -68,6 +70,7 @@ impl Commands {
             thrust: vec![0.0; n],
             torque: vec![0.0; 3 * n],
             virtual_control: vec![0.0; 3 * n],
+            position_ref: vec![0.0; 3 * n],
             attitude_command: vec![0.0; 3 * n],
             attitude_ref: vec![0.0; 3 * n],
             disturbance_estimate: vec![0.0; 6 * n],
@@ -83,6 +86,7 @@ impl Commands {
         scatter(&[c.command.thrust], &mut self.thrust, n, b);
         scatter(&c.command.torque, &mut self.torque, n, b);
         scatter(&c.up, &mut self.virtual_control, n, b);
+        scatter(&c.position_ref, &mut self.position_ref, n, b);
         scatter(&[c.cmd[0], c.cmd[1], c.yaw_ref], &mut self.attitude_command, n, b);
         scatter(&[c.xi[0], c.xi[1], c.yaw_ref], &mut self.attitude_ref, n, b);
         let (p, a) = (&c.d_hat_p, &c.d_hat_a);

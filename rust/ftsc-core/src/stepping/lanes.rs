@@ -92,6 +92,9 @@ pub(crate) struct Threads {
     pool: Option<std::sync::Arc<rayon::ThreadPool>>,
 }
 
+/// Most threads a stepper may be asked to start.
+pub(crate) const MAX_THREADS: usize = 1024;
+
 impl Default for Threads {
     /// The caller's thread.
     fn default() -> Self {
@@ -101,6 +104,9 @@ impl Default for Threads {
 
 impl Threads {
     pub(crate) fn new(count: usize) -> Result<Self> {
+        if count > MAX_THREADS {
+            return Err(Error::config("threads", count, format!("must be at most {MAX_THREADS} (0: all cores)")));
+        }
         let pool = if count > 1 {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(count)

@@ -54,10 +54,12 @@ struct Block<const N: usize, P: Plant<N>> {
     exogenous: Exogenous<N>,
     exo_on: bool,
     x: [F<N>; NS],
-    /// The command held and the exogenous inputs of the last step.
+    /// The command held, and the exogenous inputs of the next step (drawn ahead,
+    /// in the same order as stepping draws them, so that the inputs at the
+    /// block's time are those the next step starts with).
     command: Wrench<N>,
     w2: [F<N>; 4],
-    last_exo: Option<ExoStep<N>>,
+    next_exo: Option<ExoStep<N>>,
     /// Time and state at which a lane left the finite range.
     diverged: [Option<f64>; N],
     /// The block's clock: RK4 steps and sensor samples since its reset.
@@ -82,7 +84,7 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
             x: [F::splat(0.0); NS],
             command: Wrench::default(),
             w2: [F::splat(0.0); 4],
-            last_exo: None,
+            next_exo: None,
             diverged: [None; N],
             k: 0,
             samples: 0,
@@ -96,7 +98,7 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
         self.w2 = w.map(|v| v * v);
         self.command = Wrench::default();
         self.exogenous = self.side.exogenous.clone();
-        self.last_exo = None;
+        self.next_exo = self.exo_on.then(|| self.exogenous.step(0));
         self.diverged = [None; N];
         self.k = 0;
         self.samples = 0;
@@ -124,11 +126,11 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
         self.samples += 1;
         for k in k0..k0 + n_steps {
             let t = k as f64 * dt; // multiplied, not accumulated (docs/semantics.md §9)
-            let exo = self.exo_on.then(|| self.exogenous.step(k));
+            let exo = self.next_exo.take();
             let f = |t: f64, x: &[F<N>; NS]| self.rhs(t, x, exo.as_ref());
             let k1 = f(t, &self.x);
             let next = rk4_step_lanes(&f, t, &self.x, &k1, dt);
-            self.last_exo = exo;
+            self.next_exo = self.exo_on.then(|| self.exogenous.step(k + 1));
             for lane in 0..N {
                 if self.diverged[lane].is_some() {
                     continue; // stays where it left the range
@@ -144,12 +146,13 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
         }
     }
 
-    /// The vehicle at the end of the last step (or now, after a reset).
+    /// The vehicle now, at time `t`, under the held command (with the inputs the
+    /// next step starts from).
     fn rates_now(&self, t: f64) -> VehicleRates<N> {
         let q: &[F<N>; NQ] = self.x[..NQ].try_into().unwrap();
         let rotors: &[F<N>; 4] = self.x[NQ..].try_into().unwrap();
         let trig = AttitudeTrig::new(&q[3..6]);
-        self.side.rates(t, q, &trig, rotors, &self.command, &self.w2, self.last_exo.as_ref())
+        self.side.rates(t, q, &trig, rotors, &self.command, &self.w2, self.next_exo.as_ref())
     }
 }
 
@@ -311,11 +314,12 @@ impl PlantStepper {
             (PlantModel::Paper, _) => Engine::Paper8(Lanes::new(scenarios, |s: &[&Scenario; BLOCK]| {
                 PaperPlant::new(&s.map(|s| s.plant.vehicle(&s.vehicle)))
             })),
-            (PlantModel::RigidBody, 1) => {
-                Engine::Rigid1(Lanes::new(scenarios, |s| RigidBody::new(&vehicles(s), &s.map(|s| s.plant))))
-            }
+            (PlantModel::RigidBody, 1) => Engine::Rigid1(Lanes::new(scenarios, |s| {
+                RigidBody::new(&vehicles(s), &s.map(|s| s.plant)).with_motor_lag(s[0].actuators.time_constant > 0.0)
+            })),
             (PlantModel::RigidBody, _) => Engine::Rigid8(Lanes::new(scenarios, |s: &[&Scenario; BLOCK]| {
                 RigidBody::new(&s.map(|s| s.plant.vehicle(&s.vehicle)), &s.map(|s| s.plant))
+                    .with_motor_lag(s[0].actuators.time_constant > 0.0)
             })),
         };
         let mut out = Self {
@@ -450,6 +454,7 @@ impl PlantStepper {
             }),
             Engine::Rigid1(l) => l.reset_some(vehicles, &new, rebuild, &initial, &speeds, |s| {
                 RigidBody::new(&s.map(|s| s.plant.vehicle(&s.vehicle)), &s.map(|s| s.plant))
+                    .with_motor_lag(s[0].actuators.time_constant > 0.0)
             }),
             _ => unreachable!("an independent stepper has one lane per block"),
         }

@@ -392,3 +392,51 @@ fn a_residual_is_added_to_the_position_input() {
     let want = m * (up[0] * up[0] + up[1] * up[1] + (up[2] + sc.vehicle.g).powi(2)).sqrt();
     assert!((pushed.thrust[0] - want).abs() < 1e-12, "{} vs {want}", pushed.thrust[0]);
 }
+
+#[test]
+fn lagging_rotors_accelerating_react_on_the_yaw_axis() {
+    // level, at rest, rotors 1 and 3 spun up from 300 to 900 rad/s, 2 and 4 held at
+    // 600: no roll or pitch torque (pairs equal), so yaw alone, with
+    //   Iz ṙ = kM (ω1² − ω2² + ω3² − ω4²) + J_r (ω̇1 − ω̇2 + ω̇3 − ω̇4)
+    // and ω_i(t) = c_i + a_i e^(−t/T) in closed form: r(t) integrated by hand
+    let mut sc = Scenario::paper("case1").unwrap();
+    sc.plant.model = PlantModel::RigidBody;
+    sc.plant.rotor_inertia = 6e-6;
+    sc.actuators.time_constant = 0.05;
+    sc.simulation.duration = 1.0;
+    let v = sc.vehicle;
+    let (tm, jr) = (0.05, 6e-6);
+    let (w0, wc) = ([300.0, 600.0, 300.0, 600.0], [900.0, 600.0, 900.0, 600.0]);
+    let sign = [1.0, -1.0, 1.0, -1.0];
+    let r_at = |t: f64, with_reaction: bool| {
+        let e = (-t / tm).exp();
+        let mut drag = 0.0;
+        let mut accel = 0.0;
+        for i in 0..4 {
+            let (c, a) = (wc[i], w0[i] - wc[i]);
+            // ∫ω² dt and ∫ω̇ dt from 0 to t
+            drag += sign[i] * (c * c * t + 2.0 * c * a * tm * (1.0 - e) + a * a * tm / 2.0 * (1.0 - e * e));
+            accel += sign[i] * a * (e - 1.0);
+        }
+        (v.km * drag + if with_reaction { jr * accel } else { 0.0 }) / v.iz
+    };
+    let mut plant = PlantStepper::new(std::slice::from_ref(&sc)).unwrap();
+    plant.reset(Some(&[0.0; 12]), Some(&w0)).unwrap();
+    for k in 1..=200 {
+        plant.step(PlantCommand::RotorSpeeds(&wc), 1).unwrap();
+        let t = k as f64 * sc.simulation.dt;
+        let r = plant.raw_state()[11];
+        let (with, without) = (r_at(t, true), r_at(t, false));
+        assert!((r - with).abs() < 1e-9 * (1.0 + with.abs()), "t = {t}: r = {r}, closed form {with}");
+        if k == 20 {
+            // the reaction is of the order of the drag torque early on
+            assert!((with - without).abs() > 0.3 * without.abs(), "{with} vs {without}");
+        }
+    }
+    // in steady spin (no acceleration) the airframe feels the drag torques only
+    let mut plant = PlantStepper::new(std::slice::from_ref(&sc)).unwrap();
+    plant.reset(Some(&[0.0; 12]), Some(&wc)).unwrap();
+    plant.step(PlantCommand::RotorSpeeds(&wc), 100).unwrap();
+    let steady = v.km * (2.0 * 900.0f64.powi(2) - 2.0 * 600.0f64.powi(2)) / v.iz * 0.1;
+    assert!((plant.raw_state()[11] - steady).abs() < 1e-12 * steady.abs(), "{}", plant.raw_state()[11]);
+}
