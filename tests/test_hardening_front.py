@@ -651,7 +651,11 @@ def test_a_saved_result_loads_back(saved):
         (lambda a: a.update(data=a["data"][0]), r"array 'data' of shape \(48,\): must have 2 axes"),
         (lambda a: a.update(data=a["data"].astype(str)), r"'data' must be numbers"),
         (lambda a: a.update(data=a["data"][::-1]), r"time column .* strictly increasing"),
-        (lambda a: a.update(columns=a["columns"][::-1]), r"columns .* do not match"),
+        (
+            lambda a: a.update(columns=a["columns"][::-1]),
+            r"its columns do not match .*\(column 0 is .sliding\.psi., this version.s is .t.\)",
+        ),
+        (lambda a: a.update(columns=a["columns"][:-1]), r"\(47 columns, this version's results have 48\)"),
         (lambda a: a.update(scenario=np.array("{not json")), r"'scenario' is not valid JSON"),
         (lambda a: a.update(scenario=np.array('{"simulation": {"dt": -1}}')), r"its scenario: simulation\.dt = -1"),
         (lambda a: a.update(scenario=np.array(["{}", "{}"])), r"'scenario' .* must have 0 axes"),

@@ -446,6 +446,9 @@ def load_montecarlo(path: str | os.PathLike[str]) -> MonteCarloResult:
             meta, table = _read_csv(p)
         else:
             meta, table = _read_npz(p)
-    except (OSError, UnicodeDecodeError, csv.Error) as e:
-        raise FileFormatError(f"{where}: cannot be read ({one_line(e)})") from None
+    except (FileFormatError, ImportError):
+        raise
+    except Exception as e:
+        # the readers' own failures on a damaged file (csv, pyarrow, text decoding)
+        raise FileFormatError(f"{where}: cannot be read ({type(e).__name__}: {one_line(e)})") from None
     return _checked(p, meta, table)

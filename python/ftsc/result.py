@@ -12,7 +12,7 @@ import numpy as np
 
 from . import _core, schema
 from . import metrics as _metrics
-from .errors import ConfigError, FileFormatError, one_line, quote, shorten
+from .errors import ConfigError, FileFormatError, one_line, quote
 from .errors import name as named
 from .plot import overview
 from .scenario import Scenario
@@ -287,7 +287,6 @@ def read_npz(
         (never loaded), an array larger than its limit or its entry.
     """
     import zipfile
-    import zlib
 
     p = Path(path)
     where = named(p)
@@ -323,14 +322,10 @@ def read_npz(
                     out[name] = arrays[name]
     except FileFormatError:
         raise
-    except (OSError, EOFError, ValueError, KeyError, RuntimeError, NotImplementedError, zlib.error) as e:
-        raise FileFormatError(
-            f"{where}: not an .npz file ftsc can read ({one_line(str(e) or type(e).__name__)})"
-        ) from None
-    except (zipfile.BadZipFile, zipfile.LargeZipFile) as e:
-        raise FileFormatError(
-            f"{where}: not an .npz file ftsc can read ({one_line(str(e) or type(e).__name__)})"
-        ) from None
+    except Exception as e:
+        # a damaged archive or .npy header can fail in zipfile, zlib, numpy's header
+        # parser (ast, tokenize) or the reading itself: whichever, the file is unreadable
+        raise FileFormatError(f"{where}: not an .npz file ftsc can read ({type(e).__name__}: {one_line(e)})") from None
     return out
 
 
@@ -382,9 +377,14 @@ def load(path: str | os.PathLike[str]) -> SimResult:
     missing = [k for k in ("data", "columns", "scenario", "status") if k not in z]
     if missing:
         raise FileFormatError(f"{where}: not a result saved by SimResult.save (no {', '.join(map(repr, missing))})")
-    if z["columns"].dtype.kind != "U" or tuple(str(c) for c in z["columns"]) != COLUMNS:
-        got = shorten(", ".join(str(c) for c in z["columns"].ravel()))
-        raise FileFormatError(f"{where}: columns [{got}] do not match this version's {', '.join(COLUMNS)}")
+    got = tuple(str(c) for c in z["columns"].ravel())
+    if z["columns"].dtype.kind != "U" or got != COLUMNS:
+        if len(got) != len(COLUMNS):
+            what = f"{len(got)} columns, this version's results have {len(COLUMNS)}"
+        else:
+            k = next(i for i, (a, b) in enumerate(zip(got, COLUMNS)) if a != b)
+            what = f"column {k} is {quote(got[k])}, this version's is {COLUMNS[k]!r}"
+        raise FileFormatError(f"{where}: its columns do not match this version's ({what})")
     data = z["data"]
     if data.ndim != 2 or data.shape[1] != width or data.dtype.kind not in "fiu":
         raise FileFormatError(

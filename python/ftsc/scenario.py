@@ -263,7 +263,9 @@ def _set_path(data: dict[str, Any], path: Any, value: Any) -> None:
     `data`; every step of the path must exist (the last may be a new ``[plant]``
     override or ``montecarlo`` key, which the checks after it judge)."""
     if not isinstance(path, str):
-        raise ConfigError(f"{quote(path)}: a field path must be a string such as 'controller.position.alpha'")
+        raise ConfigError(
+            f"overrides: key {quote(path)}: a field path must be a string such as 'controller.position.alpha'"
+        )
     parts = path.split(".")
     if not all(parts):
         raise ConfigError(f"overrides: {quote(path)}: not a field path (an empty part between dots)")
