@@ -182,6 +182,22 @@ def test_batch_counts_must_be_whole_numbers(name, value):
         ftsc.monte_carlo(SHORT, vary=MASS, progress=False, **args)
 
 
+def test_the_chunk_function_and_scenario_of_take_whole_numbers():
+    r = ftsc.monte_carlo(SHORT, 3, vary=MASS, progress=False)
+    with pytest.raises(ConfigError, match=r"^run = 1\.5: must be an integer"):
+        r.scenario_of(1.5)
+    assert r.scenario_of(2.0) == r.scenario_of(2)
+    args = (SHORT.to_json(), json.dumps(r.vary), 0, 0, 3)
+    for k, bad in ((2, -1), (3, 0.5), (4, 2.5), (4, True)):
+        wrong = list(args)
+        wrong[k] = bad
+        with pytest.raises(ConfigError, match=r"^(seed|start|stop) = "):
+            montecarlo.run_chunk(*wrong)
+    out = montecarlo.run_chunk(*args)  # the whole batch as one chunk: the same runs, bit for bit
+    table = np.column_stack([r[c] for c in METRIC_COLUMNS])
+    assert out["metrics"].reshape(3, len(METRIC_COLUMNS)).tobytes() == table.tobytes()
+
+
 def test_a_whole_float_counts_and_runs_that_many():
     r = ftsc.monte_carlo(SHORT, 16.0, seed=3.0, vary=MASS, chunk_size=8.0, progress=False)
     assert len(r) == 16 and r.seed == 3

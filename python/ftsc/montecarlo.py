@@ -72,9 +72,10 @@ def run_chunk(
         The core's arrays (``values``, ``status``, ``messages``, ``metrics``,
         ``trajectories``) and ``start``.
     """
-    out = _core.monte_carlo_chunk(
-        scenario_json, vary_json, int(seed), int(start), int(stop), int(threads), int(trajectory_every)
-    )
+    seed = count("seed", seed, 0, SEED_LIMIT)
+    start, stop = count("start", start, 0, N_LIMIT), count("stop", stop, 0, N_LIMIT)
+    threads, every = count("threads", threads, 0), count("trajectory_every", trajectory_every, 0)
+    out = _core.monte_carlo_chunk(scenario_json, vary_json, seed, start, stop, threads, every)
     out["start"] = start
     return out
 

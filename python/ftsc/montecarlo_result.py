@@ -18,7 +18,7 @@ from . import _core, distributions, schema
 from .errors import ConfigError, FileFormatError, one_line, quote, shorten
 from .errors import name as named
 from .result import read_npz
-from .scenario import N_LIMIT, SEED_LIMIT, Scenario
+from .scenario import N_LIMIT, SEED_LIMIT, Scenario, count
 from .table import Table
 
 __all__ = ["FORMATS", "METRIC_COLUMNS", "MonteCarloResult", "check_output", "load_montecarlo"]
@@ -89,9 +89,8 @@ class MonteCarloResult:
 
     def scenario_of(self, run: int) -> Scenario:
         """The sampled scenario of run `run` (``ftsc.simulate`` of it reproduces the run)."""
-        _, sc_json, message = _core.monte_carlo_sample(
-            self.scenario.to_json(), json.dumps(self.vary), self.seed, int(run)
-        )
+        run = count("run", run, 0, N_LIMIT)
+        _, sc_json, message = _core.monte_carlo_sample(self.scenario.to_json(), json.dumps(self.vary), self.seed, run)
         if sc_json is None:
             raise ConfigError(f"run {run}: {message}")
         return Scenario(json.loads(sc_json))
