@@ -146,3 +146,28 @@ def test_zero_residual_is_simulate_bit_for_bit(task):
         want = np.hstack([res.position, res.attitude, res.velocity, res.attitude_rate])
         assert want.shape == got[i].shape
         assert np.array_equal(got[i], want), np.abs(got[i] - want).max()
+
+
+def test_the_single_environments_scalar_outcome_is_the_vector_one():
+    """One sub-environment's reward and flags are computed in Python floats; the
+    vector path gives the same bits (crashes, box exits and the time limit included)."""
+    rng = np.random.default_rng(5)
+    actions = rng.uniform(-1, 1, (300, 4))
+    totals = np.zeros(5)
+    for kw in ({"box": 0.1}, {"max_episode_steps": 10, "box": 5.0}, {"box": 5.0}):
+        out = []
+        for scalar in (True, False):
+            env = fg.QuadrotorEnv("hover", vary=VARY, **kw)
+            env.lanes.scalar_outcome = scalar
+            env.reset(seed=3)
+            rows = []
+            for a in actions:
+                _, r, term, trunc, info = env.step(a)
+                rows.append((r, term, trunc, info["crashed"], info["out_of_box"], info["diverged"]))
+                if term or trunc:
+                    env.reset()
+            out.append(rows)
+        assert out[0] == out[1], kw
+        totals += np.array(out[0])[:, 1:].sum(axis=0)
+    terminated, truncated, crashed, out_of_box, _ = totals
+    assert terminated > 3 and truncated >= 1 and crashed >= 1 and out_of_box >= 1

@@ -322,6 +322,7 @@ class Lanes:
         # the error terms in the state's order, then the action's
         self._w = [w[k] for k in ("position", "attitude", "velocity", "rate", "action")]
         self._alive = w["alive"]
+        self._limits = np.array([*config.box, config.attitude_limit, config.attitude_limit])
         self._errors = np.zeros((n, 12))
         self._measured_errors = self._errors
 
@@ -455,7 +456,9 @@ class Lanes:
         obs[:, 0:12] = self._measured_errors
         obs[:, 12:15] = self._ref[1]
         obs[:, 15:19] = (self.rotor_speed - cfg.hover_speed) * (1.0 / cfg.rotor_half_range)
-        np.clip(obs, -cfg.obs_clip, cfg.obs_clip, out=obs)
+        clip = np.float32(cfg.obs_clip)
+        np.minimum(obs, clip, out=obs)
+        np.maximum(obs, -clip, out=obs)
         return obs
 
     def outcome(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -463,6 +466,8 @@ class Lanes:
         ground, or roll or pitch beyond the limit), out of the box around the
         reference, diverged (the plant's divergence, or a non-finite measurement
         or command); and truncated (the time limit, not terminated)."""
+        if self.n == 1 and self.scalar_outcome:
+            return self._outcome_one(actions)
         cfg = self.config
         e = self._errors
         # element-wise, in a fixed order: a matrix product's summation order may
@@ -477,15 +482,49 @@ class Lanes:
             u += a2[:, k]
         cost += self._w[4] * u
         diverged = self.diverged | self._bad
-        cost[diverged | ~(cost < COST_CAP)] = COST_CAP
+        cost = np.fmin(cost, COST_CAP)  # (fmin: a NaN cost is the cap too)
+        if diverged.any():
+            cost[diverged] = COST_CAP
         reward = self._alive - cost
-        x = self.state
-        lim = cfg.attitude_limit
-        crashed = (x[:, 2] < cfg.ground) | (np.abs(x[:, 3]) > lim) | (np.abs(x[:, 4]) > lim)
-        box = cfg.box
-        out = (np.abs(e[:, 0]) > box[0]) | (np.abs(e[:, 1]) > box[1]) | (np.abs(e[:, 2]) > box[2])
+        # |e| of x, y, z, φ, θ against the box and the attitude limit, in one comparison
+        # (the reference's roll and pitch are 0: e holds φ and θ themselves)
+        beyond = np.abs(e[:, 0:5]) > self._limits
+        out = beyond[:, 0] | beyond[:, 1] | beyond[:, 2]
+        crashed = (self.state[:, 2] < cfg.ground) | beyond[:, 3] | beyond[:, 4]
         truncated = (self.steps >= cfg.max_steps) & ~(crashed | out | diverged)
         return reward, crashed, out, diverged, truncated
+
+    #: One sub-environment's outcome in Python floats (numpy's per-call cost is most
+    #: of a small array's): the same operations in the same order, the same bits.
+    scalar_outcome = True
+
+    def _outcome_one(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        cfg = self.config
+        e = self._errors[0].tolist()
+        w = self._w
+        sq = [v * v for v in e]
+        cost = w[0] * (sq[0] + sq[1] + sq[2])
+        for k in range(1, 4):
+            cost += w[k] * (sq[3 * k] + sq[3 * k + 1] + sq[3 * k + 2])
+        a2 = [v * v for v in actions[0].tolist()]
+        u = a2[0]
+        for v in a2[1:]:
+            u += v
+        cost += w[4] * u
+        diverged = bool(self.diverged[0] or self._bad[0])
+        if diverged or not cost < COST_CAP:
+            cost = COST_CAP
+        lim = self._limits.tolist()
+        out = abs(e[0]) > lim[0] or abs(e[1]) > lim[1] or abs(e[2]) > lim[2]
+        crashed = float(self.state[0, 2]) < cfg.ground or abs(e[3]) > lim[3] or abs(e[4]) > lim[4]
+        truncated = int(self.steps[0]) >= cfg.max_steps and not (crashed or out or diverged)
+        return (
+            np.array([self._alive - cost]),
+            np.array([crashed]),
+            np.array([out]),
+            np.array([diverged]),
+            np.array([truncated]),
+        )
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -505,7 +544,8 @@ def check_actions(name: str, actions: Any, n: int, width: int, batched: bool) ->
         raise ConfigError(f"{name}: an array of shape {a.shape}; the action space has shape {want}")
     if not np.isfinite(a).all():
         raise ConfigError(f"{name}: must be finite (got {quote(a.tolist())})")
-    return np.clip(a.reshape(n, width), -1.0, 1.0)
+    a = np.minimum(a.reshape(n, width), 1.0)
+    return np.maximum(a, -1.0, out=a)
 
 
 def seeds_for(name: str, seed: Any, n: int) -> np.ndarray | None:
