@@ -169,6 +169,9 @@ def test_bad_arguments_are_named():
         envs.reset(seed=[1, 2])
     with pytest.raises(ftsc.ConfigError, match="reset_mask"):
         envs.reset(options={"reset_mask": np.zeros(3, dtype=bool)})
+    envs.reset(seed=0, options={"reset_mask": np.array([True, False, True])})
+    with pytest.raises(gym.error.ResetNeeded, match=r"\[1\] have not been reset"):
+        envs.step(np.zeros((3, 4)))
     envs.reset(seed=0)
     with pytest.raises(ftsc.ConfigError, match=r"shape \(3, 4\)"):
         envs.step(np.zeros(4))

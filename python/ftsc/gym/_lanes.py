@@ -308,7 +308,7 @@ class Lanes:
         self.reference = References([config.scenario["reference"]] * n)
         # the sampled scenarios are read back only when the reference is drawn
         self._reference_varies = any(p.split(".")[0] == "reference" for p in config.vary_paths)
-        self.started = False
+        self.started = np.zeros(n, dtype=bool)  # per sub-environment: an episode has begun
         # what read() fills
         self.state = np.zeros((n, 12))
         self.measured = self.state
@@ -372,7 +372,7 @@ class Lanes:
             self.values[lanes] = np.array([v for v, _ in drawn], dtype=np.float64).reshape(len(idx), -1)
         for j, i in enumerate(idx):
             self.jsons[i] = jsons[j]
-        self.started = True
+        self.started[lanes] = True
 
     def scenario_of(self, i: int) -> Scenario:
         """Sub-environment `i`'s scenario of its current episode (its seed included)."""
@@ -405,15 +405,15 @@ class Lanes:
             assert self.controller is not None
             x = self.measured
             if not np.isfinite(x).all():  # (the plant keeps its states finite: a guard)
-                finite = np.isfinite(x).all(axis=1)
+                finite = np.asarray(np.isfinite(x).all(axis=1))
                 x = np.where(finite[:, None], x, 0.0)
                 bad |= ~finite
             offset = np.ascontiguousarray(a * cfg.residual_scale)
-            w = self.rotor_speed if cfg.rotors_lag else None
-            cmd = self.controller.step_each(self.times(), x, None, w, offset)
+            measured_w = self.rotor_speed if cfg.rotors_lag else None
+            cmd = self.controller.step_each(self.times(), x, None, measured_w, offset)
             thrust, torque, w2 = cmd["thrust"], cmd["torque"], cmd["rotor_speed_squared"]
             if not (np.isfinite(thrust).all() and np.isfinite(torque).all() and np.isfinite(w2).all()):
-                ok = np.isfinite(thrust) & np.isfinite(torque).all(axis=1) & np.isfinite(w2).all(axis=1)
+                ok = np.asarray(np.isfinite(thrust) & np.isfinite(torque).all(axis=1) & np.isfinite(w2).all(axis=1))
                 # a command out of the finite range: hover instead, and the episode ends
                 bad |= ~ok
                 thrust = np.where(ok, thrust, cfg.hover_thrust)

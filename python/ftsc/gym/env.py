@@ -102,14 +102,15 @@ class _Episodes:
         k = len(idx)
         s = lanes.seed[idx].copy()
         e = lanes.episode[idx] + 1
-        new = np.zeros(k, dtype=bool) if seeds is None else given[idx].copy()
-        if not lanes.started:
-            fresh = ~new
-            if fresh.any():
-                s[fresh] = rng.integers(0, _RANDOM_SEED_LIMIT, size=int(fresh.sum()), dtype=np.uint64)
-                new |= fresh
+        new = np.zeros(k, dtype=bool)
         if seeds is not None:
-            s = np.where(given[idx], seeds[idx], s)
+            assert given is not None
+            new = given[idx].copy()
+            s = np.where(new, seeds[idx], s)
+        fresh = ~new & ~lanes.started[idx]
+        if fresh.any():
+            s[fresh] = rng.integers(0, _RANDOM_SEED_LIMIT, size=int(fresh.sum()), dtype=np.uint64)
+            new |= fresh
         e = np.where(new, 0, e)
         if episodes is not None:
             e = episodes[idx].copy()
@@ -366,7 +367,8 @@ class QuadrotorVectorEnv(VectorEnv):
         elif seed is not None:
             seeds = seeds_for("seed", seed, n)
             given = np.ones(n, dtype=bool)
-            self._np_random, self._np_random_seed = seeding.np_random(int(seed))
+            assert seeds is not None
+            self._np_random, self._np_random_seed = seeding.np_random(int(seeds[0]))
         idx = np.flatnonzero(mask)
         s, e = _Episodes.plan(self.lanes, idx, seeds, given, _episode_option(opts, n), self.np_random)
         lanes = self.lanes
@@ -380,8 +382,11 @@ class QuadrotorVectorEnv(VectorEnv):
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         lanes = self.lanes
-        if not lanes.started:
-            raise ResetNeeded("QuadrotorVectorEnv.step: call reset() first")
+        if not lanes.started.all():
+            raise ResetNeeded(
+                f"QuadrotorVectorEnv.step: sub-environments {np.flatnonzero(~lanes.started)[:10].tolist()} "
+                "have not been reset: call reset() first"
+            )
         mode = self.autoreset_mode
         if mode == AutoresetMode.DISABLED and self._ended.any():
             raise ResetNeeded(
