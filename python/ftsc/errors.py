@@ -64,8 +64,15 @@ class ConfigError(FtscError, ValueError):
     """A scenario field is unknown, of the wrong type, or outside what is allowed.
 
     The message names the field path, the value and the rule, e.g.
-    ``controller.position.p = 6: p and r must be odd integers with p > r > 0``.
+    ``controller.position.p = 6: p and r must be odd integers with p > r > 0``;
+    it is one line of at most :data:`MESSAGE_LIMIT` characters, whoever raised it
+    (the core's messages too).
     """
+
+    def __init__(self, *args: Any):
+        if args and isinstance(args[0], str) and (len(args[0]) > MESSAGE_LIMIT or not args[0].isprintable()):
+            args = (one_line(args[0], MESSAGE_LIMIT), *args[1:])
+        super().__init__(*args)
 
 
 class FileFormatError(ConfigError):

@@ -378,7 +378,7 @@ def _checked(p: Path, meta: Any, table: dict[str, np.ndarray]) -> MonteCarloResu
         if missing:
             what.append(f"missing column(s) {shorten(', '.join(missing))}")
         if extra:
-            what.append(f"unexpected column(s) {shorten(', '.join(map(str, extra)))}")
+            what.append(f"unexpected column(s) {shorten(', '.join(named(c) for c in extra))}")
         raise bad("; ".join(what))
     rows = {c: np.shape(table[c]) for c in want}
     if any(len(shape) != 1 for shape in rows.values()) or len({shape[0] for shape in rows.values()}) != 1:
