@@ -196,16 +196,18 @@ def figure(runs: dict[tuple[str, str, str, float], dict[str, Any]], path: Path, 
             e = np.linalg.norm(run["state"]["x"] - run["flat"]["x"], axis=1)
             ax.semilogy(run["time"], np.maximum(e, 1e-5), styles[c], color=colours[w], lw=1.1)
         ax.set_title(
-            f"{traj}: position error ‖e‖ at {rate:g} Hz (solid FTSC + DO, dashed SE(3))"
+            f"circle: ‖e‖ at {rate:g} Hz (solid FTSC + DO, dashed SE(3))"
             if traj == "circle"
-            else f"hover from a (0.5, −0.3, 0.2) m offset, {rate:g} Hz"
+            else f"hover from (0.5, −0.3, 0.2) m at {rate:g} Hz (solid FTSC + DO, dashed SE(3))"
         )
         ax.set_xlabel("t (s)")
         ax.set_ylabel("‖e‖ (m)")
         ax.grid(True, which="both", alpha=0.3)
     for w, col in colours.items():
         axes[1, 0].plot([], [], color=col, label=w)
-    axes[1, 0].legend(fontsize=7, loc="lower left")
+    axes[1, 0].legend(
+        fontsize=7, loc="lower left", title="wind (both error panels; ‖e‖ floored at 10 µm)", title_fontsize=7
+    )
     ax = axes[1, 1]
     labels = list(WINDS)
     x = np.arange(len(labels))
