@@ -232,3 +232,19 @@ def test_ftsc_gym_imports_absolutely_and_in_one_direction():
         assert not any(isinstance(n, ast.ImportFrom) and n.level for n in ast.walk(tree)), path
         mods = {m for m in _imports(path) if m.startswith("ftsc.gym")}
         assert mods <= {f"ftsc.gym.{s}" for s in order[:k]}, (stem, mods)
+
+
+def test_the_rollout_example_draws_its_figure(tmp_path):
+    example = Path(__file__).resolve().parent.parent / "examples" / "gym_rollout.py"
+    out = tmp_path / "rollout.png"
+    run = subprocess.run(
+        [sys.executable, str(example), str(out), "--envs", "4", "--seconds", "1.5", "--task", "hover"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert out.stat().st_size > 10_000
+    lines = run.stdout.splitlines()
+    assert any(line.startswith("random rotor speeds") for line in lines)
+    ftsc_line = next(line for line in lines if line.startswith("residual FTSC at zero"))
+    assert ftsc_line.split()[-5:-3] == ["0", "0"]  # FTSC: no episode ended, no crash in 1.5 s
