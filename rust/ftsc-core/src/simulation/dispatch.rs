@@ -3,6 +3,12 @@
 //! are used (the explicit fused multiply-adds of `math` are single correctly
 //! rounded operations, instructions here and a software routine on the
 //! baseline), so every path gives the same bits at every vector width.
+//!
+//! The crate's own unit tests are built without the vector copies (`cfg(test)`):
+//! they run the baseline path, a third of the code to compile, while the Python
+//! tests run the shipped library's vector path of the CPU at hand — both paths
+//! are exercised, and their results are the same bits (the locked hashes of
+//! `tests/test_bit_identity.py` hold for both).
 
 use crate::error::Result;
 use crate::scenario::Scenario;
@@ -18,7 +24,7 @@ use std::sync::atomic::AtomicBool;
 /// instructions here and a software routine on the baseline), so every path gives
 /// the same bits at every vector width.
 pub(crate) fn dispatch_one(sc: &Scenario, opts: &RunOptions) -> Result<Run> {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(test)))]
     {
         #[target_feature(enable = "avx2,fma")]
         fn avx2(scs: &[&Scenario; 1], opts: &RunOptions) -> [Result<Run>; 1] {
@@ -38,7 +44,7 @@ pub(crate) fn dispatch_one(sc: &Scenario, opts: &RunOptions) -> Result<Run> {
 /// CPU has it.
 pub(crate) fn dispatch_block<const N: usize>(scs: &[&Scenario; N], cancel: Option<&AtomicBool>) -> [Result<Run>; N] {
     let opts = RunOptions { record: false, thin: 1, cancel };
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(test)))]
     {
         #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
         fn avx512<const N: usize>(scs: &[&Scenario; N], opts: &RunOptions) -> [Result<Run>; N] {

@@ -328,3 +328,36 @@ fn a_run_stops_when_cancelled_and_records_fallibly() {
     }
     assert_eq!(format!("{:?}", thin.metrics), format!("{:?}", full.metrics));
 }
+
+#[test]
+fn the_baseline_path_gives_the_bits_of_the_vector_path() {
+    // the unit tests run the baseline (no AVX) code; these bits were read off the
+    // shipped library's AVX2+FMA path through Python (tests/test_bit_identity.py
+    // locks the whole recordings there)
+    let cases = [
+        ("case2-do", [0x4000022bcee58ffa_u64, 0x3fff8f5ea67f6c09, 0x40000f5d528238ee], 0x3ffc13434ffac2c2_u64),
+        ("helix", [0xbffada3556b57f13, 0xbff168d9f62c749c, 0x401400003e553a9d], 0x3fa780b5b058d262),
+    ];
+    for (name, position, iae_x) in cases {
+        let sc = match name {
+            "helix" => {
+                // python/ftsc/scenarios/helix.toml
+                let v = serde_json::json!({
+                    "name": "helix", "simulation": {"duration": 20.0},
+                    "plant": {"model": "rigid-body", "rotor_inertia": 6e-6, "drag_linear": [0.10, 0.10, 0.15]},
+                    "actuators": {"saturation": true, "omega_min": 100.0, "omega_max": 1300.0, "time_constant": 0.03},
+                    "initial": {"position": [2.0, 0.0, 1.0], "attitude": [0.0, 0.0, std::f64::consts::FRAC_PI_2]},
+                    "reference": {"kind": "helix", "center": [0.0, 0.0, 1.0], "radius": 2.0, "omega": 0.5,
+                                  "phase": 0.0, "climb_rate": 0.2, "yaw_mode": "tangent"},
+                    "observer": {"position": {"enabled": true, "kd": 20.0}, "attitude": {"enabled": true, "kd": 20.0}}
+                });
+                Scenario::from_json(&v.to_string()).unwrap()
+            }
+            _ => Scenario::paper(name).unwrap(),
+        };
+        let run = simulate(&sc).unwrap();
+        let last = &run.data[(run.rows - 1) * N_COLUMNS..];
+        assert_eq!([last[1].to_bits(), last[2].to_bits(), last[3].to_bits()], position, "{name}");
+        assert_eq!(run.metrics.iae[0].to_bits(), iae_x, "{name}");
+    }
+}

@@ -313,7 +313,7 @@ fn step_blocks_cpu<const N: usize, L: ControlLaw<N>>(
     call: &Call,
     out: &mut Vec<Control<N>>,
 ) {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(test)))]
     {
         #[target_feature(enable = "avx2,fma")]
         fn avx2<const N: usize, L: ControlLaw<N>>(

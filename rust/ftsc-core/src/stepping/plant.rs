@@ -636,7 +636,7 @@ fn step_blocks_cpu<const N: usize, P: Plant<N>>(
     n_steps: u64,
     dt: f64,
 ) {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(test)))]
     {
         #[target_feature(enable = "avx2,fma")]
         fn avx2<const N: usize, P: Plant<N>>(
