@@ -28,6 +28,7 @@ import json
 import math
 import os
 import re
+import shutil
 import tempfile
 import tracemalloc
 import warnings
@@ -78,6 +79,7 @@ def _report():
         counts.setdefault(test, {})[outcome] = k
     if path:
         Path(path).write_text(json.dumps(counts, indent=2) + "\n", encoding="utf-8")
+    shutil.rmtree(_DIR, ignore_errors=True)
 
 
 # --- the contract --------------------------------------------------------------------------------
