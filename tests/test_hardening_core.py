@@ -52,6 +52,31 @@ def test_ctrl_c_stops_a_long_first_call_at_once(what):
     assert float(words[1]) < 1.0, done.stdout
 
 
+def test_ctrl_c_stops_a_batch_s_worker_threads_too():
+    # the local executor's chunks run on worker threads, which do not see the
+    # signal; the front stops them in the core, so the process ends at once
+    # (before, they ran to the end and the interpreter waited for them at exit)
+    code = textwrap.dedent(
+        """
+        import os, signal, sys, threading, time
+        import ftsc
+        threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        t0 = time.perf_counter()
+        sc = ftsc.Scenario.builtin("case2-do").replace({"simulation.duration": 400.0})
+        mc = ftsc.monte_carlo(sc, 16, vary={"plant.m": ftsc.relative(0.2)}, progress=False, chunk_size=8)
+        print("RETURNED", mc.partial, len(mc), round(time.perf_counter() - t0, 2), flush=True)
+        """
+    )
+    t0 = time.perf_counter()
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    took = time.perf_counter() - t0
+    words = done.stdout.split()
+    assert words[:3] == ["RETURNED", "True", "0"], (done.stdout, done.stderr)
+    # each chunk is 8 runs of 400 s, minutes of work: the process must end within
+    # seconds of the interrupt, import and start-up included
+    assert took < 30, (took, done.stdout)
+
+
 def test_the_interrupt_of_a_sigint_handler_is_what_propagates():
     # a user's own handler raising another exception: that exception arrives
     code = textwrap.dedent(

@@ -274,9 +274,7 @@ def test_a_short_value_is_quoted_whole():
 
 # --- length limits before elements -----------------------------------------------------------
 def test_a_long_waypoint_list_is_refused_by_its_length_first():
-    limit = getattr(schema, "MAX_WAYPOINTS", None)
-    if limit is None:
-        pytest.skip("the core's schema does not export the waypoint limit (MAX_WAYPOINTS) yet")
+    limit = schema.MAX_WAYPOINTS
     # a million entries whose first is bad too: the length is what the message names
     points = ["bad"] + [[0.0, 0.0, 0.0, 0.0]] * (10**6 - 1)
     with pytest.raises(ConfigError, match=rf"^reference\.points: 1000000 elements, but at most {limit}"):

@@ -22,7 +22,7 @@ from __future__ import annotations
 from . import _core, labels, metrics, plot, report, schema, theory
 from .controller import Command, Controller
 from .distributions import Distribution, choice, normal, relative, uniform
-from .errors import ConfigError, DivergenceError, FtscError, NumericalWarning
+from .errors import ConfigError, DivergenceError, FileFormatError, FtscError, NumericalWarning
 from .metrics import compare
 from .montecarlo import monte_carlo
 from .montecarlo_result import MonteCarloResult, load_montecarlo
@@ -43,6 +43,7 @@ __all__ = [
     "Controller",
     "Distribution",
     "DivergenceError",
+    "FileFormatError",
     "FtscError",
     "MonteCarloResult",
     "NumericalWarning",

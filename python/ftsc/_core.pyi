@@ -13,6 +13,7 @@ __all__ = [
     "ControllerStepper",
     "PlantStepper",
     "__version__",
+    "cancel_running",
     "check_vary",
     "defaults",
     "monte_carlo_chunk",
@@ -72,6 +73,10 @@ def record_rows(scenario_json: str) -> int:
     """Number of rows the recording of a scenario has."""
 
 _Array = npt.NDArray[np.float64]
+
+def cancel_running() -> None:
+    """Stops every long call (run, batch chunk) running now, on any thread: they
+    raise ``KeyboardInterrupt`` within a fraction of a second."""
 
 def step_response(scenario_json: str) -> tuple[list[float], list[float]]:
     """The step sizes and final set-points (6 each, NaN where none) a run of the

@@ -403,6 +403,8 @@ def _run_chunks(
                 if bar is not None:
                     bar.update(len(out["status"]))
     except KeyboardInterrupt:
+        # chunks on other threads do not see the signal: stop them in the core
+        _core.cancel_running()
         for fut in waiting:
             if fut.done() and not fut.cancelled() and fut.exception() is None:
                 collect(fut.result())
@@ -423,8 +425,8 @@ def _local_executor(workers: int) -> Iterator[cf.Executor]:
     try:
         yield pool
     finally:
-        # after Ctrl-C the chunks not started are dropped; running ones finish in
-        # the background and are not waited for
+        # after Ctrl-C the chunks not started are dropped; running ones were told to
+        # stop (_core.cancel_running) and are not waited for
         pool.shutdown(wait=False, cancel_futures=True)
 
 

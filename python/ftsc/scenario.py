@@ -120,15 +120,15 @@ def _coerce(path: str, default: Any, value: Any) -> Any:
 
 #: Arrays whose length is the user's (waypoints): element shape from the default.
 _FREE_LENGTH = schema.FREE_LENGTH_LISTS
-#: The most elements such an array may have (the core's bound), if the core says;
-#: checked before any element, so a list of a million waypoints is refused at once.
-_MAX_FREE_LENGTH: int | None = getattr(schema, "MAX_WAYPOINTS", None)
+#: The most elements such an array may have (the core's bound), checked before any
+#: element, so a list of a million waypoints is refused at once.
+_MAX_FREE_LENGTH: int = schema.MAX_WAYPOINTS
 
 
 def _free_list(path: str, default: list[Any], value: Any) -> list[Any]:
     if not _is_array(value):
         raise _fail(path, value, "must be an array")
-    if _MAX_FREE_LENGTH is not None and len(value) > _MAX_FREE_LENGTH:
+    if len(value) > _MAX_FREE_LENGTH:
         raise ConfigError(f"{path}: {len(value)} elements, but at most {_MAX_FREE_LENGTH} are allowed")
     items = _items(value)
     if default and isinstance(default[0], list):

@@ -22,6 +22,7 @@ __all__ = [
     "CONTROLS",
     "CONTROL_METRICS",
     "DIVERGENCE_LIMIT",
+    "MAX_WAYPOINTS",
     "FREE_LENGTH_LISTS",
     "LABELS",
     "MAX_RECORD_BYTES",
@@ -69,6 +70,8 @@ FREE_LENGTH_LISTS: tuple[str, ...] = tuple(_SCHEMA["free_length_lists"])
 SETTLING_BAND: float = float(_SCHEMA["settling_band"])
 #: A run has diverged when a state component is non-finite or exceeds this.
 DIVERGENCE_LIMIT: float = float(_SCHEMA["divergence_limit"])
+#: Most waypoints a reference may have.
+MAX_WAYPOINTS: int = int(_SCHEMA["max_waypoints"])
 #: Runs per vector block of a metrics-only batch (docs/semantics.md §22).
 BLOCK: int = int(_SCHEMA["block"])
 #: The largest recording of one run, in bytes (docs/semantics.md §23).

@@ -6,7 +6,7 @@
 //! work becomes an `ftsc.errors.FtscError`, never an abort.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Condvar, Mutex};
 use std::time::Duration;
 
@@ -16,6 +16,17 @@ pyo3::import_exception!(ftsc.errors, FtscError);
 
 /// How often the waiting thread looks at the signals.
 const POLL: Duration = Duration::from_millis(20);
+
+/// Bumped by [`cancel_running`]: every call running when it changes stops. (Only
+/// the main thread sees Python's signals; calls on other threads — a Monte Carlo
+/// batch's local workers — are stopped through this.)
+static GENERATION: AtomicU64 = AtomicU64::new(0);
+
+/// Stops every interruptible call running now, on any thread; they raise
+/// `KeyboardInterrupt`. Calls started later are not affected.
+pub(crate) fn cancel_running() {
+    GENERATION.fetch_add(1, Ordering::SeqCst);
+}
 
 /// Set when the work has finished.
 struct Done {
@@ -50,6 +61,7 @@ pub(crate) fn panic_text(panic: Box<dyn std::any::Any + Send>) -> String {
 /// Runs `work(cancel)` off the GIL, interruptible by Python signals.
 pub(crate) fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Send) -> PyResult<T> {
     let cancel = AtomicBool::new(false);
+    let generation = GENERATION.load(Ordering::SeqCst);
     let done = Done { flag: Mutex::new(false), changed: Condvar::new() };
     std::thread::scope(|scope| {
         let worker = scope.spawn(|| {
@@ -61,11 +73,18 @@ pub(crate) fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBo
             if py.detach(|| done.wait()) {
                 break;
             }
-            if let Err(signal) = py.check_signals() {
+            let stop = match py.check_signals() {
+                Err(signal) => Some(signal),
+                Ok(()) if GENERATION.load(Ordering::SeqCst) != generation => Some(
+                    pyo3::exceptions::PyKeyboardInterrupt::new_err("stopped: the batch it belongs to was interrupted"),
+                ),
+                Ok(()) => None,
+            };
+            if let Some(err) = stop {
                 cancel.store(true, Ordering::Relaxed);
                 // the core stops within a few thousand steps; wait for it off the GIL
                 let _ = py.detach(|| worker.join());
-                return Err(signal);
+                return Err(err);
             }
         }
         match worker.join() {

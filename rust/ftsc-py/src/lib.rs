@@ -205,6 +205,13 @@ fn check_vary(scenario_json: &str, vary_json: &str) -> PyResult<()> {
     sampler(scenario_json, vary_json).map(|_| ())
 }
 
+/// Stops every long call (run, batch chunk) running now, on any thread: they
+/// raise `KeyboardInterrupt` within a fraction of a second.
+#[pyfunction]
+fn cancel_running() {
+    interrupt::cancel_running();
+}
+
 /// Run `run`'s sampled values and its scenario as JSON (or the reason it is invalid).
 #[pyfunction]
 fn monte_carlo_sample(
@@ -233,6 +240,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(monte_carlo_chunk, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo_sample, m)?)?;
     m.add_function(wrap_pyfunction!(check_vary, m)?)?;
+    m.add_function(wrap_pyfunction!(cancel_running, m)?)?;
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(record_rows, m)?)?;
     m.add_function(wrap_pyfunction!(step_response, m)?)?;
