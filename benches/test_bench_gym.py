@@ -129,49 +129,71 @@ def test_env_step_against_simulate(benchmark, mode):
 
 
 # --- the plain script ---------------------------------------------------------------
-def _core_alone(envs: fg.QuadrotorVectorEnv, steps: int) -> tuple[float, float]:
-    """Seconds per step of the core's calls an environment step makes, on steppers of
-    their own (the plant; the controller in residual mode), and the reads."""
-    lanes = envs.lanes
-    cfg = lanes.config
-    n = lanes.n
-    base = cfg.scenario.to_json()
-    plant = _core.PlantStepper([base] * n, lanes.threads, True)
-    ctrl = _core.ControllerStepper([base] * n, lanes.threads, True) if cfg.action == "residual" else None
-    w = np.full((n, 4), cfg.hover_speed)
-    x = plant.state()
-    if ctrl is not None:
-        ctrl.reset(0.0, x)
-    t = np.zeros(n)
-    step_t, read_t = [], []
-    for k in range(steps):
+class _CoreAlone:
+    """The core's calls an environment step makes, on steppers of their own (the
+    plant; the controller too in residual mode), and the reads after them."""
+
+    def __init__(self, envs: fg.QuadrotorVectorEnv):
+        lanes = envs.lanes
+        self.cfg = cfg = lanes.config
+        n = lanes.n
+        base = cfg.scenario.to_json()
+        self.plant = _core.PlantStepper([base] * n, lanes.threads, True)
+        self.ctrl = _core.ControllerStepper([base] * n, lanes.threads, True) if cfg.action == "residual" else None
+        self.w = np.full((n, 4), cfg.hover_speed)
+        self.x = self.plant.state()
+        if self.ctrl is not None:
+            self.ctrl.reset(0.0, self.x)
+        self.t = np.zeros(n)
+        self.k = 0
+
+    def step(self) -> tuple[float, float]:
         t0 = time.perf_counter()
-        if ctrl is not None:
-            t = t + cfg.period if k else t
-            c = ctrl.step_each(t, x, None, w, np.zeros((n, 3)))
-            plant.step_exact(c["thrust"], c["torque"], c["rotor_speed_squared"], cfg.substeps)
+        if self.ctrl is not None:
+            c = self.ctrl.step_each(self.t, self.x, None, self.w, np.zeros((len(self.t), 3)))
+            self.plant.step_exact(c["thrust"], c["torque"], c["rotor_speed_squared"], self.cfg.substeps)
         else:
-            plant.step_rotor_speeds(w, cfg.substeps)
+            self.plant.step_rotor_speeds(self.w, self.cfg.substeps)
         t1 = time.perf_counter()
-        x = plant.state()
-        w = plant.inputs()["rotor_speed"]
-        plant.diverged()
+        self.x = self.plant.state()
+        self.w = self.plant.inputs()["rotor_speed"]
+        self.plant.diverged()
         t2 = time.perf_counter()
-        step_t.append(t1 - t0)
-        read_t.append(t2 - t1)
-    return statistics.median(step_t), statistics.median(read_t)
+        self.k += 1
+        self.t = np.full(len(self.t), self.k * self.cfg.substeps * self.cfg.dt)
+        return t1 - t0, t2 - t1
 
 
-def _env_steps(envs: fg.QuadrotorVectorEnv, actions: np.ndarray | None, steps: int) -> tuple[float, int]:
+def _interleaved(envs: fg.QuadrotorVectorEnv, steps: int) -> tuple[float, float, float]:
+    """Medians of an environment step (zero action) and of the core's calls alone,
+    one after the other step by step, so both see the machine in the same state."""
+    core = _CoreAlone(envs)
     zero = np.zeros(envs.action_space.shape, dtype=np.float32)
-    times, ended = [], 0
+    env_t, core_t, read_t = [], [], []
     for k in range(steps):
-        a = zero if actions is None else actions[k % len(actions)]
+        for job in ("env", "core") if k % 2 == 0 else ("core", "env"):
+            if job == "env":
+                t0 = time.perf_counter()
+                envs.step(zero)
+                env_t.append(time.perf_counter() - t0)
+            else:
+                c, r = core.step()
+                core_t.append(c)
+                read_t.append(r)
+    return statistics.median(env_t), statistics.median(core_t), statistics.median(read_t)
+
+
+def _random_steps(envs: fg.QuadrotorVectorEnv, steps: int, seed: int = 0) -> tuple[float, float]:
+    """Median step under uniform random actions, and the episodes ended per step."""
+    envs.action_space.seed(seed)
+    times, ended = [], 0
+    for _ in range(steps):
+        a = envs.action_space.sample()
         t0 = time.perf_counter()
         _, _, term, trunc, _ = envs.step(a)
         times.append(time.perf_counter() - t0)
         ended += int(term.sum() + trunc.sum())
-    return statistics.median(times), ended
+    return statistics.median(times), ended / steps
 
 
 def main() -> None:
@@ -180,7 +202,6 @@ def main() -> None:
     p.add_argument("--steps", type=int, default=200)
     p.add_argument("--threads", type=int, default=0)
     p.add_argument("--modes", nargs="+", default=list(MODES))
-    p.add_argument("--rounds", type=int, default=3, help="alternating rounds of env / core alone")
     args = p.parse_args()
     n = args.n
     print(f"N = {n}, threads = {args.threads}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}")
@@ -189,21 +210,15 @@ def main() -> None:
         t0 = time.perf_counter()
         envs = make(n, mode, args.threads)
         build = time.perf_counter() - t0
-        env_ms, core_ms, read_ms = [], [], []
-        for _ in range(args.rounds):
-            env_ms.append(_env_steps(envs, None, args.steps)[0])
-            c, r = _core_alone(envs, max(10, args.steps // 4))
-            core_ms.append(c)
-            read_ms.append(r)
-        env, core, read = (statistics.median(v) for v in (env_ms, core_ms, read_ms))
-        rng = np.random.default_rng(0)
-        actions = rng.uniform(-1, 1, (50, *envs.action_space.shape)).astype(np.float32)
-        rand, ended = _env_steps(envs, actions, max(20, args.steps // 2))
+        for _ in range(3):
+            envs.step(np.zeros(envs.action_space.shape, dtype=np.float32))
+        env, core, read = _interleaved(envs, args.steps)
+        rand, ended = _random_steps(envs, max(20, args.steps // 2))
         print(
             f"{mode:12s} zero action: {env * 1e3:7.2f} ms/step = {n / env:10,.0f} env steps/s "
-            f"(core step {core * 1e3:.2f} ms + reads {read * 1e3:.2f} ms + Python {max(env - core - read, 0) * 1e3:.2f} ms); "
+            f"(core step {core * 1e3:.2f} ms + reads {read * 1e3:.2f} ms + Python {(env - core - read) * 1e3:.2f} ms); "
             f"random actions: {rand * 1e3:7.2f} ms/step = {n / rand:10,.0f} env steps/s, "
-            f"{ended / max(20, args.steps // 2):.1f} episodes ended per step; build + first reset {build:.1f} s"
+            f"{ended:.1f} episodes ended per step; build + first reset {build:.1f} s"
         )
     out = {m: paired(n, m, rounds=5, steps=max(5, args.steps // 10), threads=args.threads) for m in args.modes}
     print(json.dumps(out, indent=1))
