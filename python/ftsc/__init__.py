@@ -14,7 +14,8 @@ semantics. The modules, from the bottom up (none imports one above it):
 ``labels``, ``distributions``, ``scenario``, ``metrics``, ``plot``, ``result``,
 ``simulation``, ``controller``, ``plant``, ``recorder`` (the parts of a loop of
 your own, docs/loop.md), ``theory``, ``montecarlo_result``, ``montecarlo``,
-``report``, ``cli``.
+``evaluate`` (parameter sets over common samples), ``tune`` (Optuna studies on
+them), ``report``, ``cli``.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from . import _core, labels, metrics, plot, report, schema, theory
 from .controller import Command, Controller
 from .distributions import Distribution, choice, normal, relative, uniform
 from .errors import ConfigError, DivergenceError, FileFormatError, FtscError, NumericalWarning
+from .evaluate import EvaluateResult, evaluate
 from .metrics import compare
 from .montecarlo import monte_carlo
 from .montecarlo_result import MonteCarloResult, load_montecarlo
@@ -32,6 +34,7 @@ from .result import LABELS, SIGNALS, SimResult, load
 from .scenario import Scenario, scenarios
 from .simulation import simulate
 from .table import Table
+from .tune import TuneResult, tune
 
 __version__ = _core.__version__
 
@@ -43,6 +46,7 @@ __all__ = [
     "Controller",
     "Distribution",
     "DivergenceError",
+    "EvaluateResult",
     "FileFormatError",
     "FtscError",
     "MonteCarloResult",
@@ -52,9 +56,11 @@ __all__ = [
     "Scenario",
     "SimResult",
     "Table",
+    "TuneResult",
     "__version__",
     "choice",
     "compare",
+    "evaluate",
     "labels",
     "load",
     "load_montecarlo",
@@ -68,5 +74,6 @@ __all__ = [
     "schema",
     "simulate",
     "theory",
+    "tune",
     "uniform",
 ]

@@ -375,10 +375,16 @@ class _Collector:
 
 
 def _run_chunks(
-    executor: cf.Executor, tasks: Iterator[tuple[Any, ...]], in_flight: int, collect: Any, bar: Any
+    executor: cf.Executor,
+    tasks: Iterator[tuple[Any, ...]],
+    in_flight: int,
+    collect: Any,
+    bar: Any,
+    fn: Any = run_chunk,
 ) -> bool:
-    """Runs one :func:`run_chunk` per task, at most `in_flight` at a time (a new
-    one as one finishes), and hands each finished chunk to `collect`. Returns
+    """Runs one `fn` (:func:`run_chunk`, or :func:`ftsc.evaluate.run_set_chunk`)
+    per task, at most `in_flight` at a time (a new one as one finishes), and
+    hands each finished chunk to `collect`. Returns
     whether the batch was stopped: on Ctrl-C (in this thread, or a chunk the core
     stopped) every chunk that finished is still collected, those not started are
     cancelled and those running are dropped."""
@@ -392,7 +398,7 @@ def _run_chunks(
                 if args is None:
                     more = False
                 else:
-                    waiting.add(executor.submit(run_chunk, *args))
+                    waiting.add(executor.submit(fn, *args))
             if not waiting:
                 return False
             finished, _ = cf.wait(waiting, return_when=cf.FIRST_COMPLETED)

@@ -1,0 +1,878 @@
+"""``ftsc.tune``: gain tuning on batches with Optuna — a search space by field
+path, an objective over the metrics of n Monte Carlo samples (the same samples
+for every trial), constraints, resumable studies.
+
+Each round asks the sampler for B trials (Optuna's ask/tell), runs the B × n
+runs in one :func:`ftsc.evaluate` call, so both cores stay busy, and tells the
+sampler the B values. A trial whose runs fail more often than allowed, or that
+breaks a constraint, is told as failed (``TrialState.FAIL``, the reason in its
+``ftsc.reason`` user attribute): it never becomes the best. With an Optuna
+storage URL (``sqlite:///tune.db``) every trial is written as it is told, so an
+interrupted study resumes where it stopped, and Ctrl-C keeps the finished trials.
+
+Optuna is imported only when a study runs (``pip install 'ftsc[tune]'``).
+"""
+
+from __future__ import annotations
+
+import ast
+import concurrent.futures as cf
+import contextlib
+import math
+import re
+import time
+import warnings
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .distributions import _nominal
+from .errors import ConfigError, quote
+from .errors import name as named
+from .evaluate import EvaluateResult, Expression, evaluate
+from .montecarlo import _progress
+from .montecarlo_result import MonteCarloResult
+from .scenario import N_LIMIT, SEED_LIMIT, Scenario, ScenarioLike, as_scenario, count
+from .table import Table
+
+__all__ = ["SAMPLERS", "Param", "TuneResult", "categorical", "integer", "odd_pair", "parse_space", "real", "tune"]
+
+#: The samplers by name.
+SAMPLERS = ("cmaes", "tpe", "random")
+#: The largest p of :func:`odd_pair`.
+MAX_ODD = 99
+#: User attribute of a trial that failed: why.
+REASON = "ftsc.reason"
+_INTERRUPTED = "interrupted"
+
+
+def _optuna() -> Any:
+    try:
+        import optuna
+    except ImportError as e:
+        raise ImportError("ftsc.tune needs Optuna: pip install 'ftsc[tune]'") from e
+    return optuna
+
+
+# --- the search space -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Param:
+    """One dimension of a search space; build one with :func:`real`,
+    :func:`integer`, :func:`categorical` or :func:`odd_pair` (or write its string
+    form: ``"0.5:5"``, ``"0.01:10:log"``, ``"1:9:int"``, ``"choice(5, 7, 9)"``,
+    ``"odd_pair(15)"``). ``str()`` gives the string form."""
+
+    kind: str
+    low: float = 0.0
+    high: float = 0.0
+    log: bool = False
+    choices: tuple[Any, ...] = ()
+
+    def __str__(self) -> str:
+        if self.kind == "choice":
+            return f"choice({', '.join(map(repr, self.choices))})"
+        if self.kind == "odd_pair":
+            return f"odd_pair({int(self.low)}, {int(self.high)})"
+        fmt = (lambda x: str(int(x))) if self.kind == "int" else repr
+        return (
+            f"{fmt(self.low)}:{fmt(self.high)}" + (":int" if self.kind == "int" else "") + (":log" if self.log else "")
+        )
+
+    def pairs(self) -> list[tuple[int, int]]:
+        """For :func:`odd_pair`: the ``(p, r)`` of odd ``low <= r < p <= high`` whose
+        ratio r/p differs from every other's (the smallest p kept), by increasing
+        r/p, so neighbouring indices are neighbouring powers."""
+        seen: dict[float, tuple[int, int]] = {}
+        lo, hi = int(self.low), int(self.high)
+        for p in range(lo + 2, hi + 1, 2):
+            for r in range(lo, p, 2):
+                if math.gcd(p, r) == 1:
+                    seen.setdefault(r / p, (p, r))
+        return [seen[q] for q in sorted(seen)]
+
+    def distribution(self) -> Any:
+        """The Optuna distribution (an index into :meth:`pairs` for an odd pair)."""
+        d = _optuna().distributions
+        if self.kind == "real":
+            return d.FloatDistribution(self.low, self.high, log=self.log)
+        if self.kind == "int":
+            return d.IntDistribution(int(self.low), int(self.high), log=self.log)
+        if self.kind == "choice":
+            return d.CategoricalDistribution(list(self.choices))
+        return d.IntDistribution(0, len(self.pairs()) - 1)
+
+    def decode(self, key: str, value: Any) -> dict[str, Any]:
+        """The fields set by a trial's `value`."""
+        if self.kind == "odd_pair":
+            first, second = _pair_paths(key)
+            p, r = self.pairs()[int(value)]
+            return {first: p, second: r}
+        if self.kind == "int":
+            return {key: int(value)}
+        if self.kind == "real":
+            return {key: float(value)}
+        return {key: value}
+
+    def encode(self, key: str, scenario: Scenario) -> Any:
+        """The trial value of `scenario`'s own setting, or None if it is outside the space."""
+        if self.kind == "odd_pair":
+            first, second = _pair_paths(key)
+            p, r = scenario[first], scenario[second]
+            for i, (pp, rr) in enumerate(self.pairs()):
+                if rr * p == pp * r:  # the same ratio: the same law
+                    return i
+            return None
+        value = _nominal(scenario, key)
+        if self.kind == "choice":
+            return value if value in self.choices else None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not self.low <= value <= self.high:
+            return None
+        return int(value) if self.kind == "int" else float(value)
+
+
+def real(low: float, high: float, log: bool = False) -> Param:
+    """A real parameter in ``[low, high]``, uniform or (``log``) log-uniform."""
+    return _checked_range("real", low, high, log)
+
+
+def integer(low: int, high: int, log: bool = False) -> Param:
+    """An integer parameter in ``[low, high]``."""
+    return _checked_range("int", low, high, log)
+
+
+def categorical(values: Sequence[Any]) -> Param:
+    """One of `values` (numbers, strings or booleans)."""
+    if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, Sequence) or not values:
+        raise ConfigError(f"choice({quote(values)}): give a list of one or more values, e.g. choice(5, 7, 9)")
+    for v in values:
+        if not isinstance(v, (str, bool, int, float)) or (isinstance(v, float) and not math.isfinite(v)):
+            raise ConfigError(f"choice: {quote(v)} is not a finite number, a string or a boolean")
+    if len(set(map(repr, values))) != len(values):
+        raise ConfigError(f"choice({quote(list(values))}): a value is repeated")
+    return Param("choice", choices=tuple(values))
+
+
+def odd_pair(high: int = 15, low: int = 1) -> Param:
+    """The pair ``(p, r)`` of FTSC's fractional power ``r/p`` (docs/semantics.md §5):
+    odd integers with ``low <= r < p <= high``. Its key in a space is the two paths
+    joined by ``/``: ``"controller.position.p/r"``."""
+    for what, v in (("low", low), ("high", high)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1 or v % 2 == 0 or v > MAX_ODD:
+            raise ConfigError(f"odd_pair({what} = {quote(v)}): must be an odd integer in [1, {MAX_ODD}]")
+    if not low < high:
+        raise ConfigError(f"odd_pair(low = {low}, high = {high}): needs low < high (p > r >= low)")
+    return Param("odd_pair", float(low), float(high))
+
+
+def _checked_range(kind: str, low: Any, high: Any, log: Any) -> Param:
+    form = f"{quote(low)}:{quote(high)}"
+    for v in (low, high):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not math.isfinite(v):
+            raise ConfigError(f"{form}: the bounds must be finite numbers")
+        if kind == "int" and float(v) != int(v):
+            raise ConfigError(f"{form}:int: the bounds of an integer parameter must be integers")
+    if not isinstance(log, bool):
+        raise ConfigError(f"log = {quote(log)}: must be true or false")
+    if not low < high:
+        raise ConfigError(f"{form}: needs low < high")
+    if log and low <= 0:
+        raise ConfigError(f"{form}:log: a log scale needs low > 0")
+    return Param(kind, float(low), float(high), log)
+
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_RANGE = re.compile(rf"\s*({_NUMBER})\s*:\s*({_NUMBER})\s*((?::\s*(?:log|int)\s*)*)")
+
+
+def param(key: str, spec: Any) -> Param:
+    """A :class:`Param` from any of its forms: a Param, a ``(low, high)`` tuple (a
+    real), or a string ``"LO:HI"``, ``"LO:HI:log"``, ``"LO:HI:int"``,
+    ``"LO:HI:int:log"``, ``"choice(a, b, …)"``, ``"odd_pair(HIGH)"`` or
+    ``"odd_pair(LOW, HIGH)"``; errors name `key`."""
+    where = f"space.{named(key)}"
+    try:
+        if isinstance(spec, Param):
+            return spec
+        if isinstance(spec, tuple) and len(spec) == 2:
+            return real(*spec)
+        if not isinstance(spec, str):
+            raise ConfigError(f"{quote(spec)}: write LO:HI, LO:HI:log, LO:HI:int, choice(a, b, …) or odd_pair(HIGH)")
+        m = _RANGE.fullmatch(spec)
+        if m:
+            flags = [f.strip() for f in m.group(3).split(":") if f.strip()]
+            kind = "int" if "int" in flags else "real"
+            low, high = (float(m.group(1)), float(m.group(2)))
+            if kind == "int" and low == int(low) and high == int(high):
+                low, high = int(low), int(high)
+            return _checked_range(kind, low, high, "log" in flags)
+        call = ast.parse(spec.strip(), mode="eval").body
+        if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and not call.keywords):
+            raise ValueError
+        args = [ast.literal_eval(a) for a in call.args]
+        if call.func.id == "choice":
+            return categorical(args[0] if len(args) == 1 and isinstance(args[0], list) else args)
+        if call.func.id == "odd_pair" and len(args) in (1, 2):
+            return odd_pair(args[-1], args[0] if len(args) == 2 else 1)
+        raise ValueError
+    except ConfigError as e:
+        raise ConfigError(f"{where}: {e}") from None
+    except (ValueError, SyntaxError, TypeError, RecursionError, MemoryError):
+        raise ConfigError(
+            f"{where} = {quote(spec)}: not a parameter; write LO:HI, LO:HI:log, LO:HI:int, choice(a, b, …) "
+            "or odd_pair(HIGH) (for a key 'PATH/OTHER' such as controller.position.p/r)"
+        ) from None
+
+
+def _pair_paths(key: str) -> tuple[str, str]:
+    head, _, other = key.rpartition("/")
+    parent = head.rpartition(".")[0]
+    return head, f"{parent}.{other}" if parent else other
+
+
+def parse_space(scenario: Scenario, space: Mapping[str, Any]) -> dict[str, Param]:
+    """The search space `space` (key → parameter in any form :func:`param` takes),
+    checked against `scenario`: each key a numeric field (or, for
+    :func:`categorical`, any field), an odd pair's key two integer fields
+    ``PATH/OTHER``.
+
+    Raises
+    ------
+    ConfigError
+        For an empty space, an unknown or non-numeric field (with the closest
+        valid key), a field given twice, or a parameter that does not parse.
+    """
+    if not isinstance(space, Mapping) or not space:
+        raise ConfigError(
+            f"space = {quote(space)}: give a mapping of field path → range, e.g. {{'controller.position.alpha': '0.5:5'}}"
+        )
+    out: dict[str, Param] = {}
+    fields: dict[str, str] = {}
+    for key, spec in space.items():
+        if not isinstance(key, str):
+            raise ConfigError(f"space: key {quote(key)}: a field path must be a string")
+        p = param(key, spec)
+        if (p.kind == "odd_pair") != ("/" in key):
+            why = (
+                "an odd_pair needs a key PATH/OTHER such as controller.position.p/r"
+                if p.kind == "odd_pair"
+                else "'/' joins the two paths of an odd_pair only"
+            )
+            raise ConfigError(f"space.{named(key)}: {why}")
+        paths = list(_pair_paths(key)) if p.kind == "odd_pair" else [key]
+        for path in paths:
+            _check_field(scenario, path, key, numeric=p.kind != "choice")
+            if path in fields:
+                raise ConfigError(f"space.{named(key)}: {named(path)} is already tuned by space.{named(fields[path])}")
+            fields[path] = key
+        out[key] = p
+    return out
+
+
+def _check_field(scenario: Scenario, path: str, key: str, numeric: bool) -> None:
+    where = f"space.{named(key)}"
+    try:
+        nominal = _nominal(scenario, path)
+    except (KeyError, IndexError, ValueError, TypeError):
+        try:  # the scenario's own key checks name the bad key and suggest the closest
+            scenario.replace({path: 0.0})
+        except ConfigError as e:
+            raise ConfigError(f"{where}: {e}") from None
+        raise ConfigError(f"{where}: {named(path)}: no such field") from None
+    if numeric and (isinstance(nominal, bool) or not isinstance(nominal, (int, float))):
+        raise ConfigError(
+            f"{where}: {named(path)} = {quote(nominal)} is not a number; tune numeric fields (or use choice)"
+        )
+
+
+# --- the result -----------------------------------------------------------------------------
+class TuneResult:
+    """The outcome of :func:`ftsc.tune`.
+
+    Attributes
+    ----------
+    study : optuna.Study
+        The study, with every trial (also those of earlier sessions of a resumed one).
+    scenario : Scenario
+        The tuned scenario as given (its own values are the baseline trial's).
+    space : dict of str to Param
+        The search space.
+    best_params : dict or None
+        Field path → value of the best feasible trial (both paths of an odd pair).
+    best_value : float
+        Its objective (NaN if no trial was feasible).
+    baseline_value : float
+        The objective of the scenario's own values, if they were in the space and
+        evaluated (the first trial), else NaN.
+    interrupted : bool
+        Whether the study was stopped (Ctrl-C) before its trials were done.
+    seconds, batch_seconds : float
+        Wall time of this session, and the part spent in :func:`ftsc.evaluate`.
+    runs : int
+        Runs simulated in this session.
+    """
+
+    def __init__(
+        self,
+        study: Any,
+        scenario: Scenario,
+        space: dict[str, Param],
+        meta: dict[str, Any],
+        interrupted: bool,
+        seconds: float,
+        batch_seconds: float,
+        runs: int,
+    ):
+        self.study = study
+        self.scenario = scenario
+        self.space = space
+        self.meta = meta
+        self.interrupted = interrupted
+        self.seconds = seconds
+        self.batch_seconds = batch_seconds
+        self.runs = runs
+
+    def _params(self, trial: Any) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key, p in self.space.items():
+            if key in trial.params:
+                out.update(p.decode(key, trial.params[key]))
+        return out
+
+    def _complete(self) -> list[Any]:
+        optuna = _optuna()
+        return [t for t in self.study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+
+    @property
+    def best_trial(self) -> Any:
+        """The best feasible trial (an ``optuna.trial.FrozenTrial``), or None."""
+        done = self._complete()
+        return min(done, key=lambda t: (t.value, t.number)) if done else None
+
+    @property
+    def best_params(self) -> dict[str, Any] | None:
+        best = self.best_trial
+        return self._params(best) if best is not None else None
+
+    @property
+    def best_value(self) -> float:
+        best = self.best_trial
+        return float(best.value) if best is not None else float("nan")
+
+    @property
+    def baseline_value(self) -> float:
+        for t in self._complete():
+            if t.user_attrs.get("ftsc.baseline"):
+                return float(t.value)
+        return float("nan")
+
+    @property
+    def best_scenario(self) -> Scenario | None:
+        """The scenario with the best trial's values, carrying the study's batch as
+        its ``[montecarlo]`` table (``n``, ``seed``, ``vary``), so
+        ``ftsc montecarlo best.toml`` re-runs it; ``.to_toml(path)`` writes it."""
+        params = self.best_params
+        if params is None:
+            return None
+        sc = self.scenario.replace(params)
+        data = sc.to_dict()
+        data["montecarlo"] = {"n": self.meta["n"], "seed": self.meta["seed"], "vary": dict(self.meta["vary"])}
+        return Scenario(data)
+
+    @property
+    def trials(self) -> Table:
+        """One row per trial (index ``trial``): ``state``, ``value``, the fields set
+        (both of an odd pair), ``failure_rate``, one column per constraint (its
+        left side) and ``reason`` (why a trial failed; empty otherwise)."""
+        rows = self.study.trials
+        fields: list[str] = []
+        for key, p in self.space.items():
+            fields += list(_pair_paths(key)) if p.kind == "odd_pair" else [key]
+        constraints = list(self.meta.get("constraints", []))
+        cols: dict[str, list[Any]] = {"state": [], "value": [], **{f: [] for f in fields}, "failure_rate": []}
+        cols.update({c: [] for c in constraints})
+        cols["reason"] = []
+        for t in rows:
+            cols["state"].append(t.state.name)
+            cols["value"].append(float(t.value) if t.value is not None else float("nan"))
+            params = self._params(t)
+            for f in fields:
+                cols[f].append(params.get(f, float("nan")))
+            attrs = t.user_attrs
+            cols["failure_rate"].append(float(attrs.get("ftsc.failure_rate", float("nan"))))
+            for c in constraints:
+                cols[c].append(float(attrs.get("ftsc.constraints", {}).get(c, float("nan"))))
+            cols["reason"].append(str(attrs.get(REASON, "")))
+        for f in fields:  # a choice of strings stays text
+            if not all(isinstance(v, (int, float)) for v in cols[f]):
+                cols[f] = [str(v) for v in cols[f]]
+        return Table(cols, index=[t.number for t in rows], index_name="trial")
+
+    def compare(
+        self,
+        n: int | None = None,
+        seed: int | None = None,
+        vary: Mapping[str, Any] | None = None,
+        **kwargs: Any,
+    ) -> EvaluateResult:
+        """The scenario's own values (set 0) and the best trial's (set 1) evaluated
+        on other samples — by default the study's `n` and variations with seed
+        ``seed + 1`` — so the best is not judged on the samples it was tuned on.
+        Other keywords go to :func:`ftsc.evaluate`."""
+        best = self.best_params
+        if best is None:
+            raise ConfigError("compare: no trial of the study is feasible: nothing to compare")
+        own = {p: _nominal(self.scenario, p) for p in best}
+        seed = self.meta["seed"] + 1 if seed is None else seed
+        return evaluate(
+            self.scenario,
+            [own, best],
+            vary=self.meta["vary"] if vary is None else vary,
+            n=self.meta["n"] if n is None else n,
+            seed=seed,
+            **kwargs,
+        )
+
+    def plot(self, *, fig: Any = None, ax: Any = None, title: str | None = None) -> Any:
+        """The objective by trial (feasible trials as dots, failed ones as crosses at
+        the bottom, the best so far as a line, the baseline dashed) and, in a new
+        figure or `fig`, each parameter against the objective.
+
+        Parameters
+        ----------
+        fig : matplotlib Figure or SubFigure, optional
+            Draw every panel here (an empty figure).
+        ax : matplotlib Axes, optional
+            Draw only the objective by trial, on this axes.
+        title : str, optional
+            The title (default: the scenario and the study's trials).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from . import plot as _plot
+
+        fields: list[tuple[str, str]] = []
+        for key, p in self.space.items():
+            fields += [(key, key if p.kind != "odd_pair" else f"{key} (r/p)")]
+        table = self.trials
+        value = np.asarray(table["value"], dtype=float)
+        ok = np.asarray(table["state"]) == "COMPLETE"
+        number = np.array(table.index, dtype=float)
+        panels = 1 if ax is not None else 1 + len(fields)
+        ncols = min(3, panels)
+        nrows = math.ceil(panels / ncols)
+        with _plot.style():
+            canvas = _plot._figure(
+                nrows, ncols, figsize=(4.0 * ncols, 3.2 * nrows), sharex=False, fig=fig, ax=ax, what="TuneResult.plot()"
+            )
+            axes = canvas.axes.flat
+            a = axes[0]
+            a.scatter(number[ok], value[ok], s=10, color="C0", label="trial")
+            if np.any(~ok):
+                low = np.nanmin(value[ok]) if np.any(ok) else 0.0
+                a.scatter(
+                    number[~ok],
+                    np.full(int((~ok).sum()), low),
+                    marker="x",
+                    s=14,
+                    color="0.4",
+                    label=f"failed ({int((~ok).sum())})",
+                )
+            if np.any(ok):
+                best = np.minimum.accumulate(np.where(ok, value, np.inf))
+                a.step(number, np.where(np.isfinite(best), best, np.nan), where="post", color="C3", label="best so far")
+            if math.isfinite(self.baseline_value):
+                a.axhline(self.baseline_value, color="0.3", ls="--", lw=1, label="baseline")
+            a.set_xlabel("trial")
+            a.set_ylabel("objective")
+            if np.any(ok) and np.nanmin(value[ok]) > 0 and np.nanmax(value[ok]) > 10 * np.nanmin(value[ok]):
+                a.set_yscale("log")
+            a.legend(loc="best")
+            if ax is None:
+                for i, (key, label) in enumerate(fields, 1):
+                    a = axes[i]
+                    p = self.space[key]
+                    t_params = [t.params.get(key) for t in self.study.trials]
+                    if p.kind == "odd_pair":
+                        x = np.array(
+                            [np.nan if v is None else (lambda pr: pr[1] / pr[0])(p.pairs()[int(v)]) for v in t_params]
+                        )
+                    elif p.kind == "choice":
+                        x = np.array([np.nan if v is None else p.choices.index(v) for v in t_params], dtype=float)
+                        a.set_xticks(range(len(p.choices)), [str(c) for c in p.choices])
+                    else:
+                        x = np.array([np.nan if v is None else float(v) for v in t_params])
+                    a.scatter(x[ok], value[ok], s=10, c=number[ok], cmap="viridis")
+                    if p.log:
+                        a.set_xscale("log")
+                    if self.best_trial is not None:
+                        bx = x[list(table.index).index(self.best_trial.number)]
+                        a.scatter([bx], [self.best_value], marker="*", s=90, color="C3", zorder=3)
+                    a.set_xlabel(label)
+                    a.set_ylabel("objective")
+                    if axes[0].get_yscale() == "log":
+                        a.set_yscale("log")
+                for extra in list(axes)[1 + len(fields) :]:
+                    extra.set_visible(False)
+            done = int(ok.sum())
+            canvas.title(
+                title or f"{self.scenario.name}: {len(table)} trials ({done} feasible), best {self.best_value:.4g}"
+            )
+        return canvas.fig
+
+    def __repr__(self) -> str:
+        state = ", interrupted" if self.interrupted else ""
+        return (
+            f"<TuneResult {self.scenario.name!r}: {len(self.study.trials)} trials, best {self.best_value:.6g}"
+            f" (baseline {self.baseline_value:.6g}){state}>"
+        )
+
+
+# --- the study ------------------------------------------------------------------------------
+def _sampler(name: Any, seed: int, batch: int) -> Any:
+    optuna = _optuna()
+    if not isinstance(name, str):
+        if isinstance(name, optuna.samplers.BaseSampler):
+            return name
+        raise ConfigError(f"sampler = {quote(name)}: use one of {', '.join(SAMPLERS)} or an optuna sampler")
+    if name == "cmaes":
+        try:  # Optuna imports it (and scipy) at the first CMA-ES trial: here, once, with a clear message
+            import cmaes  # noqa: F401
+        except ImportError as e:
+            raise ImportError("the CMA-ES sampler needs cmaes: pip install 'ftsc[tune]'") from e
+        # one generation per batch, from the middle of the space (Optuna deprecates x0:
+        # the scenario's own values come in as the enqueued baseline trial instead)
+        return optuna.samplers.CmaEsSampler(seed=seed, popsize=max(batch, 2), warn_independent_sampling=False)
+    if name == "tpe":
+        return optuna.samplers.TPESampler(seed=seed, constant_liar=True, multivariate=True)
+    if name == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    close = [s for s in SAMPLERS if s.startswith(name[:2])] if name else []
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    raise ConfigError(f"sampler = {quote(name)}: unknown sampler{hint} (use one of {', '.join(SAMPLERS)})")
+
+
+@contextlib.contextmanager
+def _quiet_optuna() -> Iterator[None]:
+    """Optuna's per-trial log lines and its experimental-feature warnings off."""
+    optuna = _optuna()
+    level = optuna.logging.get_verbosity()
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            yield
+    finally:
+        optuna.logging.set_verbosity(level)
+
+
+def _finished(study: Any) -> int:
+    """Trials that count toward the budget: told complete or failed, not interrupted."""
+    optuna = _optuna()
+    states = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL)
+    return sum(1 for t in study.trials if t.state in states and t.user_attrs.get(REASON) != _INTERRUPTED)
+
+
+def _check_resumed(study: Any, meta: dict[str, Any], where: str) -> None:
+    """A study loaded from storage must have been made with the same scenario, space,
+    objective, constraints and samples, else its trials mean something else."""
+    old = study.user_attrs.get("ftsc")
+    if old is None:
+        if study.trials:
+            raise ConfigError(f"{where}: holds trials that ftsc.tune did not make; give another study name")
+        study.set_user_attr("ftsc", meta)
+        return
+    for key in ("scenario", "space", "objective", "constraints", "max_failure_rate", "vary", "n", "seed"):
+        if old.get(key) != meta.get(key):
+            raise ConfigError(
+                f"{where}: was made with another {key} ({quote(old.get(key))} there, {quote(meta.get(key))} now): "
+                "resume it with the same settings, or give another study name or storage"
+            )
+
+
+def tune(
+    scenario: ScenarioLike,
+    space: Mapping[str, Any],
+    objective: str | Callable[[MonteCarloResult], float],
+    vary: Mapping[str, Any] | None = None,
+    n: int = 32,
+    trials: int = 100,
+    batch: int = 8,
+    seed: int = 0,
+    sampler: Any = "cmaes",
+    constraints: Sequence[str] = (),
+    max_failure_rate: float = 0.0,
+    storage: str | None = None,
+    study_name: str | None = None,
+    baseline: bool = True,
+    threads: int | None = None,
+    executor: cf.Executor | None = None,
+    progress: bool = True,
+) -> TuneResult:
+    """Tunes fields of `scenario` to minimise `objective` over `n` Monte Carlo samples.
+
+    Parameters
+    ----------
+    scenario : str, path, Scenario or dict
+        Anything :func:`ftsc.simulate` takes.
+    space : mapping
+        Field path → range: ``"0.5:5"``, ``"0.01:10:log"``, ``"1:9:int"``,
+        ``"choice(5, 7, 9)"``, a ``(low, high)`` tuple or a :class:`Param`;
+        ``"controller.position.p/r": "odd_pair(15)"`` tunes FTSC's power r/p over
+        odd ``p > r`` (:func:`parse_space`).
+    objective : str or callable
+        An :class:`ftsc.evaluate.Expression` to minimise, such as
+        ``"mean(IAE.x + IAE.y + IAE.z) + 0.01 * p95(effort.Uz)"``, aggregated over
+        the trial's finished runs; or a function of the trial's runs (a
+        :class:`ftsc.MonteCarloResult`) returning a float.
+    vary : mapping, optional
+        Field path → distribution of the samples (:func:`ftsc.monte_carlo`); the
+        same n samples for every trial (common random numbers). No tuned field
+        may be varied.
+    n : int
+        Samples per trial.
+    trials : int
+        Trials of the study in all: a resumed study runs only what is missing.
+    batch : int
+        Trials evaluated together (one :func:`ftsc.evaluate` of batch × n runs);
+        for CMA-ES also its population size.
+    seed : int
+        The samples' seed; the sampler's is derived from it and the trials so far.
+    sampler : str or optuna sampler
+        ``"cmaes"`` (started at the scenario's own values when they are in the
+        space; choices are sampled at random), ``"tpe"`` or ``"random"``.
+    constraints : sequence of str
+        Comparisons that a feasible trial meets, such as
+        ``"p95(settling_time.z) <= 4"`` or ``"max(overshoot.x) < 0.1"``.
+    max_failure_rate : float
+        The largest fraction of a trial's runs that may fail (not ``ok``: invalid,
+        diverged, unsound); the objective uses the finished runs.
+    storage : str, optional
+        An Optuna storage URL (``"sqlite:///tune.db"``): the study is kept there
+        and resumed (same name and settings) when it exists. Default: in memory.
+    study_name : str, optional
+        The study's name in the storage (default: ``"ftsc-" + scenario name``).
+    baseline : bool
+        Make the scenario's own values the first trial (when they are in the space).
+    threads, executor
+        As for :func:`ftsc.evaluate`.
+    progress : bool
+        A progress bar of the trials.
+
+    Returns
+    -------
+    TuneResult
+        The best values, ``best_scenario``, the trials table, the study and
+        ``plot()``. Ctrl-C stops after the runs that finished: their trials are
+        kept (``interrupted = True``).
+
+    Raises
+    ------
+    ConfigError
+        For a bad space, objective or constraint (naming the bad token and the
+        closest valid name), a tuned field that is also varied, bad counts, or a
+        stored study made with other settings.
+    ImportError
+        Without Optuna (``pip install 'ftsc[tune]'``).
+    """
+    sc = as_scenario(scenario)
+    params = parse_space(sc, space)
+    if callable(objective):
+        expr = None
+        objective_text = f"callable {getattr(objective, '__qualname__', type(objective).__name__)}"
+    else:
+        expr = Expression(objective, "objective")
+        objective_text = expr.text
+    if isinstance(constraints, str):
+        constraints = [constraints]
+    checks = [Expression(c, "constraint", compare=True) for c in constraints]
+    n = count("n", n, 1, N_LIMIT, " (samples per trial)")
+    trials = count("trials", trials, 1, None)
+    batch = count("batch", batch, 1, 100_000)
+    seed = count("seed", seed, 0, SEED_LIMIT)
+    if (
+        isinstance(max_failure_rate, bool)
+        or not isinstance(max_failure_rate, (int, float))
+        or not 0 <= max_failure_rate <= 1
+    ):
+        raise ConfigError(f"max_failure_rate = {quote(max_failure_rate)}: must be a number in [0, 1]")
+    vary_spec_ = sc.montecarlo.get("vary", {}) if vary is None else vary
+    if not isinstance(vary_spec_, Mapping):
+        raise ConfigError(f"vary = {quote(vary_spec_)}: must be a mapping of field path → distribution")
+    vary_strings = {str(k): str(v) for k, v in vary_spec_.items()}
+    tuned = {f for key, p in params.items() for f in (_pair_paths(key) if p.kind == "odd_pair" else (key,))}
+    both = sorted(tuned & set(vary_strings))
+    if both:
+        raise ConfigError(f"vary.{named(both[0])}: also in the space; a tuned field cannot be varied over the samples")
+    # checks vary and the rest before anything runs: one sample of the scenario as it is
+    evaluate(sc, [{}], vary=vary_spec_, n=0, seed=seed, progress=False)
+    optuna = _optuna()
+    meta = {
+        "scenario": sc.to_dict(),
+        "space": {k: str(p) for k, p in params.items()},
+        "objective": objective_text,
+        "constraints": [c.text for c in checks],
+        "max_failure_rate": float(max_failure_rate),
+        "vary": vary_strings,
+        "n": n,
+        "seed": seed,
+    }
+    name = study_name if study_name is not None else f"ftsc-{sc.name}"
+    if not isinstance(name, str) or not name:
+        raise ConfigError(f"study_name = {quote(name)}: must be a non-empty string")
+    x0 = {k: v for k, p in params.items() if (v := p.encode(k, sc)) is not None}
+    with _quiet_optuna():
+        try:
+            existing = optuna.load_study(study_name=name, storage=storage) if storage is not None else None
+        except KeyError:
+            existing = None
+        except Exception as e:  # a bad URL, a file that is no database, …
+            raise ConfigError(f"storage = {quote(storage)}: cannot open it ({type(e).__name__}: {e})") from None
+        done_before = _finished(existing) if existing is not None else 0
+        chosen = _sampler(sampler, (seed * 1_000_003 + done_before) % 2**32, batch)
+        try:
+            study = optuna.create_study(
+                storage=storage, study_name=name, direction="minimize", sampler=chosen, load_if_exists=True
+            )
+        except Exception as e:
+            raise ConfigError(f"storage = {quote(storage)}: cannot open it ({type(e).__name__}: {e})") from None
+        where = f"study {name!r} in {storage}" if storage else f"study {name!r}"
+        _check_resumed(study, meta, where)
+        for t in study.trials:  # asked by a session that was killed: never told
+            if t.state == optuna.trial.TrialState.RUNNING:
+                study.tell(t.number, state=optuna.trial.TrialState.FAIL)
+        if baseline and not study.trials and len(x0) == len(params):
+            study.enqueue_trial(x0, user_attrs={"ftsc.baseline": True})
+        return _run(
+            study,
+            sc,
+            params,
+            meta,
+            expr,
+            objective,
+            checks,
+            float(max_failure_rate),
+            trials,
+            batch,
+            vary_spec_,
+            threads,
+            executor,
+            progress,
+        )
+
+
+def _run(
+    study: Any,
+    sc: Scenario,
+    params: dict[str, Param],
+    meta: dict[str, Any],
+    expr: Expression | None,
+    objective: Any,
+    checks: list[Expression],
+    max_failure_rate: float,
+    trials: int,
+    batch: int,
+    vary: Mapping[str, Any],
+    threads: int | None,
+    executor: cf.Executor | None,
+    progress: bool,
+) -> TuneResult:
+    """The ask/evaluate/tell rounds until the study has `trials` trials or Ctrl-C."""
+    optuna = _optuna()
+    fail = optuna.trial.TrialState.FAIL
+    distributions = {k: p.distribution() for k, p in params.items()}
+    t0 = time.perf_counter()
+    batch_seconds, runs = 0.0, 0
+    done = _finished(study)
+    bar = _progress(trials, progress)
+    if bar is not None:
+        bar.set_description("tune")
+        bar.unit = "trial"
+        bar.update(min(done, trials))
+    pending: list[Any] = []
+    interrupted = False
+    try:
+        while done < trials:
+            pending = [study.ask(distributions) for _ in range(min(batch, trials - done))]
+            sets = []
+            for trial in pending:
+                values: dict[str, Any] = {}
+                for key, p in params.items():
+                    values.update(p.decode(key, trial.params[key]))
+                sets.append(values)
+            t1 = time.perf_counter()
+            res = evaluate(
+                sc, sets, vary=vary, n=meta["n"], seed=meta["seed"], threads=threads, executor=executor, progress=False
+            )
+            batch_seconds += time.perf_counter() - t1
+            runs += len(res)
+            for k, trial in enumerate(pending):
+                if not res.complete[k]:
+                    trial.set_user_attr(REASON, _INTERRUPTED)
+                    study.tell(trial, state=fail)
+                    continue
+                value, reason = _judge(res.set(k), expr, objective, checks, max_failure_rate, trial)
+                if reason:
+                    trial.set_user_attr(REASON, reason)
+                    study.tell(trial, state=fail)
+                else:
+                    study.tell(trial, value)
+                done += 1
+                if bar is not None:
+                    bar.update(1)
+            pending = []
+            if bar is not None and any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
+                bar.set_postfix(best=f"{study.best_value:.4g}")
+            if res.partial:
+                interrupted = True
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        for trial in pending:  # asked, never told: interrupted
+            with contextlib.suppress(Exception):
+                trial.set_user_attr(REASON, _INTERRUPTED)
+                study.tell(trial, state=fail)
+        if bar is not None:
+            bar.close()
+    return TuneResult(study, sc, params, meta, interrupted, time.perf_counter() - t0, batch_seconds, runs)
+
+
+def _judge(
+    runs: MonteCarloResult,
+    expr: Expression | None,
+    objective: Any,
+    checks: list[Expression],
+    max_failure_rate: float,
+    trial: Any,
+) -> tuple[float, str]:
+    """A trial's objective and, if it is not feasible, why (else an empty reason);
+    its failure rate and constraint values go to its user attributes."""
+    rate = runs.failure_rate
+    trial.set_user_attr("ftsc.failure_rate", rate)
+    sides = {}
+    for c in checks:
+        left, _ = c.sides(runs)
+        sides[c.text] = left if math.isfinite(left) else None
+    if checks:
+        trial.set_user_attr("ftsc.constraints", {k: (v if v is not None else float("nan")) for k, v in sides.items()})
+    if rate > max_failure_rate:
+        bad = ~runs.ok
+        first = str(runs.table["message"][bad][0]) if np.any(bad) else ""
+        return math.nan, f"failure rate {rate:.3g} > {max_failure_rate:g} (e.g. {first[:200]})"
+    for c in checks:
+        if not c.holds(runs):
+            a, b = c.sides(runs)
+            return math.nan, f"constraint {c.text} does not hold ({a:.4g} vs {b:.4g})"
+    try:
+        value = float(expr.value(runs) if expr is not None else objective(runs))
+    except Exception as e:  # the user's function: its error fails the trial, with the reason
+        if expr is not None:
+            raise
+        return math.nan, f"objective raised {type(e).__name__}: {e}"
+    if not math.isfinite(value):
+        return math.nan, f"objective is {value}"
+    return value, ""

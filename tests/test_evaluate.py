@@ -1,0 +1,213 @@
+"""ftsc.evaluate: parameter sets over common Monte Carlo samples. Rows against
+single simulate() runs built by hand, the samples against monte_carlo's, the
+input forms, failure marking, executors, and the objective language against
+numpy by hand."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+
+import numpy as np
+import pytest
+
+import ftsc
+from ftsc import schema
+from ftsc.evaluate import AGGREGATES, Expression, aggregate, evaluate
+from ftsc.montecarlo_result import METRIC_COLUMNS
+
+# short runs of Case II (the disturbance starts at 0.3 s), so each test takes a moment
+BASE = ftsc.Scenario.builtin("case2-do").replace(
+    {
+        "simulation.duration": 1.0,
+        "disturbance.0.t_on": 0.3,
+        "disturbance.1.t_on": 0.3,
+        "disturbance.2.t_on": 0.3,
+    }
+)
+VARY = {"plant.m": "relative(0.2)", "disturbance.1.phase": "uniform(0, 6.283185307179586)", "plant.Ix": "relative(0.2)"}
+PARAMS = {"controller.position.alpha": [1.5, 2.5, 1.0], "controller.position.tau": [0.2, 0.3, 0.15]}
+
+
+@pytest.fixture(scope="module")
+def res():
+    return evaluate(BASE, PARAMS, vary=VARY, n=5, seed=11, progress=False)
+
+
+def test_shape_and_indices(res):
+    assert res.sets == 3 and res.n == 5 and len(res) == 15 and not res.partial
+    assert res.table["set"].tolist() == [k for k in range(3) for _ in range(5)]
+    assert res.table["sample"].tolist() == list(range(5)) * 3
+    assert res.table["controller.position.alpha"].tolist() == [1.5] * 5 + [2.5] * 5 + [1.0] * 5
+    assert np.all(res.ok) and res.complete.all()
+    assert set(METRIC_COLUMNS) <= set(res.table)
+
+
+def test_rows_are_simulate_of_a_hand_built_scenario(res):
+    # the set's fields and the sample's drawn values, put into the scenario by hand:
+    # simulate() of it gives the row's metrics bit for bit
+    for k in range(res.sets):
+        for j in (0, 3):
+            row = (res.table["set"] == k) & (res.table["sample"] == j)
+            fields = {p: PARAMS[p][k] for p in PARAMS}
+            fields.update({p: float(res.table[p][row][0]) for p in VARY})
+            single = ftsc.simulate(BASE.replace(fields))
+            for c in METRIC_COLUMNS:
+                metric, channel = c.split(".")
+                i = schema.metric_channels(metric).index(channel)
+                a, b = res.table[c][row][0], single.metrics[metric][i]
+                assert (a == b) or (np.isnan(a) and np.isnan(b)), (k, j, c)
+            # and scenario_of(k, j) is that scenario (the run's seed aside)
+            again = ftsc.simulate(res.scenario_of(k, j))
+            assert np.array_equal(again.metrics["IAE"], single.metrics["IAE"])
+
+
+def test_common_random_numbers(res):
+    # sample j draws the same values for every set: those of run j of monte_carlo
+    mc = ftsc.monte_carlo(BASE, 5, seed=11, vary=VARY, progress=False)
+    for p in VARY:
+        per_set = res.values(p)
+        assert np.array_equal(per_set[0], per_set[1]) and np.array_equal(per_set[0], per_set[2])
+        assert np.array_equal(per_set[0], mc.table[p])
+    # set 0 is the scenario as it is: its rows are the batch's, bit for bit
+    first = res.set(0)
+    for c in METRIC_COLUMNS:
+        assert np.array_equal(first.table[c], mc.table[c], equal_nan=True), c
+
+
+def test_each_set_is_a_monte_carlo_batch_of_its_scenario(res):
+    sc = BASE.replace({p: PARAMS[p][2] for p in PARAMS})
+    mc = ftsc.monte_carlo(sc, 5, seed=11, vary=VARY, progress=False)
+    assert np.array_equal(res.set(2).table["IAE.y"], mc.table["IAE.y"])
+    assert res.set(2).scenario == sc
+
+
+def test_input_forms_give_the_same_table(res):
+    listed = [{p: PARAMS[p][k] for p in PARAMS} for k in range(3)]
+    table = ftsc.Table(PARAMS, index=[0, 1, 2], index_name="set")
+    arrays = {p: np.array(v) for p, v in PARAMS.items()}
+    for form in (listed, table, arrays):
+        other = evaluate(BASE, form, vary=VARY, n=5, seed=11, progress=False)
+        assert np.array_equal(other.table["IAE.x"], res.table["IAE.x"])
+    pd = pytest.importorskip("pandas")
+    other = evaluate(BASE, pd.DataFrame(PARAMS), vary=VARY, n=5, seed=11, progress=False)
+    assert np.array_equal(other.table["ITAE.z"], res.table["ITAE.z"])
+    df = other.to_pandas()
+    assert list(df["set"]) == list(other.table["set"]) and df.attrs["n"] == 5
+
+
+def test_threads_and_executors_do_not_change_the_bits(res):
+    one = evaluate(BASE, PARAMS, vary=VARY, n=5, seed=11, threads=1, chunk_size=2, progress=False)
+    with cf.ThreadPoolExecutor(2) as ex:
+        pooled = evaluate(BASE, PARAMS, vary=VARY, n=5, seed=11, executor=ex, progress=False)
+    for other in (one, pooled):
+        for c in ("IAE.x", "effort.Uz", "plant.m"):
+            assert np.array_equal(other.table[c], res.table[c])
+
+
+def test_an_invalid_set_is_marked_and_the_others_run():
+    r = evaluate(BASE, {"controller.position.p": [7, 6]}, n=2, progress=False)
+    assert r.table["status"].tolist() == ["ok", "ok", "invalid", "invalid"]
+    assert "controller.position.p" in r.table["message"][2] and r.scenarios[1] is None
+    assert np.isnan(r.table["IAE.x"][2:]).all() and r.failure_rates.tolist() == [0.0, 1.0]
+    with pytest.raises(ftsc.ConfigError, match="set 1"):
+        r.scenario_of(1, 0)
+
+
+def test_one_set_of_the_scenario_itself_and_kind_changes():
+    r = evaluate(BASE, [{}], n=1, progress=False)
+    assert np.array_equal(r.table["IAE.x"], [ftsc.simulate(BASE).metrics["IAE"][0]])
+    # a new kind replaces the controller table first, so its gains may be set
+    t = evaluate(BASE, {"controller.kind": ["tsmc"], "controller.position.k1": [2.0]}, n=1, progress=False)
+    sc = BASE.replace({"controller.kind": "tsmc", "controller.position.k1": 2.0})
+    assert t.table["controller.kind"].tolist() == ["tsmc"]
+    assert np.array_equal(t.table["IAE.y"], [ftsc.simulate(sc).metrics["IAE"][1]])
+
+
+@pytest.mark.parametrize(
+    ("params", "vary", "match"),
+    [
+        ({"plant.m": [0.6, 0.7]}, {"plant.m": "relative(0.1)"}, r"vary\.plant\.m: also set by params"),
+        ({"controller.position.alpah": [1.0]}, None, r"params\.controller\.position\.alpah.*did you mean 'alpha'"),
+        ({"controller.position.alpha": [1.0, 2.0], "controller.position.tau": [0.1]}, None, "all of one length"),
+        ({"controller.position.alpha": 1.0}, None, r"must be an array of values, one per parameter set"),
+        ([{"controller.position.alpha": 1.0}, {"controller.position.tau": 1.0}], None, "every set must set the same"),
+        ({}, None, "no field to set"),
+        ([], None, "no parameter set"),
+        ("alpha", None, "must be a mapping"),
+        ({"controller.position.alpha": [1.0]}, {"plant.q": "relative(0.1)"}, r"plant\.q"),
+    ],
+)
+def test_bad_input_is_a_config_error(params, vary, match):
+    with pytest.raises(ftsc.ConfigError, match=match):
+        evaluate(BASE, params, vary=vary, n=2, progress=False)
+
+
+# --- the expression language -------------------------------------------------------------------
+def test_score_against_numpy_by_hand(res):
+    got = res.score("mean(IAE.x + IAE.y) + 0.5 * p95(effort.Uz) - std(abs(final_error.x)) / 2 ** 2")
+    for k in range(res.sets):
+        t = res.set(k).table
+        want = (
+            np.mean(t["IAE.x"] + t["IAE.y"])
+            + 0.5 * np.percentile(t["effort.Uz"], 95)
+            - np.std(np.abs(t["final_error.x"]), ddof=1) / 4
+        )
+        assert got[k] == pytest.approx(want, rel=1e-12)
+    summary = res.summary(("IAE.x",), stat="p50")
+    assert summary["p50(IAE.x)"].tolist() == [np.median(res.set(k).table["IAE.x"]) for k in range(3)]
+
+
+def test_aggregates_by_hand():
+    x = np.array([3.0, 1.0, 2.0, 10.0])
+    assert [aggregate(a, x) for a in AGGREGATES] == [4.0, 2.5, 10.0, 1.0, pytest.approx(np.std(x, ddof=1))]
+    assert aggregate("p50", x) == 2.5 and aggregate("p99_5", x) == pytest.approx(np.percentile(x, 99.5))
+    assert np.isnan(aggregate("mean", np.array([]))) and aggregate("std", np.array([2.0])) == 0.0
+    assert np.isnan(aggregate("max", np.array([1.0, np.nan])))
+
+
+def test_constraints_by_hand(res):
+    r = res.set(1)
+    worst = float(np.max(r.table["overshoot.x"]))
+    assert Expression(f"max(overshoot.x) <= {worst!r}", compare=True).holds(r)
+    assert not Expression(f"max(overshoot.x) < {worst!r}", compare=True).holds(r)
+    c = Expression("p50(IAE.x) <= 0", compare=True)
+    assert c.violation(r) == pytest.approx(np.median(r.table["IAE.x"]))
+    assert Expression("failure_rate <= 0", compare=True).holds(r)
+    assert Expression("divergence_rate + failure_rate", "objective").value(r) == 0.0
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("mean(ISE.xx)", r"'ISE\.xx': unknown name; did you mean 'ISE\.x'"),
+        ("mean(IAE.x) + IAE.y", r"'IAE\.y': a metric column is a value per run: aggregate it, e\.g\. mean\(IAE\.y\)"),
+        ("avg(IAE.x)", r"'avg\(IAE\.x\)': unknown aggregate"),
+        ("mean(mean(IAE.x))", "aggregates do not nest"),
+        ("__import__('os').system('true')", "not an aggregate"),
+        ("mean(IAE.x) if 1 else 0", "not allowed"),
+        ("mean(IAE.x) < 1", "not allowed"),
+        ("mean(IAE.x) // 2", r"only \+ - \* / \*\* are allowed"),
+        ("mean(IAE.x", "not an expression"),
+        ("mean(IAE.x, IAE.y)", "takes one argument"),
+        ("mean(failure_rate)", "outside the aggregate"),
+        ("abs(IAE.x)", "inside an aggregate"),
+        ("mean(IAE.x.y)", "not allowed inside an aggregate"),
+        ("mean('IAE.x')", "not allowed inside an aggregate"),
+        ("mean(True)", "not allowed inside an aggregate"),
+        ("falure_rate", r"did you mean 'failure_rate'"),
+        ("p101(IAE.x)", "unknown aggregate"),
+    ],
+)
+def test_objective_errors_name_the_token(text, match):
+    with pytest.raises(ftsc.ConfigError, match=match) as e:
+        Expression(text, "objective")
+    assert str(e.value).startswith("objective = ") and "\n" not in str(e.value)
+
+
+def test_constraint_errors():
+    with pytest.raises(ftsc.ConfigError, match="one comparison"):
+        Expression("max(IAE.x)", "constraint", compare=True)
+    with pytest.raises(ftsc.ConfigError, match="one comparison"):
+        Expression("0 < max(IAE.x) < 1", "constraint", compare=True)
+    with pytest.raises(ftsc.ConfigError, match="must be a string"):
+        Expression(3, "objective")  # type: ignore[arg-type]
