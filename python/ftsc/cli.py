@@ -4,13 +4,20 @@
     ftsc run SCENARIO [--out DIR] [--plot] [--set PATH=VALUE ...] [--format ...] [--dpi N]
     ftsc montecarlo SCENARIO [--n N] [--seed S] [--vary PATH=DIST ...] [--out FILE]
                     [--threads T] [--chunk-size C] [--dask local|ADDRESS] [--plot PNG]
+    ftsc tune SCENARIO --space PATH=LO:HI[:log] ... --objective EXPR [--constraint EXPR ...]
+              [--vary PATH=DIST ...] [--n N] [--trials T] [--batch B] [--sampler cmaes|tpe|random]
+              [--seed S] [--storage URL] [--study-name NAME] [--out best.toml] [--trials-out FILE.csv]
+              [--plot PNG]
     ftsc list
 
 ``reproduce`` runs the paper's cases and writes every figure, ``metrics.csv``,
 ``theory.csv`` and ``report.md`` (see :mod:`ftsc.report`). ``run`` runs one
 built-in scenario or TOML file, prints its metrics and, with ``--out``, saves the
 result (``.npz``), the resolved scenario (``.toml``) and the metrics (``.csv``);
-``--plot`` adds the figures. Figures are drawn with matplotlib's Agg backend.
+``--plot`` adds the figures. ``tune`` tunes fields of a scenario on Monte Carlo
+batches (:func:`ftsc.tune`; docs/tuning.md), its study kept in a SQLite file
+(``ftsc-tune.db`` by default) so that running the same command again resumes it.
+Figures are drawn with matplotlib's Agg backend.
 
 A user's error (a bad flag, scenario, value or path) is one line on stderr and a
 non-zero exit status (2), never a traceback; outputs are checked before anything
@@ -202,8 +209,82 @@ def _parser() -> argparse.ArgumentParser:
     )
     mc.add_argument("--no-progress", action="store_true", help="no progress bar")
 
+    _tune_parser(sub)
     sub.add_parser("list", help="list the built-in scenarios")
     return p
+
+
+def _space(text: str) -> tuple[str, str]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(
+            f"--space takes PATH=RANGE (e.g. controller.position.alpha=0.5:5, controller.position.tau=0.05:1:log), not {text!r}"
+        )
+    path, spec = (p.strip() for p in text.split("=", 1))
+    if not path:
+        raise argparse.ArgumentTypeError(f"--space {text!r}: empty path")
+    return path, spec
+
+
+#: Where ``ftsc tune`` keeps its study unless --storage says otherwise.
+DEFAULT_STORAGE = "sqlite:///ftsc-tune.db"
+
+
+def _tune_parser(sub: Any) -> None:
+    tp = sub.add_parser(
+        "tune", help="tune fields of a scenario on Monte Carlo batches (Optuna); resumable, writes the best as TOML"
+    )
+    tp.add_argument("scenario", metavar="SCENARIO", help="built-in name or .toml file")
+    tp.add_argument(
+        "--space",
+        type=_space,
+        action="append",
+        default=[],
+        required=True,
+        metavar="PATH=RANGE",
+        help="a tuned field: LO:HI, LO:HI:log, LO:HI:int, 'choice(a, b)', or PATH/OTHER=odd_pair(HIGH) for FTSC's p/r "
+        "(repeatable)",
+    )
+    tp.add_argument(
+        "--objective",
+        required=True,
+        metavar="EXPR",
+        help="to minimise, e.g. 'mean(IAE.x + IAE.y + IAE.z) + 0.01 * p95(effort.Uz)'",
+    )
+    tp.add_argument(
+        "--constraint",
+        action="append",
+        default=[],
+        metavar="EXPR",
+        help="e.g. 'p95(settling_time.z) <= 4' (repeatable)",
+    )
+    tp.add_argument(
+        "--max-failure-rate", type=float, default=0.0, help="fraction of a trial's runs that may fail (default 0)"
+    )
+    tp.add_argument(
+        "--vary",
+        type=_vary,
+        action="append",
+        default=[],
+        metavar="PATH=DIST",
+        help="the samples, e.g. --vary plant.m='relative(0.2)' (repeatable; default: the file's [montecarlo] table)",
+    )
+    tp.add_argument("--n", type=_whole(1), default=32, help="samples per trial (default 32)")
+    tp.add_argument("--trials", type=_whole(1), default=200, help="trials of the study in all (default 200)")
+    tp.add_argument("--batch", type=_whole(1), default=8, help="trials run together (default 8)")
+    tp.add_argument("--sampler", default="cmaes", help="cmaes, tpe or random (default cmaes)")
+    tp.add_argument("--seed", type=_whole(0), default=0, help="the samples' seed (default 0)")
+    tp.add_argument(
+        "--storage",
+        default=DEFAULT_STORAGE,
+        metavar="URL",
+        help=f"Optuna storage; the same command resumes the study (default {DEFAULT_STORAGE})",
+    )
+    tp.add_argument("--study-name", default=None, help="the study's name in the storage (default: ftsc-SCENARIO)")
+    tp.add_argument("--out", default=None, metavar="TOML", help="write the best scenario here (.toml)")
+    tp.add_argument("--trials-out", default=None, metavar="CSV", help="write the trials table here (.csv)")
+    tp.add_argument("--plot", default=None, metavar="PNG", help="write the study's figure")
+    tp.add_argument("--threads", type=_whole(0), default=None, help="worker threads (default: all cores)")
+    tp.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 # --- commands ---------------------------------------------------------------------------------
@@ -512,6 +593,104 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
     return 130 if res.partial else status
 
 
+def _file_path(option: str, text: str, suffix: str) -> Path:
+    """An output file an option names, checked before anything runs."""
+    from .errors import ConfigError, shorten
+
+    p = Path(text)
+    if p.suffix.lower() != suffix:
+        raise ConfigError(f"{option} {shorten(text)}: give a file name ending in {suffix}")
+    if p.is_dir():
+        raise ConfigError(f"{option} {shorten(text)}: is a directory; give a file name")
+    _writable_dir(p.parent, option)
+    return p
+
+
+def _sqlite_path(url: str) -> Path | None:
+    """The file of a ``sqlite:///FILE`` URL (None for another database or in memory)."""
+    prefix = "sqlite:///"
+    if not url.startswith(prefix) or url[len(prefix) :] in ("", ":memory:"):
+        return None
+    return Path(url[len(prefix) :])
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from .errors import ConfigError
+    from .scenario import as_scenario
+    from .tune import parse_space, tune
+
+    sc = as_scenario(args.scenario)
+    space = dict(args.space)
+    if len(space) != len(args.space):
+        raise ConfigError("--space: a field is given twice")
+    parse_space(sc, space)  # before a database is made
+    out = _file_path("--out", args.out, ".toml") if args.out else None
+    trials_out = _file_path("--trials-out", args.trials_out, ".csv") if args.trials_out else None
+    if args.plot:
+        _figure_path(args.plot)
+    db = _sqlite_path(args.storage)
+    if db is not None:
+        if db.is_dir():
+            raise ConfigError(f"--storage {args.storage}: {db} is a directory")
+        _writable_dir(db.parent if str(db.parent) else Path("."), "--storage")
+    res = tune(
+        sc,
+        space,
+        args.objective,
+        vary=dict(args.vary) if args.vary else None,
+        n=args.n,
+        trials=args.trials,
+        batch=args.batch,
+        seed=args.seed,
+        sampler=args.sampler,
+        constraints=args.constraint,
+        max_failure_rate=args.max_failure_rate,
+        storage=args.storage,
+        study_name=args.study_name,
+        threads=args.threads,
+        progress=not args.no_progress,
+    )
+    study = res.study
+    print(
+        f"study {study.study_name!r} in {args.storage}: {len(study.trials)} trials"
+        + (" (interrupted; run the same command to resume)" if res.interrupted else "")
+    )
+    if res.runs:
+        rate = res.runs / res.seconds if res.seconds else float("nan")
+        print(
+            f"this session: {res.runs} runs in {res.seconds:.1f} s ({rate:.0f} runs/s), "
+            f"{res.batch_seconds:.1f} s of it in the batches"
+        )
+    status = 130 if res.interrupted else 0
+    best = res.best_params
+    if best is None:
+        print("ftsc tune: no trial is feasible yet: nothing to write", file=sys.stderr)
+        return status or 1
+    print(f"best: trial {res.best_trial.number}, objective {res.best_value:.6g} (baseline {_fmt(res.baseline_value)})")
+    for path, value in best.items():
+        print(f"  {path} = {value!r}")
+    best_scenario = res.best_scenario
+    if out is not None and best_scenario is not None:
+        best_scenario.to_toml(out)
+        print(f"  wrote {out}")
+    if trials_out is not None:
+        res.trials.to_csv(trials_out)
+        print(f"  wrote {trials_out}")
+    if args.plot:
+        _agg()
+        import matplotlib.pyplot as plt
+
+        from . import plot
+
+        fig = res.plot()
+        try:
+            for f in plot.save(fig, args.plot):
+                print(f"  wrote {f}")
+        finally:
+            plt.close(fig)
+    return status
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ftsc`` console script; returns the exit status.
 
@@ -529,7 +708,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return e.code if isinstance(e.code, int) else 0
     where = f"ftsc {args.command}"
     try:
-        commands = {"reproduce": _cmd_reproduce, "run": _cmd_run, "montecarlo": _cmd_montecarlo, "list": _cmd_list}
+        commands = {
+            "reproduce": _cmd_reproduce,
+            "run": _cmd_run,
+            "montecarlo": _cmd_montecarlo,
+            "tune": _cmd_tune,
+            "list": _cmd_list,
+        }
         return commands[args.command](args)
     except ConfigError as e:
         print(f"{where}: error: {_line(e)}", file=sys.stderr)

@@ -1,0 +1,336 @@
+"""ftsc.tune: the search space, a short seeded study that beats the paper's gains,
+determinism, resuming from SQLite, Ctrl-C, constraints against the trials'
+runs recomputed by ftsc.evaluate, the result's scenario and figure, and the
+``ftsc tune`` command end to end."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import ftsc
+import ftsc.cli
+from ftsc.evaluate import evaluate
+from ftsc.tune import Param, categorical, integer, odd_pair, parse_space, real, tune
+
+pytest.importorskip("optuna")
+
+# Case II, short: the disturbance from 0.5 s, 2 s in all
+BASE = ftsc.Scenario.builtin("case2-do").replace(
+    {
+        "simulation.duration": 2.0,
+        "disturbance.0.t_on": 0.5,
+        "disturbance.1.t_on": 0.5,
+        "disturbance.2.t_on": 0.5,
+    }
+)
+VARY = {"plant.m": "relative(0.2)", "disturbance.1.phase": "uniform(0, 6.283185307179586)"}
+SPACE = {
+    "controller.position.alpha": "0.5:5",
+    "controller.position.tau": "0.05:1:log",
+    "controller.position.p/r": "odd_pair(9)",
+}
+OBJECTIVE = "mean(IAE.x + IAE.y + IAE.z)"
+
+
+def _study(**kw):
+    args = dict(vary=VARY, n=4, trials=16, batch=8, seed=3, progress=False)
+    args.update(kw)
+    return tune(BASE, SPACE, OBJECTIVE, **args)
+
+
+@pytest.fixture(scope="module")
+def study():
+    return _study()
+
+
+# --- the space ----------------------------------------------------------------------------------
+def test_odd_pairs_are_every_distinct_ratio_by_hand():
+    pairs = odd_pair(9).pairs()
+    want = sorted({r / p: (p, r) for p in (3, 5, 7, 9) for r in range(1, p, 2) if math.gcd(p, r) == 1}.items())
+    assert pairs == [pr for _, pr in want]
+    assert all(p % 2 and r % 2 and p > r > 0 for p, r in pairs)
+    # 3/9 is 1/3: one law, one entry
+    assert (9, 3) not in pairs and (3, 1) in pairs
+    assert [r / p for p, r in pairs] == sorted(r / p for p, r in pairs)
+
+
+def test_space_forms():
+    space = parse_space(
+        BASE,
+        {
+            "controller.position.alpha": "0.5:5",
+            "controller.position.kn": "0.01:10:log",
+            "controller.position.p/r": "odd_pair(3, 11)",
+            "observer.position.kd": (10, 80),
+            "controller.attitude.p": "3:9:int",
+            "controller.attitude.alpha": "choice(1, 2, 4)",
+        },
+    )
+    assert space["controller.position.alpha"] == real(0.5, 5)
+    assert space["controller.position.kn"] == real(0.01, 10, log=True)
+    assert space["controller.position.p/r"] == odd_pair(11, 3)
+    assert space["observer.position.kd"] == real(10, 80)
+    assert space["controller.attitude.p"] == integer(3, 9)
+    assert space["controller.attitude.alpha"] == categorical([1, 2, 4])
+    for p in space.values():  # the string form reads back
+        assert parse_space(
+            BASE, {"controller.position.beta" if p.kind != "odd_pair" else "controller.position.p/r": str(p)}
+        )
+
+
+@pytest.mark.parametrize(
+    ("space", "match"),
+    [
+        ({"controller.position.alpah": "1:2"}, r"space\.controller\.position\.alpah.*did you mean 'alpha'"),
+        ({"controller.kind": "1:2"}, "is not a number"),
+        ({"controller.position.alpha": "2:1"}, "needs low < high"),
+        ({"controller.position.alpha": "0:1:log"}, "log scale needs low > 0"),
+        ({"controller.position.alpha": "1.5"}, "not a parameter"),
+        ({"controller.position.alpha": "odd_pair(9)"}, "needs a key PATH/OTHER"),
+        ({"controller.position.p/r": "1:9"}, "joins the two paths of an odd_pair only"),
+        ({"controller.position.p/r": "odd_pair(8)"}, "must be an odd integer"),
+        ({"controller.position.p/r": "odd_pair(9)", "controller.position.p": "3:9:int"}, "already tuned"),
+        ({"controller.position.alpha": "1.5:2.5:int"}, "must be integers"),
+        ({}, "give a mapping"),
+    ],
+)
+def test_bad_space_is_a_config_error(space, match):
+    with pytest.raises(ftsc.ConfigError, match=match):
+        parse_space(BASE, space)
+
+
+def test_tuned_and_varied_is_an_error():
+    with pytest.raises(ftsc.ConfigError, match=r"vary\.controller\.position\.alpha: also in the space"):
+        tune(BASE, SPACE, OBJECTIVE, vary={"controller.position.alpha": "uniform(1, 2)"}, trials=1, progress=False)
+    with pytest.raises(ftsc.ConfigError, match="unknown sampler; did you mean 'cmaes'"):
+        tune(BASE, SPACE, OBJECTIVE, sampler="cma", trials=1, progress=False)
+    with pytest.raises(ftsc.ConfigError, match=r"objective = 'mean\(IAE\.x\) \+ IAE\.y'"):
+        tune(BASE, SPACE, "mean(IAE.x) + IAE.y", trials=1, progress=False)
+
+
+# --- a study --------------------------------------------------------------------------------------
+def test_a_short_study_beats_the_papers_gains(study):
+    assert len(study.study.trials) == 16 and not study.interrupted
+    assert study.runs == 16 * 4
+    trials = study.trials
+    # trial 0 is the paper's gains, evaluated on the same samples
+    assert trials[0, "controller.position.alpha"] == 1.5 and trials[0, "controller.position.p"] == 7
+    assert study.best_value < study.baseline_value
+    # the values are the objective of the trials' runs, recomputed by evaluate
+    best = study.best_params
+    own = {p: BASE[p] for p in best}
+    again = evaluate(BASE, [own, best], vary=VARY, n=4, seed=3, progress=False).score(OBJECTIVE)
+    assert again.tolist() == [study.baseline_value, study.best_value]
+    # and the gain holds on samples it was not tuned on
+    fresh = study.compare(n=8)
+    assert fresh.seed == 4
+    score = fresh.score(OBJECTIVE)
+    assert score[1] < score[0]
+
+
+def test_the_best_scenario_writes_toml_with_its_batch(study, tmp_path):
+    sc = study.best_scenario
+    for path, value in study.best_params.items():
+        assert sc[path] == value
+    assert sc.montecarlo == {
+        "n": 4,
+        "seed": 3,
+        "vary": {k: str(ftsc.distributions.parse(k, v)) for k, v in VARY.items()},
+    }
+    sc.to_toml(tmp_path / "best.toml")
+    back = ftsc.Scenario.from_toml(tmp_path / "best.toml")
+    assert back == sc
+
+
+def test_same_seed_same_study(study):
+    again = _study()
+    for c in study.trials.columns:
+        a, b = np.asarray(again.trials[c]), np.asarray(study.trials[c])
+        assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), c
+
+
+@pytest.mark.parametrize("sampler", ["tpe", "random"])
+def test_other_samplers(sampler):
+    res = _study(sampler=sampler, trials=10, batch=5)
+    assert len(res.study.trials) == 10 and res.best_value <= res.baseline_value
+
+
+def test_plot(study):
+    import matplotlib.pyplot as plt
+
+    fig = study.plot()
+    assert len([a for a in fig.axes if a.get_visible()]) == 1 + len(SPACE)
+    plt.close(fig)
+    fig, ax = plt.subplots()
+    assert study.plot(ax=ax) is fig and ax.get_xlabel() == "trial"
+    plt.close(fig)
+
+
+# --- constraints and failures -------------------------------------------------------------------
+def test_constraints_fail_trials_with_the_reason():
+    limit = 0.12
+    res = _study(trials=8, constraints=[f"max(overshoot.x) <= {limit}"])
+    trials = res.trials
+    column = f"max(overshoot.x) <= {limit}"
+    for k in range(len(trials)):
+        params = {p: trials[k, p] for p in ("controller.position.alpha", "controller.position.tau")}
+        params.update({p: int(trials[k, p]) for p in ("controller.position.p", "controller.position.r")})
+        runs = evaluate(BASE, [params], vary=VARY, n=4, seed=3, progress=False)
+        worst = float(np.max(runs.table["overshoot.x"]))
+        assert trials[k, column] == worst
+        feasible = worst <= limit
+        assert (trials[k, "state"] == "COMPLETE") == feasible
+        if not feasible:
+            assert "does not hold" in trials[k, "reason"] and math.isnan(trials[k, "value"])
+    assert res.best_value == min(v for v, s in zip(trials["value"], trials["state"]) if s == "COMPLETE")
+
+
+def test_no_feasible_trial():
+    res = _study(trials=4, batch=4, constraints=["max(IAE.x) < 0"])
+    assert res.best_params is None and res.best_scenario is None and math.isnan(res.best_value)
+    assert set(res.trials["state"]) == {"FAIL"}
+
+
+def test_failed_runs_count_against_the_failure_rate():
+    # gains whose scenario is invalid (tau <= 0) fail every run of their trial
+    res = tune(
+        BASE,
+        {"controller.position.tau": "-1:1"},
+        OBJECTIVE,
+        n=2,
+        trials=6,
+        batch=6,
+        seed=1,
+        sampler="random",
+        progress=False,
+    )
+    trials = res.trials
+    bad = np.asarray(trials["controller.position.tau"]) <= 0
+    assert bad.any() and (~bad).any()
+    assert set(np.asarray(trials["state"])[bad]) == {"FAIL"}
+    assert all("failure rate 1 > 0" in r for r in np.asarray(trials["reason"])[bad])
+    assert list(np.asarray(trials["failure_rate"])[bad]) == [1.0] * int(bad.sum())
+    assert set(np.asarray(trials["state"])[~bad]) == {"COMPLETE"}
+
+
+def test_a_callable_objective():
+    res = tune(
+        BASE, SPACE, lambda runs: float(np.mean(runs["IAE.x"])), vary=VARY, n=4, trials=4, batch=4, progress=False
+    )
+    runs = evaluate(BASE, [{}], vary=VARY, n=4, seed=0, progress=False)
+    assert res.trials[0, "value"] == float(np.mean(runs.table["IAE.x"]))
+    assert res.study.user_attrs["ftsc"]["objective"].startswith("callable")
+
+
+# --- storage ------------------------------------------------------------------------------------------
+def test_resume_from_sqlite(tmp_path, study):
+    url = f"sqlite:///{tmp_path / 'tune.db'}"
+    first = _study(trials=8, storage=url)
+    assert len(first.study.trials) == 8 and first.runs == 8 * 4
+    second = _study(trials=16, storage=url)
+    assert second.runs == 8 * 4 and len(second.study.trials) == 16
+    t1, t2 = first.trials, second.trials
+    for k in range(8):  # the first session's trials are kept as they were
+        assert t2.row(k) == t1.row(k)
+    done = _study(trials=16, storage=url)
+    assert done.runs == 0 and len(done.study.trials) == 16
+    with pytest.raises(ftsc.ConfigError, match="was made with another objective"):
+        tune(BASE, SPACE, "mean(IAE.x)", vary=VARY, n=4, trials=16, seed=3, storage=url, progress=False)
+    with pytest.raises(ftsc.ConfigError, match="was made with another n"):
+        _study(n=5, storage=url)
+
+
+def test_ctrl_c_keeps_finished_trials_and_resumes(tmp_path, monkeypatch):
+    import sys
+
+    module = sys.modules["ftsc.tune"]  # ftsc.tune is the function
+
+    url = f"sqlite:///{tmp_path / 'tune.db'}"
+    real_evaluate = module.evaluate
+    calls = []
+
+    def interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real_evaluate(*args, **kwargs)
+
+    monkeypatch.setattr(module, "evaluate", interrupted)
+    # call 1 checks the inputs, call 2 runs the first batch of 8 trials, call 3 is stopped
+    res = _study(trials=16, storage=url)
+    assert res.interrupted and len(calls) == 3
+    states = list(res.trials["state"])
+    assert states[:8] == ["COMPLETE"] * 8 and states[8:] == ["FAIL"] * 8
+    assert list(res.trials["reason"][8:]) == ["interrupted"] * 8
+    monkeypatch.setattr(module, "evaluate", real_evaluate)
+    again = _study(trials=16, storage=url)
+    # the interrupted trials do not count: 8 more are run
+    assert not again.interrupted and again.runs == 8 * 4
+    assert sum(s == "COMPLETE" for s in again.trials["state"]) == 16
+
+
+def test_params_are_plain_python(study):
+    assert isinstance(study.best_params["controller.position.p"], int)
+    assert isinstance(study.space["controller.position.alpha"], Param)
+
+
+# --- the command ------------------------------------------------------------------------------------
+def _cli(tmp_path, *extra):
+    base = tmp_path / "short.toml"
+    if not base.exists():
+        BASE.to_toml(base)
+    args = [
+        "tune",
+        str(base),
+        "--space",
+        "controller.position.alpha=0.5:5",
+        "--space",
+        "controller.position.p/r=odd_pair(9)",
+        "--objective",
+        OBJECTIVE,
+        "--vary",
+        "plant.m=relative(0.2)",
+        "--n",
+        "3",
+        "--batch",
+        "4",
+        "--no-progress",
+        *extra,
+    ]
+    return ftsc.cli.main(args)
+
+
+def test_cli_tune_end_to_end(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    out, csv, png = tmp_path / "best.toml", tmp_path / "trials.csv", tmp_path / "tune.png"
+    assert _cli(tmp_path, "--trials", "4", "--out", str(out), "--trials-out", str(csv), "--plot", str(png)) == 0
+    text = capsys.readouterr().out
+    assert "study 'ftsc-case2-do' in sqlite:///ftsc-tune.db: 4 trials" in text and (tmp_path / "ftsc-tune.db").exists()
+    best = ftsc.Scenario.from_toml(out)
+    assert best.montecarlo["n"] == 3 and best["controller.position.p"] % 2 == 1
+    assert csv.read_text().startswith("trial,state,value,controller.position.alpha") and png.stat().st_size > 0
+    # the same command with more trials resumes the study
+    assert _cli(tmp_path, "--trials", "8") == 0
+    text = capsys.readouterr().out
+    assert "8 trials" in text and "this session: 12 runs" in text
+
+
+@pytest.mark.parametrize(
+    ("extra", "match"),
+    [
+        (["--objective", "mean(IAE.x) + IAE.y"], "a metric column is a value per run"),
+        (["--out", "best.txt"], "--out best.txt: give a file name ending in .toml"),
+        (["--space", "controller.position.alpah=1:2"], "did you mean 'alpha'"),
+        (["--constraint", "max(IAE.x)"], "one comparison"),
+        (["--sampler", "grid"], "unknown sampler"),
+    ],
+)
+def test_cli_tune_errors_are_one_line(tmp_path, capsys, monkeypatch, extra, match):
+    monkeypatch.chdir(tmp_path)
+    assert _cli(tmp_path, "--trials", "2", *extra) == 2
+    err = capsys.readouterr().err
+    assert match in err and err.startswith("ftsc tune: error: ") and err.count("\n") == 1
+    assert not (tmp_path / "best.txt").exists()
