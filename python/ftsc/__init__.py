@@ -20,6 +20,8 @@ them), ``report``, ``cli``.
 
 from __future__ import annotations
 
+import logging
+
 from . import _core, labels, metrics, plot, report, schema, theory
 from .controller import Command, Controller
 from .distributions import Distribution, choice, normal, relative, uniform
@@ -37,6 +39,10 @@ from .table import Table
 from .tune import TuneResult, tune
 
 __version__ = _core.__version__
+
+# the library logs to the "ftsc" logger (each module to ftsc.<module>) and prints
+# nothing; an application that configures logging sees it, others stay quiet
+logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 __all__ = [
     "LABELS",

@@ -20,10 +20,10 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import json
+import logging
 import math
 import os
 import sys
-import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -37,6 +37,8 @@ from .montecarlo_result import METRIC_COLUMNS, MonteCarloResult
 from .scenario import N_LIMIT, SEED_LIMIT, Scenario, ScenarioLike, as_scenario, count
 
 __all__ = ["monte_carlo", "run_chunk"]
+
+_log = logging.getLogger(__name__)
 
 
 def run_chunk(
@@ -229,9 +231,26 @@ def _plan_chunks(n: int, chunk_size: int) -> Iterator[tuple[int, int]]:
     return ((s, min(s + chunk_size, n)) for s in range(0, n, chunk_size))
 
 
+def _in_notebook() -> bool:
+    """Whether this runs in a Jupyter kernel (JupyterLab, Notebook, VS Code, Colab,
+    JupyterLite): the modules tqdm.autonotebook looks for."""
+    return "ipykernel.zmqshell" in sys.modules or "IPython.utils._process_emscripten" in sys.modules
+
+
+def _widgets() -> bool:
+    """Whether tqdm can draw its notebook widget: ipywidgets importable, as
+    ``tqdm.notebook`` finds it (without it tqdm.auto warns "IProgress not found"
+    and draws nothing)."""
+    try:
+        from tqdm.notebook import IProgress
+    except Exception:  # an ipywidgets that fails to import is as good as none
+        return False
+    return IProgress is not None
+
+
 def _interactive() -> bool:
     """A terminal or a Jupyter kernel (where stderr is no terminal but shows)."""
-    if "ipykernel.zmqshell" in sys.modules or "IPython.utils._process_emscripten" in sys.modules:
+    if _in_notebook():
         return True
     stream = sys.stderr
     try:
@@ -241,25 +260,23 @@ def _interactive() -> bool:
 
 
 def _progress(total: int, enabled: bool):
-    """A progress bar (tqdm.auto: a widget in Jupyter, text on a terminal), or None
-    when `enabled` is false or nobody is looking (stderr redirected). In Jupyter
-    without ipywidgets it is the text bar, without tqdm's warning about it."""
+    """A progress bar, or None when `enabled` is false or nobody is looking
+    (stderr redirected, no notebook). In Jupyter with ipywidgets it is tqdm's
+    widget (tqdm.auto), else — a terminal, or a notebook without ipywidgets — the
+    text bar, which Jupyter shows too, without tqdm's "IProgress not found"."""
     if not (enabled and _interactive()):
         return None
-    with warnings.catch_warnings():
-        # tqdm.auto warns "IProgress not found" where ipywidgets is missing, then
-        # falls back on the text bar, which is what we want
-        warnings.simplefilter("ignore")
-        try:
-            from tqdm.auto import tqdm
-        except ImportError:  # pragma: no cover
-            return None
-        try:
-            return tqdm(total=total, unit="run", desc="monte carlo", smoothing=0.1)
-        except ImportError:  # pragma: no cover - a notebook tqdm whose widgets are broken
-            from tqdm.std import tqdm as text
+    from tqdm.std import tqdm as text
 
-            return text(total=total, unit="run", desc="monte carlo", smoothing=0.1)
+    options = {"total": total, "unit": "run", "desc": "monte carlo", "smoothing": 0.1}
+    if _in_notebook() and _widgets():
+        from tqdm.auto import tqdm as auto
+
+        try:
+            return auto(**options)
+        except ImportError:  # pragma: no cover - ipywidgets present but its widget fails
+            _log.debug("tqdm's notebook widget failed; a text bar instead", exc_info=True)
+    return text(**options)
 
 
 def _executor_workers(executor: cf.Executor) -> int:
@@ -520,6 +537,15 @@ def monte_carlo(
         for a, b in _plan_chunks(inputs.n, plan.chunk_size)
     )
     collector = _Collector(inputs, plan)
+    _log.debug(
+        "monte_carlo %r: %d runs, seed %d, chunks of %d, %d workers (%s)",
+        inputs.scenario.name,
+        inputs.n,
+        inputs.seed,
+        plan.chunk_size,
+        workers,
+        "local threads" if local else type(executor).__name__,
+    )
     bar = _progress(inputs.n, progress)
     try:
         with _local_executor(workers) if local else contextlib.nullcontext(executor) as ex:
@@ -527,4 +553,7 @@ def monte_carlo(
     finally:
         if bar is not None:
             bar.close()
-    return collector.result(inputs, partial)
+    result = collector.result(inputs, partial)
+    if partial:
+        _log.info("monte_carlo %r stopped: %d of %d runs finished", inputs.scenario.name, len(result), inputs.n)
+    return result

@@ -17,7 +17,7 @@ import numpy as np
 from . import _core, distributions, schema
 from .errors import ConfigError, FileFormatError, one_line, quote, shorten
 from .errors import name as named
-from .result import read_npz
+from .result import KEY_METRICS, read_npz
 from .scenario import N_LIMIT, SEED_LIMIT, Scenario, count
 from .table import Table
 
@@ -95,10 +95,61 @@ class MonteCarloResult:
             raise ConfigError(f"run {run}: {message}")
         return Scenario(json.loads(sc_json))
 
+    # --- display ----------------------------------------------------------------------
+    def _counts(self) -> dict[str, int]:
+        """Runs per status, the statuses that occur, in :data:`ftsc.schema.STATUS` order."""
+        counts = {s: int(np.sum(self.table[_STATUS] == s)) for s in schema.STATUS}
+        return {s: k for s, k in counts.items() if k}
+
+    def _outcome(self) -> str:
+        """``"100/100 runs, 2.0% failed (diverged 2)"``, ``", partial"`` when stopped early."""
+        text = f"{len(self)}/{self.n} runs"
+        if len(self):
+            bad = [f"{s} {k}" for s, k in self._counts().items() if s != schema.OK]
+            text += f", {self.failure_rate:.1%} failed" + (f" ({', '.join(bad)})" if bad else "")
+        return text + (", partial" if self.partial else "")
+
+    def _dist(self, entry: dict[str, Any]) -> str:
+        """A variation's distribution in its string form (``relative(0.2)``)."""
+        try:
+            return str(distributions.parse(entry["path"], entry["dist"]))
+        except ConfigError:  # pragma: no cover - checked when the batch was made or loaded
+            return str(entry["dist"])
+
+    def _varied(self) -> str:
+        return ", ".join(f"{v['path']} ~ {self._dist(v)}" for v in self.vary) or "nothing"
+
     def __repr__(self) -> str:
-        state = ", partial" if self.partial else ""
-        failed = f", {self.failure_rate:.1%} failed" if len(self) else ""
-        return f"<MonteCarloResult {self.scenario.name!r}: {len(self)}/{self.n} runs{failed}{state}>"
+        """One line: the scenario, runs done of those asked, failure rate and why,
+        partial or not, the seed and what was varied."""
+        return (
+            f"<MonteCarloResult {self.scenario.name!r}: {self._outcome()}; seed {self.seed}; varies {self._varied()}>"
+        )
+
+    def _repr_html_(self) -> str:
+        """Jupyter's display: runs and failures, the seed, the varied fields, the
+        kept trajectories, and the summary over the successful runs of the x/y/z
+        :data:`ftsc.result.KEY_METRICS` (of every metric folded below); escaped."""
+        from . import _html
+
+        rows: list[tuple[str, object]] = [("runs", self._outcome()), ("seed", self.seed)]
+        rows += [(f"varies {v['path']}", self._dist(v)) for v in self.vary] or [("varies", "nothing")]
+        for status, k in self._counts().items():
+            if status != schema.OK:
+                first = int(np.argmax(self.table[_STATUS] == status))
+                rows.append((f"{status} ({k})", f"e.g. run {self.table[_RUN][first]}: {self.table[_MESSAGE][first]}"))
+        if self.trajectories is not None:
+            kept = [k for k in self.trajectories if k != schema.SIGNALS[0][0]]
+            rows.append(("trajectories", f"{len(np.atleast_1d(self.trajectories['t']))} samples of {', '.join(kept)}"))
+        key = [f"{m}.{c}" for m in KEY_METRICS for c in schema.CHANNELS[:3]]
+        parts = [_html.facts(rows)]
+        sections = []
+        if len(self):
+            parts.append(self.summary([c for c in key if c in self.table])._repr_html_())
+            sections.append(("summary of every metric", self.summary()._repr_html_()))
+        sections.append(("scenario", _html.facts(self.scenario._summary())))
+        status = "partial" if self.partial else ("ok" if len(self) and not np.any(~self.ok) else self._outcome())
+        return _html.block("MonteCarloResult", self.scenario.name, status, status == "ok", parts, sections)
 
     # --- summaries --------------------------------------------------------------------
     def summary(self, columns: Sequence[str] | None = None, percentiles: Sequence[float] = (5, 50, 95)) -> Table:
@@ -175,6 +226,78 @@ class MonteCarloResult:
         df = pd.DataFrame(dict(self.table))
         df.attrs.update(scenario=self.scenario.name, seed=self.seed, n=self.n, partial=self.partial)
         return df
+
+    def to_xarray(self):
+        """The kept trajectories as an xarray Dataset, ``run × t × channel``.
+
+        Returns
+        -------
+        xarray.Dataset
+            One variable per kept signal, ``(run, t)`` or ``(run, t, dim)`` with
+            the dimensions of :meth:`ftsc.SimResult.to_xarray` (``axis``,
+            ``angle``, ``rotor``, ``channel``); coordinates ``run`` (the run
+            indices), ``t`` (the batch's one time axis), each varied field path
+            on ``run`` (its sampled values) and ``status`` on ``run``. ``attrs``:
+            the scenario's name and JSON, the seed, n, partial, the variations
+            as JSON. Runs that did not finish hold what they recorded, NaN after.
+            The values are copies of :attr:`trajectories`.
+
+        Raises
+        ------
+        ConfigError
+            When the batch kept no trajectories (run it with ``metrics_only=False``).
+        ImportError
+            Without xarray, naming the extra to install (``ftsc[xarray]``).
+        """
+        from .result import _variable, channel_coords
+        from .result import _xarray as load_xarray
+
+        if self.trajectories is None:
+            raise ConfigError(
+                "metrics_only: this batch kept no trajectories; run it with "
+                "ftsc.monte_carlo(..., metrics_only=False) to get them"
+            )
+        xr = load_xarray("MonteCarloResult.to_xarray()")
+        time = schema.SIGNALS[0][0]
+        names = [k for k in self.trajectories if k != time]
+        t = np.asarray(self.trajectories[time], dtype=np.float64)
+        if t.ndim != 1:  # an empty batch: no time axis, as many samples as the signals
+            rows = np.shape(self.trajectories[names[0]])[1] if names else 0
+            t = np.full(rows, np.nan)
+        variables = {k: _variable(k, ("run", time), self.trajectories[k]) for k in names}
+        coords: dict[str, Any] = {"run": ("run", np.array(self.table[_RUN])), time: (time, t)}
+        for path in self.paths:
+            coords[path] = ("run", np.array(self.table[path]))
+        coords[_STATUS] = ("run", np.array(self.table[_STATUS]))
+        coords.update(channel_coords(names))
+        ds = xr.Dataset(variables, coords=coords)
+        ds.attrs.update(
+            scenario=self.scenario.name,
+            scenario_json=self.scenario.to_json(),
+            seed=str(self.seed),  # up to 2^64: a string keeps it exact in any file format
+            n=self.n,
+            partial=int(self.partial),
+            vary=json.dumps(self.vary),
+        )
+        return ds
+
+    def plot(self, **kwargs: Any):
+        """Robustness figure: histograms of metric columns, scatter against a varied field.
+
+        Parameters
+        ----------
+        **kwargs
+            Those of :func:`ftsc.plot.montecarlo`: ``metrics``, ``against``,
+            ``bins``, ``title``, ``figsize``, ``fig``, ``ax``.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on.
+        """
+        from .plot import montecarlo
+
+        return montecarlo(self, **kwargs)
 
     def _meta(self) -> str:
         return json.dumps(

@@ -14,14 +14,18 @@ from . import _core, schema
 from . import metrics as _metrics
 from .errors import ConfigError, FileFormatError, one_line, quote
 from .errors import name as named
+from .labels import metric_unit
 from .plot import overview
 from .scenario import Scenario
 from .table import Table
 
-__all__ = ["LABELS", "SIGNALS", "SimResult", "load"]
+__all__ = ["KEY_METRICS", "LABELS", "SIGNALS", "SimResult", "channel_coords", "channel_dim", "load"]
 
 #: Recorded signals and their widths, labels and flat column names (from the core).
 SIGNALS, LABELS, COLUMNS = schema.SIGNALS, schema.LABELS, schema.COLUMNS
+#: The metrics a result's one-line ``repr`` and a batch's display show over x, y,
+#: z: how well the run tracked and when it settled (the rest: ``metrics``).
+KEY_METRICS = ("IAE", "settling_time")
 
 
 class SimResult:
@@ -186,19 +190,68 @@ class SimResult:
 
     @property
     def name(self) -> str:
+        """The scenario's name."""
         return self.scenario.name
 
     def __len__(self) -> int:
         return self.data.shape[0]
 
+    # --- display ------------------------------------------------------------------
+    def _status(self) -> str:
+        return schema.OK if self.success else f"FAILED: {self.message}"
+
+    def _span(self) -> str:
+        if not len(self):
+            return "no samples"
+        return f"{len(self)} samples, t = {self.t[0]:g}…{self.t[-1]:g} s"
+
+    def _key_metrics(self) -> list[tuple[str, str]]:
+        """``(metric, "x/y/z values unit")`` of :data:`KEY_METRICS` over the
+        position channels (those the result has)."""
+        x = schema.CHANNELS[0]
+        return [
+            (m, "/".join(f"{v:.4g}" for v in self.metrics[m][:3]) + f" {metric_unit(m, x)}")
+            for m in KEY_METRICS
+            if m in self.metrics
+        ]
+
     def __repr__(self) -> str:
-        status = schema.OK if self.success else f"FAILED: {self.message}"
-        return f"<SimResult {self.name!r}: {len(self)} samples, t = 0…{self.t[-1] if len(self) else float('nan'):g} s, {status}>"
+        """One line: name, controller, samples and time span, status, and the
+        :data:`KEY_METRICS` of x/y/z."""
+        kind = self.scenario["controller.kind"]
+        metrics = "; ".join(f"{m} x/y/z {v}" for m, v in self._key_metrics())
+        warning = "; numerically doubtful" if self.warning else ""
+        return f"<SimResult {self.name!r} ({kind}): {self._span()}, {self._status()}{warning}; {metrics}>"
+
+    def _repr_html_(self) -> str:
+        """Jupyter's display: name and status, the scenario's main fields, the
+        samples, the steps, the warning if any, and the metrics table; escaped."""
+        from . import _html
+
+        rows: list[tuple[str, object]] = [("samples", self._span()), ("RK4 steps", self.steps)]
+        if not self.success:
+            rows.append(("message", self.message))
+        if self.warning:
+            rows.append(("warning", self.warning))
+        parts = [_html.facts(rows), self.metrics_table()._repr_html_()]
+        sections = [("scenario", _html.facts(self.scenario._summary()))]
+        return _html.block("SimResult", self.name, self._status(), self.success, parts, sections)
 
     # --- conversions --------------------------------------------------------------
     def to_pandas(self):
-        """A DataFrame indexed by ``t`` with one column per channel
-        (``position.x``, ``attitude.phi``, ``rotor_speed.1``, …). Needs pandas."""
+        """A DataFrame indexed by ``t`` with one column per channel.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``position.x``, ``attitude.phi``, ``rotor_speed.1``, …;
+            ``attrs["scenario"]`` is the scenario's name.
+
+        Raises
+        ------
+        ImportError
+            Without pandas, naming the extra to install (``ftsc[pandas]``).
+        """
         try:
             import pandas as pd
         except ImportError as e:  # pragma: no cover
@@ -206,6 +259,42 @@ class SimResult:
         df = pd.DataFrame(self.data[:, 1:], columns=list(COLUMNS[1:]), index=pd.Index(self.t, name="t"))
         df.attrs["scenario"] = self.scenario.name
         return df
+
+    def to_xarray(self):
+        """The signals as an xarray Dataset over time.
+
+        Returns
+        -------
+        xarray.Dataset
+            One variable per signal (:data:`SIGNALS`): ``(t,)`` for one value a
+            sample (``thrust``), else ``(t, dim)`` with the channels along
+            ``axis`` (x, y, z: position, velocity, the references' and
+            controls' xyz), ``angle`` (phi, theta, psi), ``rotor`` (1 … 4) or
+            ``channel`` (x … psi: disturbance, its estimate, sliding), so
+            ``ds.position.sel(axis="z")``. Each variable's ``attrs`` hold its
+            ``units``, ``long_name`` and channel ``symbols``; the Dataset's, the
+            scenario's name and JSON, ``success`` (0/1), ``message``, ``steps``
+            and ``warning``. The values are copies of the result's arrays.
+
+        Raises
+        ------
+        ImportError
+            Without xarray, naming the extra to install (``ftsc[xarray]``).
+        """
+        xr = _xarray("SimResult.to_xarray()")
+        time = SIGNALS[0][0]
+        variables = {name: _variable(name, (time,), getattr(self, name)) for name, _ in SIGNALS if name != time}
+        coords = {time: (time, np.array(self.t), _attrs(time)), **channel_coords()}
+        ds = xr.Dataset(variables, coords=coords)
+        ds.attrs.update(
+            scenario=self.scenario.name,
+            scenario_json=self.scenario.to_json(),
+            success=int(self.success),
+            message=self.message,
+            steps=self.steps,
+            warning=self.warning or "",
+        )
+        return ds
 
     def compute_metrics(self, t_from: float | None = None, t_to: float | None = None) -> dict[str, np.ndarray]:
         """The metrics over a window ``t_from <= t <= t_to`` of the recorded samples
@@ -254,8 +343,97 @@ class SimResult:
         return p
 
     def plot(self, **kwargs: Any):
-        """An overview figure (position, attitude, controls): :func:`ftsc.plot.overview`."""
+        """An overview figure (position, attitude, controls).
+
+        Parameters
+        ----------
+        **kwargs
+            Those of :func:`ftsc.plot.overview`: ``title``, ``t_range``,
+            ``figsize``, ``actuators``, ``fig``, ``ax``.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on.
+        """
         return overview(self, **kwargs)
+
+
+def _xarray(what: str) -> Any:
+    """The xarray module, or an ImportError naming the extra that installs it."""
+    try:
+        import xarray
+    except ImportError as e:
+        raise ImportError(f"{what} needs xarray: pip install 'ftsc[xarray]'") from e
+    return xarray
+
+
+def _channels(signal: str) -> list[str]:
+    """A signal's channel names as in its flat columns (``x, y, z``, ``phi, theta,
+    psi``, ``1 … 4``): ASCII, for ``.sel(axis="x")``."""
+    return [c.split(".", 1)[1] for c in COLUMNS if c.startswith(signal + ".")]
+
+
+#: The xarray dimension of a signal's channels, by their names: signals with the
+#: same channels share one (position, velocity, the controls: ``axis``).
+_DIMS = {
+    tuple(schema.CHANNELS[:3]): "axis",
+    tuple(schema.CHANNELS[3:]): "angle",
+    ("1", "2", "3", "4"): "rotor",
+    tuple(schema.CHANNELS): "channel",
+}
+
+
+def channel_dim(signal: str) -> str | None:
+    """The xarray dimension of `signal`'s channels: ``axis`` (x, y, z), ``angle``
+    (phi, theta, psi), ``rotor`` (1 … 4), ``channel`` (the six tracking
+    channels), else ``<signal>_channel``; None for a signal of one value."""
+    names = tuple(_channels(signal))
+    if not names:
+        return None
+    return _DIMS.get(names, f"{signal}_channel")
+
+
+def _attrs(signal: str) -> dict[str, str]:
+    """A signal's ``units`` (one, or per channel when they differ), ``long_name``
+    and channel ``symbols``."""
+    units = schema.UNITS[signal]
+    if len(set(units)) == 1:
+        unit = units[0]
+    else:
+        unit = ", ".join(f"{c}: {u}" for c, u in zip(_channels(signal), units))
+    return {"units": unit, "long_name": signal.replace("_", " "), "symbols": ", ".join(schema.SYMBOLS[signal])}
+
+
+def _variable(signal: str, lead: tuple[str, ...], values: np.ndarray) -> tuple[Any, ...]:
+    """An xarray variable ``(dims, data, attrs)`` of `signal`: the `lead` axes,
+    then its channel axis (:func:`channel_dim`) if it has channels."""
+    dim = channel_dim(signal)
+    return ((*lead, dim) if dim else lead, np.array(values), _attrs(signal))
+
+
+def channel_coords(signals: Any = None) -> dict[str, tuple[str, list[Any]]]:
+    """The channel coordinates of `signals` (default: all of :data:`SIGNALS`).
+
+    Parameters
+    ----------
+    signals : iterable of str, optional
+        Signal names.
+
+    Returns
+    -------
+    dict
+        ``{"axis": ("axis", ["x", "y", "z"]), "rotor": ("rotor", [1, 2, 3, 4]), …}``
+        for the dimensions those signals use.
+    """
+    out: dict[str, tuple[str, list[Any]]] = {}
+    for name, _ in SIGNALS:
+        dim = channel_dim(name)
+        if dim and (signals is None or name in signals):
+            names = _channels(name)
+            values: list[Any] = [int(c) for c in names] if all(c.isdigit() for c in names) else names
+            out[dim] = (dim, values)
+    return out
 
 
 def read_npz(

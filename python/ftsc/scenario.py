@@ -444,8 +444,62 @@ class Scenario:
     def __hash__(self) -> int:
         return hash(self._json)
 
+    def _summary(self) -> list[tuple[str, str]]:
+        """The main fields, as ``(label, text)`` rows: what runs (controller,
+        observers, reference, plant, actuators), what acts on it (disturbances,
+        wind, noise), how it is integrated, and the ``[montecarlo]`` table."""
+        d = self._data
+        observers = [g for g in ("position", "attitude") if d["observer"][g]["enabled"]]
+        rows = [("controller", d["controller"]["kind"] + (f" + DO ({', '.join(observers)})" if observers else ""))]
+        ref = d["reference"]
+        rows.append(("reference", ref["kind"]))
+        plant = d["plant"]["model"]
+        mismatch = [k for k in PLANT_OVERRIDES if k in d["plant"]]
+        rows.append(("plant", plant + (f", mismatch in {', '.join(mismatch)}" if mismatch else "")))
+        act = d["actuators"]
+        parts = []
+        if act["saturation"]:
+            parts.append(f"saturation [{act['omega_min']:g}, {act['omega_max']:g}] rad/s")
+        if act["time_constant"] > 0:
+            parts.append(f"motor lag {act['time_constant']:g} s")
+        if parts:
+            rows.append(("actuators", ", ".join(parts)))
+        acting = []
+        if d["disturbance"]:
+            k = len(d["disturbance"])
+            channels = ", ".join(dict.fromkeys(t["channel"] for t in d["disturbance"]))
+            acting.append(f"{k} disturbance term{'s' if k > 1 else ''} ({channels})")
+        wind = d["wind"]
+        if any(wind["mean"]) or wind["turbulence"]["intensity"] != "none" or wind["gusts"]:
+            acting.append(f"wind (turbulence {wind['turbulence']['intensity']}, {len(wind['gusts'])} gusts)")
+        if any(d["random_disturbance"]["sigma"]):
+            acting.append("random disturbance")
+        if any(any(v) for group in d["sensors"].values() for v in group.values()):
+            acting.append("sensor noise/bias")
+        rows.append(("acting on it", ", ".join(acting) or "nothing"))
+        sim = d["simulation"]
+        rate = f", control at {sim['control_rate']:g} Hz" if sim["control_rate"] > 0 else ""
+        rows.append(("simulation", f"dt = {sim['dt']:g} s, duration = {sim['duration']:g} s{rate}"))
+        mc = self._montecarlo
+        if mc:
+            vary = mc.get("vary", {})
+            what = f"n = {mc['n']}" if "n" in mc else "n not set"
+            if vary:
+                what += f", varies {', '.join(vary)}"
+            rows.append(("montecarlo", what))
+        return rows
+
     def __repr__(self) -> str:
-        return f"Scenario(name={self.name!r}, controller={self._data['controller']['kind']!r})"
+        """One line: the name and the main fields (:meth:`_summary`)."""
+        fields = "; ".join(f"{k} {v}" for k, v in self._summary())
+        return f"<Scenario {self.name!r}: {fields}>"
+
+    def _repr_html_(self) -> str:
+        """Jupyter's display: the name, the description and the main fields, escaped."""
+        from . import _html
+
+        rows = [("description", self._data["description"])] if self._data["description"] else []
+        return _html.block("Scenario", self.name, None, True, [_html.facts(rows + self._summary())])
 
     def __reduce__(self):
         return (Scenario, (self.to_dict(),))
