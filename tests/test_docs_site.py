@@ -117,3 +117,30 @@ def test_ci_builds_the_site_strictly():
     assert _config().get("strict") is True
     gitignore = (ROOT / ".gitignore").read_text(encoding="utf-8").split()
     assert "/site" in gitignore or "site/" in gitignore
+
+
+def _public_modules() -> list[str]:
+    import pkgutil
+
+    import ftsc
+
+    names = ["ftsc"] + [f"ftsc.{m.name}" for m in pkgutil.iter_modules(ftsc.__path__) if not m.name.startswith("_")]
+    return [*names, "ftsc.gym.env", "ftsc.integrations.rotorpy"]
+
+
+@pytest.mark.parametrize("name", _public_modules())
+def test_docstring_examples_hold(name: str):
+    # the Examples sections the API reference shows are run as doctests: their
+    # outputs are worked out by hand (2 ln 2, a trapezoid, a settling time), so
+    # they check the code as well as the docs
+    import doctest
+    import importlib
+
+    try:
+        module = importlib.import_module(name)
+    except ImportError as e:  # an optional dependency missing
+        pytest.skip(f"{name}: {e}")
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE, report=False)
+    assert result.failed == 0, (
+        f"{name}: {result.failed} of {result.attempted} docstring examples fail (python -m doctest)"
+    )

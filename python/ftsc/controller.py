@@ -86,50 +86,66 @@ class Command:
 
     @property
     def t(self) -> float:
+        """The time of the command (s)."""
         return self._t
 
     @property
     def n(self) -> int:
+        """Number of vehicles."""
         return self._n
 
     @property
     def rotor_speed(self) -> np.ndarray:
+        """``ω_i = sqrt(max(ω_i², 0))`` of the clamped ``ω_i²`` (rad/s), rotors 1..4: the speeds
+        to hold, or the targets of lagging rotors. ``(4,)`` or ``(n, 4)``.
+        """
         return self._get("rotor_speed")
 
     @property
     def rotor_speed_squared(self) -> np.ndarray:
+        """The clamped ``ω_i²`` of (7) ((rad/s)²), what :class:`ftsc.Plant` holds exactly (negative
+        values are possible without saturation). ``(4,)`` or ``(n, 4)``.
+        """
         return self._get("rotor_speed_squared")
 
     @property
     def thrust(self) -> Any:
+        """Commanded thrust ``U_F`` (N): a number, or ``(n,)``."""
         return self._get("thrust")
 
     @property
     def torque(self) -> np.ndarray:
+        """Commanded torques ``[τx, τy, τz]`` (N·m, body axes): ``(3,)`` or ``(n, 3)``."""
         return self._get("torque")
 
     @property
     def virtual_control(self) -> np.ndarray:
+        """``U_p = [Ux, Uy, Uz]`` (m/s², world frame): ``(3,)`` or ``(n, 3)``."""
         return self._get("virtual_control")
 
     @property
     def attitude_command(self) -> np.ndarray:
+        """``[φ_cmd, θ_cmd, ψ_d]`` of the decoupling (5) (rad), the command filter's input."""
         return self._get("attitude_command")
 
     @property
     def attitude_ref(self) -> np.ndarray:
+        """``[φ_d, θ_d, ψ_d]``, the filtered attitude reference the law tracked (rad)."""
         return self._get("attitude_ref")
 
     @property
     def disturbance_estimate(self) -> np.ndarray:
+        """``D̂ = [D̂_p, D̂_a]`` of both observers (m/s², rad/s²; zero when an observer is off)."""
         return self._get("disturbance_estimate")
 
     @property
     def sliding(self) -> np.ndarray:
+        """The manifold ``s`` over x, y, z, φ, θ, ψ."""
         return self._get("sliding")
 
     @property
     def error(self) -> np.ndarray:
+        """``e = X − X_d`` of the measured state over x, y, z, φ, θ, ψ."""
         return self._get("error")
 
     def arrays(self) -> dict[str, np.ndarray]:

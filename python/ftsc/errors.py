@@ -20,8 +20,26 @@ _REPR.fillvalue = "…"  # Python >= 3.11; "..." before
 
 def quote(value: Any) -> str:
     """`value` as messages show it: its ``repr`` cut to :data:`QUOTE_LIMIT`
-    characters (long strings, long or deep lists and big numbers elided with
-    "…"), so an error about a 10 MB value stays one readable line."""
+    characters, so an error about a 10 MB value stays one readable line.
+
+    Parameters
+    ----------
+    value : object
+        Anything; long strings, long or deep lists and big numbers are elided with
+        "…", a failing ``repr`` becomes ``<TypeName>``.
+
+    Returns
+    -------
+    str
+        One line.
+
+    Examples
+    --------
+    >>> quote("p")
+    "'p'"
+    >>> len(quote("x" * 10_000)) <= QUOTE_LIMIT
+    True
+    """
     if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 512:
         return f"<an integer of about {int(value.bit_length() * 0.30103) + 1} digits>"
     try:
@@ -32,9 +50,26 @@ def quote(value: Any) -> str:
 
 
 def name(where: object) -> str:
-    """A field path or a file name as messages show it: as it is when printable
-    and without spaces, else quoted (so a key with a newline cannot break the
-    message's one line); long ones cut by :func:`shorten`."""
+    """A field path or a file name as messages show it: as it is when printable and
+    without spaces, else quoted (so a key with a newline cannot break the
+    message's one line); long ones cut by :func:`shorten`.
+
+    Parameters
+    ----------
+    where : object
+        The path or name (its ``str`` is used).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> name("controller.position.p")
+    'controller.position.p'
+    >>> name("my file.toml")
+    "'my file.toml'"
+    """
     text = str(where)
     if text and text.isprintable() and not any(c.isspace() for c in text):
         return shorten(text)
@@ -44,12 +79,40 @@ def name(where: object) -> str:
 def one_line(text: object, limit: int = QUOTE_LIMIT) -> str:
     """Another library's message (pyarrow, zipfile, json, …) as a part of ours:
     its whitespace runs, newlines included, made single spaces, then
-    :func:`shorten`."""
+    :func:`shorten`.
+
+    Parameters
+    ----------
+    text : object
+        The message (its ``str`` is used).
+    limit : int
+        The longest result, in characters.
+
+    Returns
+    -------
+    str
+    """
     return shorten(" ".join(str(text).split()), limit)
 
 
 def shorten(text: str, limit: int = QUOTE_LIMIT) -> str:
-    """`text` with its middle replaced by "…" when it is longer than `limit`."""
+    """`text` with its middle replaced by "…" when it is longer than `limit`.
+
+    Parameters
+    ----------
+    text : str
+    limit : int
+        The longest result, in characters ("…" included).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> shorten("abcdefghij", 5)
+    'ab…ij'
+    """
     if len(text) <= limit:
         return text
     head = (limit - 1) * 2 // 3
@@ -83,11 +146,25 @@ class FileFormatError(ConfigError):
 
 
 class DivergenceError(FtscError, RuntimeError):
-    """A run whose state became non-finite.
+    """A run whose state became non-finite or left ``|x| <= 1e12``
+    (docs/semantics.md §21).
 
-    Attributes: ``t`` (time of the first non-finite state, s), ``state`` (that
-    plant state ``P, η, Ṗ, η̇``) and ``result`` (a :class:`ftsc.SimResult` with
-    everything recorded before, ``success = False``).
+    Attributes
+    ----------
+    message : str
+        What diverged, and when.
+    t : float
+        Time of the first state out of range (s).
+    state : ndarray or None
+        The plant state ``[P, η, Ṗ, η̇]`` there (for :class:`ftsc.Plant`: the last
+        state in range).
+    result : SimResult or None
+        From :func:`ftsc.simulate`: everything recorded before, with
+        ``success = False``.
+    partial : dict or None
+        The core's raw partial recording (what `result` is built from).
+    vehicles : list of int
+        From :meth:`ftsc.Plant.step` only: the vehicles that diverged in that step.
     """
 
     def __init__(self, message: str, t: float = float("nan"), state: Any = None, partial: Any = None):

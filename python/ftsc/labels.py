@@ -111,10 +111,27 @@ def _tex_letter(base: str, accents: str) -> str:
 
 
 def tex_symbol(symbol: str) -> str:
-    """A Unicode channel symbol of the core as mathtext, without dollars:
-    the first letter (with its accents) is the base, the rest its subscript
-    (``"τx"`` → ``r"\\tau_x"``, ``"dφ"`` → ``r"d_\\phi"``, ``"D̂x"`` → ``r"\\hat{D}_x"``,
-    ``"φ̇"`` → ``r"\\dot{\\phi}"``, ``"x_d"`` → ``"x_d"``)."""
+    r"""A Unicode channel symbol of the core as mathtext, without dollars: the
+    first letter (with its accents) is the base, the rest its subscript.
+
+    Parameters
+    ----------
+    symbol : str
+        A symbol of :data:`ftsc.schema` (Greek letters, combining dots, ``_d``).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> tex_symbol("φ̇")
+    '\\dot{\\phi}'
+    >>> tex_symbol("x_d")
+    'x_d'
+    >>> tex_symbol("τx"), tex_symbol("dφ"), tex_symbol("D̂x")
+    ('\\tau_x', 'd_\\phi', '\\hat{D}_x')
+    """
     chars = list(unicodedata.normalize("NFD", symbol))  # "ẋ" → "x" + combining dot
     base = chars.pop(0)
     accents = ""
@@ -129,7 +146,21 @@ def tex_symbol(symbol: str) -> str:
 
 
 def tex(text: str) -> str:
-    """A Unicode unit (or any text with ², ³, ·) in mathtext: ``"m/s²"`` → ``"m/s$^2$"``."""
+    """A Unicode unit (or any text with ², ³, ·) in mathtext.
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> tex("m/s²")
+    'm/s$^2$'
+    """
     out = "".join(_UNIT_TEX.get(c, c) for c in text)
     return out.replace("$$", "")  # adjacent math runs merge: "$^2$$\cdot$" → "$^2\cdot$"
 
@@ -146,8 +177,27 @@ TIME_LABEL: str = TEX_LABELS[schema.SIGNALS[0][0]][0]
 
 
 def panel_label(signal: str, *, tex_units: bool = True) -> str:
-    """The label of a panel showing every channel of `signal`: its name and,
-    when its channels share one, the unit (``"virtual control [m/s$^2$]"``)."""
+    """The label of a panel showing every channel of `signal`: its name and, when
+    its channels share one, the unit.
+
+    Parameters
+    ----------
+    signal : str
+        A name of :data:`ftsc.SIGNALS`.
+    tex_units : bool
+        The unit in mathtext (for figures) or plain Unicode.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> panel_label("virtual_control")
+    'virtual control [m/s$^2$]'
+    >>> panel_label("virtual_control", tex_units=False)
+    'virtual control [m/s²]'
+    """
     units = set(schema.UNITS[signal])
     name = signal.replace("_", " ")
     if len(units) != 1:
@@ -158,7 +208,22 @@ def panel_label(signal: str, *, tex_units: bool = True) -> str:
 
 # --- units of channels, metrics and fields ---------------------------------------------------
 def channel_unit(channel: str) -> str:
-    """The unit of a tracking or control channel (``"psi"`` → ``"rad"``)."""
+    """The unit of a tracking or control channel.
+
+    Parameters
+    ----------
+    channel : str
+        ``x``, ``y``, ``z``, ``phi``, ``theta``, ``psi``, ``Ux``, …, ``tau_z``.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> channel_unit("psi")
+    'rad'
+    """
     if channel in CHANNEL_UNITS:
         return CHANNEL_UNITS[channel]
     return CONTROL_UNITS[channel]
@@ -170,8 +235,26 @@ def _power(unit: str, p: str) -> str:
 
 
 def metric_unit(metric: str, channel: str) -> str:
-    """The unit of `metric` on `channel` (``("ISE", "x")`` → ``"m²·s"``,
-    ``("effort", "tau_x")`` → ``"(N·m)²·s"``)."""
+    """The unit of `metric` on `channel`.
+
+    Parameters
+    ----------
+    metric : str
+        A name of :data:`ftsc.metrics.METRICS`.
+    channel : str
+        One of the metric's channels.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> metric_unit("ISE", "x")
+    'm²·s'
+    >>> metric_unit("effort", "tau_x")
+    '(N·m)²·s'
+    """
     u = channel_unit(channel)
     template = METRIC_UNITS[metric]
     if "{u}²" in template:
@@ -180,15 +263,51 @@ def metric_unit(metric: str, channel: str) -> str:
 
 
 def field_unit(path: str) -> str | None:
-    """The unit of a scenario field (``"plant.m"`` → ``"kg"``), None if unknown."""
+    """The unit of a scenario field.
+
+    Parameters
+    ----------
+    path : str
+        A field path, as ``Scenario.replace`` takes it.
+
+    Returns
+    -------
+    str or None
+        None if the unit is not known.
+
+    Examples
+    --------
+    >>> field_unit("plant.m")
+    'kg'
+    """
     key = ".".join("*" if p.isdigit() else p for p in path.split("."))
     return FIELD_UNITS.get(key)
 
 
 def column_label(column: str, *, tex_units: bool = False) -> str:
-    """A Monte Carlo column with its unit where it is known: a metric column
-    (``"IAE.x"`` → ``"IAE.x [m·s]"``) or a varied field (``"plant.m [kg]"``).
-    With `tex_units` the unit is mathtext, for figures."""
+    """A Monte Carlo column with its unit where it is known: a metric column or a
+    varied field.
+
+    Parameters
+    ----------
+    column : str
+        A column of ``MonteCarloResult.table``.
+    tex_units : bool
+        The unit in mathtext, for figures.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> column_label("IAE.x")
+    'IAE.x [m·s]'
+    >>> column_label("plant.m")
+    'plant.m [kg]'
+    >>> column_label("status")
+    'status'
+    """
     metric, _, channel = column.partition(".")
     unit = None
     if metric in METRIC_UNITS and channel in schema.metric_channels(metric):

@@ -79,8 +79,30 @@ def _signal(t: np.ndarray | None, y: Any) -> tuple[np.ndarray | None, np.ndarray
 
 
 def trapezoid(t: Any, y: Any) -> np.ndarray | float:
-    """∫ y dt by the trapezoid rule along the first axis (0 for fewer than two
-    samples). `y` is ``(n,)`` (returns a float) or ``(n, k)`` (returns ``(k,)``)."""
+    """∫ y dt by the trapezoid rule along the first axis.
+
+    Parameters
+    ----------
+    t : array_like
+        ``(n,)`` sample times (s), increasing.
+    y : array_like
+        ``(n,)`` or ``(n, k)`` samples.
+
+    Returns
+    -------
+    float or ndarray
+        A float for ``(n,)``, ``(k,)`` for ``(n, k)``; 0 for fewer than two samples.
+
+    Raises
+    ------
+    ValueError
+        When `y` is not 1-D or 2-D, or `t` does not match its first axis.
+
+    Examples
+    --------
+    >>> trapezoid([0.0, 1.0, 2.0], [0.0, 1.0, 2.0])
+    2.0
+    """
     t, y = _signal(t, y)
     if y.shape[0] < 2:
         out = np.zeros(y.shape[1:])
@@ -91,31 +113,100 @@ def trapezoid(t: Any, y: Any) -> np.ndarray | float:
 
 
 def iae(t: Any, e: Any) -> np.ndarray | float:
-    """Integral of the absolute error ∫|e| dt."""
+    """Integral of the absolute error ∫|e| dt (trapezoid rule).
+
+    Parameters
+    ----------
+    t : array_like
+        ``(n,)`` sample times (s).
+    e : array_like
+        ``(n,)`` or ``(n, k)`` errors.
+
+    Returns
+    -------
+    float or ndarray
+        A float, or one value per channel.
+
+    Examples
+    --------
+    >>> iae([0.0, 1.0, 2.0], [-1.0, 0.0, 1.0])
+    1.0
+    """
     return trapezoid(t, np.abs(np.asarray(e, dtype=np.float64)))
 
 
 def ise(t: Any, e: Any) -> np.ndarray | float:
-    """Integral of the squared error ∫e² dt."""
+    """Integral of the squared error ∫e² dt (trapezoid rule).
+
+    Parameters
+    ----------
+    t : array_like
+        ``(n,)`` sample times (s).
+    e : array_like
+        ``(n,)`` or ``(n, k)`` errors.
+
+    Returns
+    -------
+    float or ndarray
+        A float, or one value per channel.
+    """
     e = np.asarray(e, dtype=np.float64)
     return trapezoid(t, e * e)
 
 
 def itae(t: Any, e: Any) -> np.ndarray | float:
-    """Integral of the time-weighted absolute error ∫t|e| dt (absolute time)."""
+    """Integral of the time-weighted absolute error ∫t|e| dt, weighted by the
+    absolute time ``t`` (also over a window that starts later).
+
+    Parameters
+    ----------
+    t : array_like
+        ``(n,)`` sample times (s).
+    e : array_like
+        ``(n,)`` or ``(n, k)`` errors.
+
+    Returns
+    -------
+    float or ndarray
+        A float, or one value per channel.
+    """
     t, e = _signal(t, e)
     w = t if e.ndim == 1 else t[:, None]
     return trapezoid(t, w * np.abs(e))
 
 
 def effort(t: Any, u: Any) -> np.ndarray | float:
-    """Control effort ∫U² dt."""
+    """Control effort ∫U² dt (trapezoid rule).
+
+    Parameters
+    ----------
+    t : array_like
+        ``(n,)`` sample times (s).
+    u : array_like
+        ``(n,)`` or ``(n, k)`` controls.
+
+    Returns
+    -------
+    float or ndarray
+        A float, or one value per channel.
+    """
     u = np.asarray(u, dtype=np.float64)
     return trapezoid(t, u * u)
 
 
 def final_error(e: Any) -> np.ndarray | float:
-    """The signed error at the last sample."""
+    """The signed error at the last sample.
+
+    Parameters
+    ----------
+    e : array_like
+        ``(n,)`` or ``(n, k)`` errors.
+
+    Returns
+    -------
+    float or ndarray
+        ``e[-1]``: a float, or a copy of the last row.
+    """
     _, e = _signal(None, e)
     return float(e[-1]) if e.ndim == 1 else e[-1].copy()
 
@@ -131,9 +222,29 @@ def _steps(step: Any, width: int | None) -> np.ndarray:
 
 def overshoot(e: Any, step: Any) -> np.ndarray | float:
     """Peak excursion past the reference, ``max(0, max sign(step)·e)``, in the
-    signal's units. ``e = y − y_ref`` starts near ``−step``; a positive ``step``
-    overshoots where ``e > 0``. ``NaN`` where the step is 0 or NaN. `step` is a
-    scalar or one value per channel."""
+    signal's units (not a percentage).
+
+    ``e = y − y_ref`` starts near ``−step``; a positive `step` overshoots where
+    ``e > 0``.
+
+    Parameters
+    ----------
+    e : array_like
+        ``(n,)`` or ``(n, k)`` errors against the final set-point.
+    step : float or array_like
+        The step each channel makes (set-point − initial): a scalar, or one value
+        per channel.
+
+    Returns
+    -------
+    float or ndarray
+        The overshoot per channel; ``NaN`` where the step is 0 or NaN.
+
+    Examples
+    --------
+    >>> overshoot([-2.0, -0.5, 0.1, 0.0], 2.0)
+    0.1
+    """
     _, e = _signal(None, e)
     e2 = e[:, None] if e.ndim == 1 else e
     steps = _steps(step, None if e.ndim == 1 else e.shape[1])
@@ -145,8 +256,31 @@ def overshoot(e: Any, step: Any) -> np.ndarray | float:
 
 
 def settling_time(t: Any, e: Any, step: Any, band: float = SETTLING_BAND) -> np.ndarray | float:
-    """Time of the last sample with ``|e| > band·|step|``; ``t[0]`` if there is
-    none; ``NaN`` if the last sample is outside the band, or the step is 0/NaN."""
+    """Time of the last sample with ``|e| > band·|step|``.
+
+    Parameters
+    ----------
+    t : array_like
+        ``(n,)`` sample times (s).
+    e : array_like
+        ``(n,)`` or ``(n, k)`` errors against the final set-point.
+    step : float or array_like
+        The step each channel makes: a scalar, or one value per channel.
+    band : float
+        The band as a fraction of ``|step|`` (default :data:`SETTLING_BAND`, 2 %).
+
+    Returns
+    -------
+    float or ndarray
+        Per channel: the time of the last sample outside the band; ``t[0]`` if no
+        sample is outside; ``NaN`` if the last sample is outside the band or the
+        step is 0 or NaN.
+
+    Examples
+    --------
+    >>> settling_time([0.0, 1.0, 2.0, 3.0], [-2.0, -0.5, 0.01, 0.0], 2.0)
+    1.0
+    """
     t, e = _signal(t, e)
     e2 = e[:, None] if e.ndim == 1 else e
     steps = _steps(step, None if e.ndim == 1 else e.shape[1])
@@ -163,8 +297,26 @@ def settling_time(t: Any, e: Any, step: Any, band: float = SETTLING_BAND) -> np.
 
 
 def total_variation(u: Any) -> np.ndarray | float:
-    """Total variation ``Σ_k |u_{k+1} − u_k|`` along the first axis: the
-    chattering index of docs/semantics.md §12 when `u` is sampled at every integration step."""
+    """Total variation ``Σ_k |u_{k+1} − u_k|`` along the first axis.
+
+    It is the chattering index of docs/semantics.md §12 when `u` is sampled at
+    every integration step, and a lower bound of it otherwise.
+
+    Parameters
+    ----------
+    u : array_like
+        ``(n,)`` or ``(n, k)`` controls.
+
+    Returns
+    -------
+    float or ndarray
+        A float, or one value per channel.
+
+    Examples
+    --------
+    >>> total_variation([0.0, 1.0, -1.0])
+    3.0
+    """
     _, u = _signal(None, u)
     out = np.sum(np.abs(np.diff(u, axis=0)), axis=0)
     return float(out) if u.ndim == 1 else out
@@ -173,10 +325,19 @@ def total_variation(u: Any) -> np.ndarray | float:
 # --- per run -------------------------------------------------------------------------
 def step_sizes(result: Any) -> np.ndarray:
     """The step ``set-point − initial`` each channel x, y, z, φ, θ, ψ of a run was
-    asked to make, as the core used it (NaN for φ, θ, for zero steps and for
-    references that are not set-points: kinds other than ``constant`` and
-    ``step``). Takes a
-    :class:`ftsc.SimResult`."""
+    asked to make, as the core used it.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+
+    Returns
+    -------
+    ndarray
+        ``(6,)``; NaN for φ, θ, for zero steps and for references that are not
+        set-points (kinds other than ``constant`` and ``step``).
+    """
     out = np.array(result.step, dtype=np.float64)
     out[out == 0.0] = np.nan  # nothing to settle
     return out

@@ -233,7 +233,18 @@ class Plant:
         return list(self._scenarios)
 
     def scenario_of(self, vehicle: int) -> Scenario:
-        """Vehicle `vehicle`'s scenario, with the seed it runs with."""
+        """Vehicle `vehicle`'s scenario, with the seed it runs with.
+
+        Parameters
+        ----------
+        vehicle : int
+            The vehicle's index, ``0 <= vehicle < n``.
+
+        Returns
+        -------
+        Scenario
+            ``ftsc.simulate`` of it flies this vehicle's plant (same seed, same inputs).
+        """
         return Scenario(json.loads(self._jsons[vehicle]))
 
     @property
@@ -248,6 +259,7 @@ class Plant:
 
     @property
     def on_divergence(self) -> str:
+        """What a step does when a vehicle diverges: ``"raise"`` or ``"mark"``."""
         return self._on_divergence
 
     @property
@@ -331,12 +343,27 @@ class Plant:
         return self._shaped(self._diverged_at.copy())
 
     def applied(self, command: Command) -> dict[str, Any]:
-        """What `command` applies at the plant's current state, as ``simulate``
-        records it at a control instant (docs/semantics.md §4, §16): the ``thrust``,
-        ``torque`` and ``rotor_speed`` of the rotors — lagging rotors at their
-        current speeds, otherwise at the command's clamped speeds through (6) with
-        the plant's coefficients (the command itself when the rotors pass it
-        through). Nothing is stepped."""
+        """What `command` applies at the plant's current state, as ``simulate`` records
+        it at a control instant (docs/semantics.md §4, §16). Nothing is stepped.
+
+        Parameters
+        ----------
+        command : Command
+            A command of :class:`ftsc.Controller` for this plant's vehicles.
+
+        Returns
+        -------
+        dict
+            ``thrust``, ``torque`` and ``rotor_speed`` of the rotors: lagging rotors at
+            their current speeds, otherwise at the command's clamped speeds through (6)
+            with the plant's coefficients (the command itself when the rotors pass it
+            through). Per-vehicle arrays, or ``(n, …)`` for several vehicles.
+
+        Raises
+        ------
+        ConfigError
+            When `command` is not a :class:`ftsc.Command` for this plant's vehicles.
+        """
         self._check_command(command)
         return {k: self._shaped(v.copy()) for k, v in self._applied(command.arrays()).items()}
 

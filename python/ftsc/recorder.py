@@ -150,6 +150,16 @@ class Recorder:
         and is NaN otherwise. Vehicles the plant marks as diverged are not
         recorded any more.
 
+        Parameters
+        ----------
+        plant : Plant, optional
+            The plant, before it is stepped (its time, state and inputs).
+        command : Command, optional
+            The controller's command at this instant.
+        **signals : array_like
+            Signals by name (``t=``, ``state=``, ``virtual_control=``, …), which
+            take precedence over `command` and `plant`.
+
         Raises
         ------
         ConfigError
@@ -223,11 +233,27 @@ class Recorder:
         return self._scenarios[vehicle]
 
     def result(self, vehicle: int = 0) -> SimResult:
-        """The rows of vehicle `vehicle` as a :class:`ftsc.SimResult`
-        (:meth:`ftsc.SimResult.from_arrays`): the metrics of docs/semantics.md §12
-        over the recorded rows (the chattering index too, so it equals the core's
-        only when every RK4 step is recorded). If the recorded plant marked the
-        vehicle as diverged, ``success`` is False and ``message`` says when."""
+        """The rows of vehicle `vehicle` as a :class:`ftsc.SimResult`.
+
+        Parameters
+        ----------
+        vehicle : int
+            The vehicle's index, ``0 <= vehicle < n``.
+
+        Returns
+        -------
+        SimResult
+            Built by :meth:`ftsc.SimResult.from_arrays`, with the metrics of
+            docs/semantics.md §12 over the recorded rows (the chattering index too,
+            so it equals the core's only when every RK4 step is recorded). If the
+            recorded plant marked the vehicle as diverged, ``success`` is False and
+            ``message`` says when.
+
+        Raises
+        ------
+        ConfigError
+            For a vehicle index out of range.
+        """
         if not 0 <= vehicle < self._n:
             raise ConfigError(f"vehicle = {vehicle}: must be in [0, {self._n})")
         kept = np.array([True if k is None else k[vehicle] for k in self._kept], dtype=bool)

@@ -15,20 +15,50 @@ __all__ = ["simulate"]
 
 
 def simulate(scenario: ScenarioLike = "case1", overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> SimResult:
-    """Runs `scenario` and returns a :class:`SimResult`.
+    """Runs `scenario` in the Rust core and returns a :class:`SimResult`.
 
-    `scenario` is a built-in name (``"case1"``, ``"case1-tsmc"``, ``"case2"``,
-    ``"case2-do"``; see :func:`ftsc.scenarios`), a path to a TOML file, a
-    :class:`ftsc.Scenario` or a dict of the same shape as the TOML. Fields change
-    by path, as ``overrides={"controller.position.alpha": 2.0}`` or as keyword
-    arguments with ``__`` for the dots (``controller__position__alpha=2.0``).
+    Parameters
+    ----------
+    scenario : str, path, dict or Scenario
+        A built-in name (``"case1"``, ``"case1-tsmc"``, ``"case2"``, ``"case2-do"``,
+        …; see :func:`ftsc.scenarios`), a path to a TOML file, a
+        :class:`ftsc.Scenario` or a dict of the same shape as the TOML.
+    overrides : mapping, optional
+        Fields changed by path, ``{"controller.position.alpha": 2.0}``.
+    **kwargs
+        The same as keyword arguments, with ``__`` for the dots
+        (``controller__position__alpha=2.0``).
 
-    Raises :class:`ftsc.ConfigError` for a bad scenario and
-    :class:`ftsc.DivergenceError` (with ``.result``, ``.t``, ``.state``) when the
-    state turns non-finite. A run whose step does not resolve a fast mode of the
-    scenario (docs/semantics.md §25) succeeds with ``result.warning`` set and an
-    :class:`ftsc.NumericalWarning`; Ctrl-C stops a long run within a fraction of
-    a second (``KeyboardInterrupt``).
+    Returns
+    -------
+    SimResult
+        The recorded signals (numpy arrays, time first), the metrics of
+        docs/semantics.md §12 and the resolved scenario.
+
+    Raises
+    ------
+    ConfigError
+        For a bad scenario or override, naming the field, the value and the rule.
+    DivergenceError
+        When the state turns non-finite or exceeds 1e12 (docs/semantics.md §21),
+        with ``.t``, ``.state`` and the partial ``.result``.
+    KeyboardInterrupt
+        Ctrl-C stops a long run within a fraction of a second.
+
+    Warns
+    -----
+    NumericalWarning
+        When the step does not resolve a fast mode of the scenario
+        (docs/semantics.md §25): the run succeeds, with ``result.warning`` set.
+
+    Examples
+    --------
+    >>> import ftsc
+    >>> res = ftsc.simulate("case1", simulation__duration=3.0)
+    >>> float(res.t[-1]), res.position.shape
+    (3.0, (3001, 3))
+    >>> bool(res.success)
+    True
     """
     sc = as_scenario(scenario)
     if overrides or kwargs:

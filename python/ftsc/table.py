@@ -136,7 +136,23 @@ class Table:
             raise KeyError(f"no row {key!r} in the index") from None
 
     def row(self, key: Hashable) -> dict[str, Any]:
-        """One row as ``{column: value}``."""
+        """One row as ``{column: value}``.
+
+        Parameters
+        ----------
+        key : hashable
+            The row's key in the index (a tuple for several levels).
+
+        Returns
+        -------
+        dict
+            Column name → value (numbers as Python floats).
+
+        Raises
+        ------
+        KeyError
+            When no row has that key.
+        """
         i = self._row(key)
         return {c: _scalar(v[i]) for c, v in self._columns.items()}
 
@@ -172,7 +188,18 @@ class Table:
 
     def to_csv(self, path: str | os.PathLike[str] | None = None) -> str:
         """The table as CSV text, index column(s) first, floats at full precision
-        (``repr``); also written to `path` when given."""
+        (``repr``).
+
+        Parameters
+        ----------
+        path : str or path-like, optional
+            Also write the text to this file.
+
+        Returns
+        -------
+        str
+            The CSV text.
+        """
         names = list(self._index_name) if isinstance(self._index_name, tuple) else [self._index_name]
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")

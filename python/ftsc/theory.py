@@ -58,10 +58,35 @@ _GROUP = ("position",) * 3 + ("attitude",) * 3
 
 
 def lemma_time(a: float, b: float, g: float, v0: float) -> float:
-    """Lemma 3.1, (27): the settling-time bound of ``V̇ + a V + b V^g <= 0``.
+    """Lemma 3.1, (27): the settling-time bound of ``V̇ + a V + b V^g <= 0``,
+    ``T = ln((a V0^(1−g) + b) / b) / (a (1 − g))``.
 
-    ``a, b > 0`` and ``0 < g < 1``; ``v0 >= 0``. Returns ``inf`` when ``b <= 0``
-    (the finite-time term is gone) and 0 when ``v0 = 0``."""
+    Parameters
+    ----------
+    a : float
+        The linear rate, ``a > 0``.
+    b : float
+        The finite-time gain (``b <= 0``: no finite-time term).
+    g : float
+        The exponent, ``0 < g < 1``.
+    v0 : float
+        ``V(0) >= 0``, finite.
+
+    Returns
+    -------
+    float
+        The bound (s): ``inf`` when ``b <= 0``, 0 when ``v0 = 0``.
+
+    Raises
+    ------
+    ValueError
+        When `a`, `g` or `v0` break the rules above.
+
+    Examples
+    --------
+    >>> round(lemma_time(1.0, 1.0, 0.5, 1.0), 6)   # 2 ln 2
+    1.386294
+    """
     if not (a > 0.0 and 0.0 < g < 1.0):
         raise ValueError(f"Lemma 3.1 needs a > 0 and 0 < g < 1 (a = {a}, g = {g})")
     if v0 < 0.0 or not math.isfinite(v0):
@@ -72,7 +97,24 @@ def lemma_time(a: float, b: float, g: float, v0: float) -> float:
 
 
 def reaching_time_bound(s0: float, tau: float, r: int, p: int, kn: float, epsilon: float = 0.0) -> float:
-    """``T_r1`` of (31) for one channel, from ``s(0)`` (docs/semantics.md §13)."""
+    """``T_r1`` of (31) for one channel: the time to reach the manifold ``s = 0``
+    from ``s(0)`` (docs/semantics.md §13), Lemma 3.1 with ``a = 2 kn``,
+    ``g = (r + p) / (2p)``, ``b = (τ^(−r/p) − ε) 2^g`` and ``V0 = s(0)²/2``.
+
+    Parameters
+    ----------
+    s0 : float
+        The manifold's initial value ``s(0)``.
+    tau, r, p, kn : float
+        The channel's FTSC gains (``controller.<group>.tau``, ``r``, ``p``, ``kn``).
+    epsilon : float
+        The bound ``ε`` of the lumped disturbance's effect in (31) (0: none).
+
+    Returns
+    -------
+    float
+        The bound (s); ``inf`` when ``τ^(−r/p) <= ε``.
+    """
     a1 = 2.0 * kn
     a3 = (r + p) / (2.0 * p)
     a2 = (tau ** (-r / p) - epsilon) * 2.0**a3
@@ -80,14 +122,54 @@ def reaching_time_bound(s0: float, tau: float, r: int, p: int, kn: float, epsilo
 
 
 def manifold_time_bound(e0: float, alpha: float, beta: float, gamma: float) -> float:
-    """``T_r2`` of (36) for one channel, from ``e(0)`` (``V0 = e(0)²/2``)."""
+    """``T_r2`` of (36) for one channel: the time to slide from ``e(0)`` to the
+    origin on the manifold, Lemma 3.1 with ``a = 2α``, ``g = (γ + 1)/2``,
+    ``b = β 2^g`` and ``V0 = e(0)²/2``.
+
+    Parameters
+    ----------
+    e0 : float
+        The error at the manifold's entry (the initial error ``e(0)``).
+    alpha, beta, gamma : float
+        The channel's FTSC gains (``controller.<group>.alpha``, ``beta``, ``gamma``).
+
+    Returns
+    -------
+    float
+        The bound (s).
+    """
     b3 = (gamma + 1.0) / 2.0
     return lemma_time(2.0 * alpha, beta * 2.0**b3, b3, 0.5 * e0 * e0)
 
 
 def entry_time(t: Any, y: Any, band: float) -> float:
-    """The first sample time after which ``|y| <= band`` holds to the end; ``t[0]``
-    if it always holds, ``NaN`` if the last sample is outside the band."""
+    """The first sample time after which ``|y| <= band`` holds to the end.
+
+    Parameters
+    ----------
+    t : array_like
+        ``(n,)`` sample times (s).
+    y : array_like
+        ``(n,)`` samples (NaN counts as outside the band).
+    band : float
+        The band's half-width.
+
+    Returns
+    -------
+    float
+        That time; ``t[0]`` if it always holds, ``NaN`` if the last sample is
+        outside the band.
+
+    Raises
+    ------
+    ValueError
+        When `t` and `y` are not 1-D arrays of the same, non-zero length.
+
+    Examples
+    --------
+    >>> entry_time([0.0, 1.0, 2.0, 3.0], [1.0, 0.5, 0.01, 0.0], 0.1)
+    2.0
+    """
     t = np.asarray(t, dtype=np.float64)
     y = np.abs(np.asarray(y, dtype=np.float64))
     if t.shape != y.shape or t.ndim != 1 or not t.size:
@@ -100,8 +182,24 @@ def entry_time(t: Any, y: Any, band: float) -> float:
 
 
 def ftsc_gains(scenario: Any) -> dict[str, dict[str, float]]:
-    """The FTSC gains of a scenario, ``{"position": {...}, "attitude": {...}}``.
-    Raises ``ValueError`` for another controller (the bounds are FTSC's)."""
+    """The FTSC gains of a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario or SimResult
+        A scenario, or a result (its scenario is used).
+
+    Returns
+    -------
+    dict
+        ``{"position": {...}, "attitude": {...}}``, each with ``alpha``, ``beta``,
+        ``gamma``, ``p``, ``r``, ``tau`` and ``kn``.
+
+    Raises
+    ------
+    ValueError
+        For another controller (the bounds are FTSC's).
+    """
     sc = getattr(scenario, "scenario", scenario)
     kind = sc["controller.kind"]
     if kind != "ftsc":
