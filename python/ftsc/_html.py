@@ -14,12 +14,34 @@ _OK, _BAD = "#1a7f37", "#cf222e"
 
 
 def text(value: object) -> str:
-    """`value` as HTML text: ``str(value)`` escaped (quotes too)."""
+    """`value` as HTML text.
+
+    Parameters
+    ----------
+    value : object
+        Anything; its ``str``.
+
+    Returns
+    -------
+    str
+        Escaped, quotes too.
+    """
     return html.escape(str(value), quote=True)
 
 
 def facts(rows: Sequence[tuple[str, object]]) -> str:
-    """A table of ``(label, value)`` rows, both escaped."""
+    """A two-column table.
+
+    Parameters
+    ----------
+    rows : sequence of (str, object)
+        ``(label, value)`` rows, both escaped.
+
+    Returns
+    -------
+    str
+        The ``<table>``.
+    """
     body = "".join(
         f'<tr><th style="text-align: left; padding-right: 1em">{text(k)}</th>'
         f'<td style="text-align: left">{text(v)}</td></tr>'
@@ -31,9 +53,27 @@ def facts(rows: Sequence[tuple[str, object]]) -> str:
 def block(
     kind: str, name: str, status: str | None, ok: bool, parts: Sequence[str], sections: Sequence[tuple[str, str]] = ()
 ) -> str:
-    """One object's display: ``kind name — status`` as the heading, then `parts`
-    (HTML made here: :func:`facts`, a :class:`ftsc.Table`'s ``_repr_html_``), then
-    each ``(title, html)`` of `sections` folded under a ``<details>`` heading."""
+    """One object's display.
+
+    Parameters
+    ----------
+    kind, name : str
+        The heading: the class and the object's name (escaped).
+    status : str or None
+        A status word after the name (escaped), green if `ok`, else red.
+    ok : bool
+        Whether `status` is good news.
+    parts : sequence of str
+        HTML shown in turn, made here or by a :class:`ftsc.Table`'s ``_repr_html_``
+        (so already escaped).
+    sections : sequence of (str, str)
+        ``(title, html)``, each folded under a ``<details>`` heading.
+
+    Returns
+    -------
+    str
+        A ``<div class="ftsc-repr">``.
+    """
     head = f"<strong>{text(kind)}</strong> <code>{text(name)}</code>"
     if status is not None:
         head += f' — <span style="color: {_OK if ok else _BAD}; font-weight: bold">{text(status)}</span>'

@@ -41,6 +41,24 @@ class MonteCarloResult:
     docs/semantics.md §12 per channel (``IAE.x``, …, ``chattering.tau_z``).
     ``partial`` is True when the batch was stopped early; ``trajectories`` holds
     the kept signals when the batch was run with ``metrics_only=False``.
+
+    Batches come from :func:`ftsc.monte_carlo` or :func:`load_montecarlo`; the
+    constructor is theirs.
+
+    Parameters
+    ----------
+    table : dict of str to ndarray
+        The columns above, one row per finished run.
+    scenario : Scenario
+        The nominal scenario.
+    vary : list of dict
+        The variations, ``{"path": …, "dist": …}`` in the core's JSON form.
+    seed, n : int
+        The batch seed and the number of runs asked for.
+    partial : bool
+        Whether the batch was stopped before every run finished.
+    trajectories : dict of str to ndarray, optional
+        ``t`` ``(samples,)`` and each kept signal ``(runs, samples[, width])``.
     """
 
     def __init__(
@@ -84,11 +102,39 @@ class MonteCarloResult:
         return float(np.mean(~self.ok)) if len(self) else float("nan")
 
     def metric(self, name: str) -> np.ndarray:
-        """``(runs, 6)`` array of one metric over its channels."""
+        """One metric over its channels, per run.
+
+        Parameters
+        ----------
+        name : str
+            A metric of docs/semantics.md §12 (``"IAE"``, ``"effort"``, …).
+
+        Returns
+        -------
+        ndarray
+            ``(runs, 6)``: its columns ``name.x`` … (or ``name.Ux`` …) side by side.
+        """
         return np.column_stack([self.table[f"{name}.{c}"] for c in schema.metric_channels(name)])
 
     def scenario_of(self, run: int) -> Scenario:
-        """The sampled scenario of run `run` (``ftsc.simulate`` of it reproduces the run)."""
+        """The sampled scenario of one run.
+
+        Parameters
+        ----------
+        run : int
+            The run index (any in ``[0, n)``, finished or not).
+
+        Returns
+        -------
+        Scenario
+            ``ftsc.simulate`` of it reproduces the run, bit for bit.
+
+        Raises
+        ------
+        ConfigError
+            When `run` is not a whole number >= 0, or its draw makes no valid
+            scenario (the message says why).
+        """
         run = count("run", run, 0, N_LIMIT)
         _, sc_json, message = _core.monte_carlo_sample(self.scenario.to_json(), json.dumps(self.vary), self.seed, run)
         if sc_json is None:
@@ -186,17 +232,41 @@ class MonteCarloResult:
         return Table(out, index=cols, index_name="column")
 
     def worst(self, by: str = "IAE.x", k: int = 5) -> np.ndarray:
-        """Run indices of the `k` worst successful runs by column `by` (largest first)."""
+        """The worst successful runs by one column.
+
+        Parameters
+        ----------
+        by : str
+            A metric column (``"IAE.x"``, ``"settling_time.z"``, …).
+        k : int
+            How many.
+
+        Returns
+        -------
+        ndarray of int
+            Their run indices, largest value first (NaN last).
+        """
         ok = np.flatnonzero(self.ok)
         vals = self.table[by][ok]
         order = np.argsort(-np.nan_to_num(vals, nan=-np.inf), kind="stable")[:k]
         return self.table[_RUN][ok[order]]
 
     def report(self, by: str = "IAE.x") -> str:
-        """A few lines for a terminal: counts, failure rate, a metric's spread, worst
-        runs, and for each status but ``ok`` how many runs have it and why (the
-        first such run's message): runs that are ``unsound`` finished, with
-        metrics, but their step does not resolve a fast mode (docs/semantics.md §25)."""
+        """A few lines for a terminal.
+
+        Parameters
+        ----------
+        by : str
+            The metric column whose spread and worst runs are shown.
+
+        Returns
+        -------
+        str
+            The ``repr``, counts per status, for each status but ``ok`` how many
+            runs have it and why (the first such run's message; runs that are
+            ``unsound`` finished, with metrics, but their step does not resolve a
+            fast mode, docs/semantics.md §25), the spread of `by` and the worst runs.
+        """
         lines = [repr(self)]
         counts = {s: int(np.sum(self.table[_STATUS] == s)) for s in schema.STATUS}
         lines.append("status: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
@@ -218,7 +288,18 @@ class MonteCarloResult:
 
     # --- conversions --------------------------------------------------------------------
     def to_pandas(self):
-        """The table as a DataFrame (``attrs``: scenario name, seed, n, partial). Needs pandas."""
+        """The table as a DataFrame.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One column per table column; ``attrs``: scenario name, seed, n, partial.
+
+        Raises
+        ------
+        ImportError
+            Without pandas, naming the extra to install (``ftsc[pandas]``).
+        """
         try:
             import pandas as pd
         except ImportError as e:
@@ -315,6 +396,23 @@ class MonteCarloResult:
 
         The scenario, seed and distributions go along (Parquet/npz metadata, a CSV
         header comment), so :func:`load_montecarlo` restores everything.
+
+        Parameters
+        ----------
+        path : str or path
+            The file, by its suffix.
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+
+        Raises
+        ------
+        ConfigError
+            For another suffix, ``.parquet`` without pyarrow, or a directory.
+        OSError
+            When the file cannot be written.
         """
         p = check_output(path, create=False)
         meta = self._meta()
@@ -340,6 +438,18 @@ def check_output(path: str | os.PathLike[str], create: bool = True) -> Path:
     """Checks, before a batch runs, that :meth:`MonteCarloResult.save` can write
     `path`: a known suffix, its writer importable (pyarrow for ``.parquet``), not
     a directory, in a directory that exists (made if `create`) and takes a file.
+
+    Parameters
+    ----------
+    path : str or path
+        The table file to be.
+    create : bool
+        Make its directory if missing, and try writing a file there.
+
+    Returns
+    -------
+    pathlib.Path
+        `path`.
 
     Raises
     ------

@@ -101,7 +101,13 @@ def _math(signal: str) -> tuple[str, ...]:
 
 @contextlib.contextmanager
 def style() -> Iterator[None]:
-    """The package's plot style (:data:`STYLE`) as a context manager."""
+    """The package's plot style (:data:`STYLE`) as a context manager.
+
+    Yields
+    ------
+    None
+        Figures made inside take the style's rcParams.
+    """
     import matplotlib as mpl
 
     with mpl.rc_context(STYLE):
@@ -1594,9 +1600,30 @@ def animate(
 def save(
     fig: Any, path: str | os.PathLike[str], formats: Sequence[str] | str | None = None, dpi: int = 150
 ) -> list[Path]:
-    """Writes `fig` to `path`; with `formats` (e.g. ``("png", "pdf", "svg")``) once
-    per format, replacing the suffix of `path`. PNG at `dpi` (150 by default);
-    PDF and SVG are vector. Returns the paths written."""
+    """Writes a figure as PNG, PDF and/or SVG, without timestamps (the same
+    figure gives the same bytes).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or path
+        The file; with `formats`, its suffix is replaced by each format's.
+    formats : sequence of str or str, optional
+        ``("png", "pdf", "svg")`` or ``"png,pdf"`` (default: `path`'s suffix, else png).
+    dpi : int
+        Resolution of PNG files (PDF and SVG are vector).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written (their folders made if missing).
+
+    Raises
+    ------
+    ValueError
+        For a format other than png, pdf, svg.
+    """
     p = Path(path)
     if formats is None:
         formats = [p.suffix.lstrip(".") or "png"]

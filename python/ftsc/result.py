@@ -38,6 +38,34 @@ class SimResult:
     array over the channels ``x, y, z, φ, θ, ψ`` (``IAE``, ``ISE``, ``ITAE``,
     ``final_error``, ``overshoot``, ``settling_time``) or the controls
     ``Ux, Uy, Uz, τx, τy, τz`` (``effort``, ``chattering``).
+
+    Results come from :func:`ftsc.simulate`, :meth:`from_arrays` (a loop of your
+    own) or :func:`ftsc.load`; the constructor is theirs.
+
+    Parameters
+    ----------
+    data : array_like
+        ``(rows, len(COLUMNS))``: the flat recording, time first (read-only after).
+    metrics : dict of str to array_like
+        Metric name → values over its channels.
+    scenario : Scenario
+        What was run.
+    steps : int
+        RK4 steps the run took.
+    step, set_point : array_like, optional
+        ``(6,)``: the step ``set-point − initial`` per tracking channel and the
+        final set-point (NaN where none).
+    success : bool
+        Whether the run finished.
+    message : str
+        Why not (default: ``"ok"`` or ``"did not finish"``).
+    warning : str, optional
+        Why the numbers are doubtful (docs/semantics.md §25).
+
+    Raises
+    ------
+    ValueError
+        When `data` is not ``(rows, len(COLUMNS))``.
     """
 
     t: np.ndarray
@@ -136,6 +164,12 @@ class SimResult:
             As for a ``simulate`` result.
         **kwargs
             More signals, by name.
+
+        Raises
+        ------
+        ValueError
+            For an unknown signal, no ``t``, a ``t`` not strictly increasing, or
+            a signal of another shape than ``(rows,)`` / ``(rows, width)``.
 
         Returns
         -------
@@ -313,10 +347,15 @@ class SimResult:
         return _metrics.compute(self, t_from, t_to)
 
     def metrics_table(self) -> Table:
-        """The full-run metrics as a :class:`ftsc.table.Table`: one row per metric
-        (index ``"metric"``), one column per channel index ``"x/Ux"`` … ``"psi/tau_z"``
-        (the tracking channel of the tracking metrics, the control channel of the
-        control metrics)."""
+        """The full-run metrics as a table.
+
+        Returns
+        -------
+        Table
+            One row per metric (index ``"metric"``), one column per channel index
+            ``"x/Ux"`` … ``"psi/tau_z"`` (the tracking channel of the tracking
+            metrics, the control channel of the control metrics).
+        """
         names = [m for m in schema.METRICS if m in self.metrics]
         columns = {
             f"{a}/{b}": [float(self.metrics[m][k]) for m in names]
@@ -326,7 +365,18 @@ class SimResult:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Writes the result, its metrics and its scenario to a ``.npz`` file that
-        :func:`ftsc.load` reads back (and whose scenario can be re-run)."""
+        :func:`ftsc.load` reads back (and whose scenario can be re-run).
+
+        Parameters
+        ----------
+        path : str or path
+            The file; ``.npz`` is appended when it has another suffix.
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         p = Path(path)
         if p.suffix != ".npz":
             p = p.with_suffix(p.suffix + ".npz") if p.suffix else p.with_suffix(".npz")
@@ -385,9 +435,20 @@ _DIMS = {
 
 
 def channel_dim(signal: str) -> str | None:
-    """The xarray dimension of `signal`'s channels: ``axis`` (x, y, z), ``angle``
-    (phi, theta, psi), ``rotor`` (1 … 4), ``channel`` (the six tracking
-    channels), else ``<signal>_channel``; None for a signal of one value."""
+    """The xarray dimension of a signal's channels.
+
+    Parameters
+    ----------
+    signal : str
+        A name of :data:`SIGNALS`.
+
+    Returns
+    -------
+    str or None
+        ``axis`` (x, y, z), ``angle`` (phi, theta, psi), ``rotor`` (1 … 4),
+        ``channel`` (the six tracking channels), else ``<signal>_channel``; None
+        for a signal of one value (``t``, ``thrust``).
+    """
     names = tuple(_channels(signal))
     if not names:
         return None
@@ -530,6 +591,16 @@ def _floats(where: str, arrays: dict[str, np.ndarray], name: str, shape: tuple[i
 
 def load(path: str | os.PathLike[str]) -> SimResult:
     """Reads a result written by :meth:`SimResult.save`.
+
+    Parameters
+    ----------
+    path : str or path
+        The ``.npz`` file.
+
+    Returns
+    -------
+    SimResult
+        As saved: signals, metrics, scenario, status.
 
     Raises
     ------

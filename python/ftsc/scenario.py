@@ -61,9 +61,21 @@ _PLAIN_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 
 def index(part: str) -> int | None:
-    """`part` of a field path as a list index: ASCII digits without a leading
-    zero (``"0"``, ``"12"``), else None. ``str.isdigit`` is not the test: it also
-    takes ``"٠"`` and ``"²"``, and ``int`` takes ``"+1"``, ``" 1"`` and ``"01"``."""
+    """A part of a field path as a list index.
+
+    ``str.isdigit`` is not the test: it also takes ``"٠"`` and ``"²"``, and ``int``
+    takes ``"+1"``, ``" 1"`` and ``"01"``.
+
+    Parameters
+    ----------
+    part : str
+        One part between dots.
+
+    Returns
+    -------
+    int or None
+        The index for ASCII digits without a leading zero (``"0"``, ``"12"``), else None.
+    """
     if part.isascii() and part.isdigit() and (part == "0" or part[0] != "0"):
         return int(part)
     return None
@@ -246,7 +258,25 @@ def _switch_kind(data: dict[str, Any], table: str, kind: Any) -> None:
 
 
 def resolve(user: Mapping[str, Any]) -> dict[str, Any]:
-    """Merges `user` onto the defaults, checking keys and types (not values)."""
+    """Merges a user's scenario onto the defaults, checking keys and types (the
+    core checks the values).
+
+    Parameters
+    ----------
+    user : mapping
+        A scenario of the TOML's shape, without ``montecarlo``.
+
+    Returns
+    -------
+    dict
+        The full scenario.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown key (the closest one suggested), a wrong type, a string
+        value not allowed.
+    """
     if not isinstance(user, Mapping):
         raise _fail("scenario", user, "must be a table (dict)")
     base = copy.deepcopy(_DEFAULTS["scenario"])
@@ -307,6 +337,18 @@ class Scenario:
     ``Scenario(dict)``; every omitted field takes its default (the paper's Case I).
     Unknown keys, wrong types and out-of-range values raise
     :class:`ftsc.ConfigError` naming the field.
+
+    Parameters
+    ----------
+    data : mapping, optional
+        A scenario of the TOML's shape (nested tables as dicts), with an optional
+        ``montecarlo`` table; without it, the default scenario.
+
+    Raises
+    ------
+    ConfigError
+        Naming the field, the value and the rule: an unknown key, a wrong type,
+        a value the semantics do not allow, a bad ``[montecarlo]`` table.
     """
 
     __slots__ = ("_data", "_json", "_montecarlo")
@@ -334,14 +376,44 @@ class Scenario:
     # --- constructors -----------------------------------------------------------
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Scenario:
-        """A scenario from a dict of the TOML's shape; without ``name`` it is named
-        ``"scenario"``."""
+        """A scenario from a dict of the TOML's shape.
+
+        Parameters
+        ----------
+        data : mapping
+            As for ``Scenario(data)``; without ``name`` it is named ``"scenario"``.
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        ConfigError
+            As ``Scenario(data)``.
+        """
         return cls(data)
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Scenario:
-        """A scenario from a TOML file; without ``name`` it is named after the
-        file's stem (``runs/gusty.toml`` → ``"gusty"``, docs/semantics.md §24)."""
+        """A scenario from a TOML file.
+
+        Parameters
+        ----------
+        path : str or path
+            The file; without ``name`` the scenario is named after its stem
+            (``runs/gusty.toml`` → ``"gusty"``, docs/semantics.md §24).
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        ConfigError
+            Naming the file: unreadable, not UTF-8, not valid TOML, or a field
+            that is not allowed.
+        """
         try:
             p = Path(path)
         except TypeError:
@@ -354,18 +426,55 @@ class Scenario:
 
     @classmethod
     def from_toml_string(cls, text: str) -> Scenario:
-        """A scenario from TOML text; without ``name`` it is named ``"scenario"``."""
+        """A scenario from TOML text.
+
+        Parameters
+        ----------
+        text : str
+            The TOML; without ``name`` the scenario is named ``"scenario"``.
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        ConfigError
+            For text that is not a str or not valid TOML, or a field that is not allowed.
+        """
         if not isinstance(text, str):
             raise _fail("TOML text", text, "must be a str (for a file, use Scenario.from_toml)")
         return cls(_parse_toml(lambda: tomllib.loads(text), "not valid TOML"))
 
     @classmethod
     def builtin(cls, name: str) -> Scenario:
+        """A built-in scenario (:func:`scenarios` lists them).
+
+        Parameters
+        ----------
+        name : str
+            Its name: ``"case1"``, ``"case2-do"``, ``"helix"``, …
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        ConfigError
+            For an unknown name (the closest one suggested).
+        """
         return _builtin(name)
 
     # --- views ------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        """The full resolved scenario (a deep copy), with its ``montecarlo`` table if any."""
+        """The full resolved scenario.
+
+        Returns
+        -------
+        dict
+            A deep copy, with its ``montecarlo`` table if it has one.
+        """
         out = copy.deepcopy(self._data)
         if self._montecarlo:
             out["montecarlo"] = copy.deepcopy(self._montecarlo)
@@ -377,10 +486,28 @@ class Scenario:
         return copy.deepcopy(self._montecarlo)
 
     def to_json(self) -> str:
+        """The resolved scenario as the core reads it.
+
+        Returns
+        -------
+        str
+            JSON, without the ``montecarlo`` table.
+        """
         return self._json
 
     def to_toml(self, path: str | os.PathLike[str] | None = None) -> str:
-        """The full scenario as TOML text; also written to `path` when given."""
+        """The full scenario as TOML text.
+
+        Parameters
+        ----------
+        path : str or path, optional
+            Also write it to this file.
+
+        Returns
+        -------
+        str
+            The TOML; :meth:`from_toml` of it gives this scenario back.
+        """
         text = _toml_dumps(self.to_dict())
         if path is not None:
             Path(path).write_text(text, encoding="utf-8")
@@ -388,6 +515,7 @@ class Scenario:
 
     @property
     def name(self) -> str:
+        """The scenario's name (labels, file names)."""
         return self._data["name"]
 
     def __getitem__(self, path: str) -> Any:
@@ -413,6 +541,16 @@ class Scenario:
             elements by index (``"disturbance.0.amplitude"``).
         **kwargs
             The same with ``__`` for the dots (``controller__position__alpha=2``).
+
+        Returns
+        -------
+        Scenario
+            A new scenario, checked; this one is unchanged.
+
+        Raises
+        ------
+        ConfigError
+            For a path that names no field, or a value the field does not allow.
 
         Notes
         -----
@@ -513,10 +651,31 @@ N_LIMIT = 2**63
 
 
 def count(path: str, value: Any, low: int = 0, high: int | None = None, rule: str = "") -> int:
-    """`value` as a whole number in ``[low, high)``, else a :class:`ConfigError`
-    naming `path`: ``n``, ``seed``, ``threads``, ``chunk_size``, ``record_every`` of
-    a batch, as arguments or in a ``[montecarlo]`` table. An integral float (``1e6``)
-    counts; ``1.5``, ``True``, ``"8"`` and NaN do not."""
+    """A whole number of a batch (``n``, ``seed``, ``threads``, ``chunk_size``,
+    ``record_every``, as arguments or in a ``[montecarlo]`` table), checked.
+
+    An integral float (``1e6``) counts; ``1.5``, ``True``, ``"8"`` and NaN do not.
+
+    Parameters
+    ----------
+    path : str
+        The name in messages.
+    value : object
+        The value given.
+    low, high : int
+        The range ``[low, high)`` (`high` None: no upper bound).
+    rule : str
+        Said after the range in a message, e.g. ``" (the number of runs)"``.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ConfigError
+        Naming `path`, the value and the range.
+    """
     v = int(_number(path, value, integer=True))
     if v < low or (high is not None and v >= high):
         bound = f"an integer >= {low}" if high is None else f"an integer in [{low}, {_power(high)})"
@@ -586,7 +745,13 @@ def _scenario_dir():
 
 
 def scenarios() -> dict[str, str]:
-    """The built-in scenarios: name → description."""
+    """The built-in scenarios.
+
+    Returns
+    -------
+    dict of str to str
+        Name → description.
+    """
     return {name: _builtin(name).to_dict()["description"] for name in _builtin_names()}
 
 
@@ -629,7 +794,23 @@ ScenarioLike = str | os.PathLike | Scenario | Mapping[str, Any]
 
 
 def as_scenario(scenario: ScenarioLike) -> Scenario:
-    """A built-in name, a TOML path, a :class:`Scenario` or a dict → :class:`Scenario`."""
+    """Anything that names a scenario, as a :class:`Scenario`.
+
+    Parameters
+    ----------
+    scenario : str, path, Scenario or mapping
+        A built-in name, a path to a TOML file, a scenario, or a dict.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ConfigError
+        For an unknown name, a file that does not exist or does not load, a dict
+        that is not a valid scenario, or another type.
+    """
     if isinstance(scenario, Scenario):
         return scenario
     if isinstance(scenario, Mapping):
