@@ -692,10 +692,20 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``ftsc`` console script; returns the exit status.
+    """Entry point of the ``ftsc`` console script.
 
-    A user's error is one line on stderr: status 2 for a bad command line or
-    input, 1 for a file that cannot be written or read, 130 on Ctrl-C."""
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success; a user's error is one line on stderr, with
+        status 2 for a bad command line or input, 1 for a file that cannot be
+        written or read, 130 on Ctrl-C.
+    """
     from .errors import ConfigError, FtscError
 
     parser = _parser()

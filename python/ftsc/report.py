@@ -70,14 +70,39 @@ _SYM = {**CHANNEL_SYMBOLS, **CONTROL_SYMBOLS}
 
 
 def fine_name(run: str) -> str:
-    """Name of the `run` re-run at the finer step :data:`DT_FINE`."""
+    """Name of `run` re-run at the finer step :data:`DT_FINE` (the chattering check).
+
+    Parameters
+    ----------
+    run : str
+        A run's name.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> fine_name("case1")
+    'case1@dt=0.0005'
+    """
     return f"{run}@dt={DT_FINE:g}"
 
 
 def paper_runs() -> dict[str, list[str]]:
-    """The built-in runs of each case: Case I is FTSC and TSMC, plus the PID
-    baseline ``case1-pid`` when this build has it; Case II is FTSC without and
-    with the DO."""
+    """The built-in runs of each case.
+
+    Returns
+    -------
+    dict of str to list of str
+        ``"case1"``: FTSC and TSMC, plus the PID baseline ``case1-pid`` when this
+        build has it; ``"case2"``: FTSC without and with the DO.
+
+    Examples
+    --------
+    >>> paper_runs()["case2"]
+    ['case2', 'case2-do']
+    """
     have = scenarios()
     case1 = ["case1", "case1-tsmc"] + (["case1-pid"] if "case1-pid" in have else [])
     return {"case1": case1, "case2": ["case2", "case2-do"]}
@@ -86,6 +111,27 @@ def paper_runs() -> dict[str, list[str]]:
 # --- results ---------------------------------------------------------------------------
 @dataclass
 class Claim:
+    """One of the paper's claims, decided by its rule (:data:`RULES`).
+
+    Attributes
+    ----------
+    number : int
+        1, 2 or 3, as the paper's order (:data:`CLAIMS`).
+    statement : str
+        The claim.
+    rule : str
+        The decision rule, fixed before the runs.
+    supported : bool
+        What the rule decided.
+    summary : str
+        The numbers it was decided on, in one line.
+    rows : list of (str, str, float)
+        ``(metric, channel, t_from)`` of the claim's table in ``report.md``.
+    runs : list of str
+        The runs of that table, in column order.
+    notes : list of str
+        What qualifies the verdict.
+    """
     number: int
     statement: str
     rule: str
@@ -99,11 +145,27 @@ class Claim:
 
     @property
     def verdict(self) -> str:
+        """``"supported"`` or ``"not supported"``."""
         return "supported" if self.supported else "not supported"
 
 
 @dataclass
 class Reproduction:
+    """What :func:`reproduce` did.
+
+    Attributes
+    ----------
+    out : pathlib.Path
+        The folder written to.
+    files : list of pathlib.Path
+        Every file written (``metrics.csv``, ``theory.csv``, the figures, ``report.md``).
+    claims : list of Claim
+        The three claims and their verdicts.
+    seconds : float
+        Wall time (s).
+    runs : dict of str to SimResult
+        Every run, by name (the fine-step re-runs as :func:`fine_name`).
+    """
     out: Path
     files: list[Path]
     claims: list[Claim]
@@ -517,9 +579,36 @@ def reproduce(
     figures: bool = True,
     log: Callable[[str], None] | None = print,
 ) -> Reproduction:
-    """Runs the paper's cases (:func:`paper_runs`), writes the figures, ``metrics.csv``,
-    ``theory.csv`` and ``report.md`` to `out`, and returns what it did. `log` gets
-    one line per file written (``None`` for silence)."""
+    """Runs the paper's cases (:func:`paper_runs`), writes the figures,
+    ``metrics.csv``, ``theory.csv`` and ``report.md`` to `out`, and returns what
+    it did (``ftsc reproduce`` on the command line).
+
+    Parameters
+    ----------
+    out : str or path-like
+        The folder to write to (made if missing).
+    formats : sequence of str or str
+        Figure formats, ``("png",)`` by default; ``"png,pdf,svg"`` also works.
+    dpi : int
+        Resolution of the PNG figures.
+    figures : bool
+        False writes the tables and the report only (much faster).
+    log : callable or None
+        Gets one line per file written (default ``print``; ``None`` for silence).
+
+    Returns
+    -------
+    Reproduction
+        The files, the claims with their verdicts, the runs and the time taken.
+
+    Examples
+    --------
+    >>> import tempfile, ftsc
+    >>> with tempfile.TemporaryDirectory() as tmp:                   # doctest: +SKIP
+    ...     rep = ftsc.report.reproduce(tmp, figures=False, log=None)
+    >>> [c.verdict for c in rep.claims]                              # doctest: +SKIP
+    ['supported', 'supported', 'supported']
+    """
     t0 = time.perf_counter()
     say = log or (lambda _msg: None)
     if isinstance(formats, str):

@@ -22,10 +22,10 @@ __all__ = [
     "CONTROLS",
     "CONTROL_METRICS",
     "DIVERGENCE_LIMIT",
-    "MAX_WAYPOINTS",
     "FREE_LENGTH_LISTS",
     "LABELS",
     "MAX_RECORD_BYTES",
+    "MAX_WAYPOINTS",
     "METRICS",
     "OK",
     "PLANT_OVERRIDES",
@@ -87,7 +87,24 @@ LABELS: dict[str, tuple[str, ...]] = {
 
 
 def metric_channels(metric: str) -> tuple[str, ...]:
-    """The channels a metric is over: :data:`CONTROLS` or :data:`CHANNELS`."""
+    """The channels a metric is over.
+
+    Parameters
+    ----------
+    metric : str
+        A name of :data:`METRICS`.
+
+    Returns
+    -------
+    tuple of str
+        :data:`CONTROLS` for the control metrics (effort, chattering), else
+        :data:`CHANNELS`.
+
+    Examples
+    --------
+    >>> metric_channels("IAE")
+    ('x', 'y', 'z', 'phi', 'theta', 'psi')
+    """
     return CONTROLS if metric in CONTROL_METRICS else CHANNELS
 
 

@@ -97,7 +97,23 @@ _REQUIRED += ("rotor_speed_min", "rotor_speed_max", "tau_m")
 def euler_from_quat(q: Any) -> np.ndarray:
     """ZYX Euler angles ``[φ, θ, ψ]`` of a quaternion ``[i, j, k, w]`` (RotorPy's,
     scalar last; normalised first), with ``ψ`` in ``(−π, π]``: ``R(q) = Rz(ψ) Ry(θ)
-    Rx(φ)``."""
+    Rx(φ)``.
+
+    Parameters
+    ----------
+    q : array_like
+        ``(4,)`` quaternion ``[i, j, k, w]``, any norm but 0.
+
+    Returns
+    -------
+    ndarray
+        ``(3,)`` ``[φ, θ, ψ]`` (rad).
+
+    Examples
+    --------
+    >>> euler_from_quat([0.0, 0.0, 0.0, 1.0])
+    array([0., 0., 0.])
+    """
     x, y, z, w = np.asarray(q, dtype=np.float64) / np.linalg.norm(q)
     phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     theta = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
@@ -106,7 +122,18 @@ def euler_from_quat(q: Any) -> np.ndarray:
 
 
 def quat_from_euler(eta: Any) -> np.ndarray:
-    """The quaternion ``[i, j, k, w]`` (``w ≥ 0``) of ZYX Euler angles ``[φ, θ, ψ]``."""
+    """The quaternion ``[i, j, k, w]`` (``w ≥ 0``) of ZYX Euler angles ``[φ, θ, ψ]``.
+
+    Parameters
+    ----------
+    eta : array_like
+        ``(3,)`` ``[φ, θ, ψ]`` (rad).
+
+    Returns
+    -------
+    ndarray
+        ``(4,)`` unit quaternion, :func:`euler_from_quat`'s inverse.
+    """
     phi, theta, psi = (0.5 * float(a) for a in eta)
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
@@ -125,7 +152,20 @@ def quat_from_euler(eta: Any) -> np.ndarray:
 def euler_rates(eta: Any, omega: Any) -> np.ndarray:
     """``η̇ = W(η) ω``: ZYX Euler-angle rates from body rates (docs/rigid-body.md),
     computed as ftsc's rigid body does: ``ψ̇ = (q sφ + r cφ)/cθ``, ``θ̇ = q cφ − r sφ``,
-    ``φ̇ = p + ψ̇ sθ``."""
+    ``φ̇ = p + ψ̇ sθ``.
+
+    Parameters
+    ----------
+    eta : array_like
+        ``(3,)`` ZYX Euler angles ``[φ, θ, ψ]`` (rad), ``|θ| < π/2``.
+    omega : array_like
+        ``(3,)`` body rates ``[p, q, r]`` (rad/s).
+
+    Returns
+    -------
+    ndarray
+        ``(3,)`` ``[φ̇, θ̇, ψ̇]`` (rad/s).
+    """
     sf, cf = math.sin(eta[0]), math.cos(eta[0])
     st, ct = math.sin(eta[1]), math.cos(eta[1])
     p, q, r = (float(v) for v in omega)
@@ -134,7 +174,20 @@ def euler_rates(eta: Any, omega: Any) -> np.ndarray:
 
 
 def body_rates(eta: Any, eta_dot: Any) -> np.ndarray:
-    """``ω = W(η)⁻¹ η̇``: body rates from ZYX Euler-angle rates."""
+    """``ω = W(η)⁻¹ η̇``: body rates from ZYX Euler-angle rates.
+
+    Parameters
+    ----------
+    eta : array_like
+        ``(3,)`` ZYX Euler angles ``[φ, θ, ψ]`` (rad).
+    eta_dot : array_like
+        ``(3,)`` ``[φ̇, θ̇, ψ̇]`` (rad/s).
+
+    Returns
+    -------
+    ndarray
+        ``(3,)`` ``[p, q, r]`` (rad/s), :func:`euler_rates`' inverse.
+    """
     sf, cf = math.sin(eta[0]), math.cos(eta[0])
     st, ct = math.sin(eta[1]), math.cos(eta[1])
     dphi, dtheta, dpsi = (float(v) for v in eta_dot)
@@ -229,7 +282,17 @@ def rotor_order(quad_params: Mapping[str, Any]) -> tuple[int, int, int, int]:
     """For ftsc's rotors 1..4 (on +x, +y, −x, −y), the index of the same rotor in
     RotorPy's order (``quad_params['rotor_pos']`` and ``'rotor_speeds'``):
     ``rotorpy_speeds[order[j]] = ftsc_speeds[j]``. Raises :class:`ftsc.ConfigError`
-    for a vehicle that is not ftsc's '+' quadrotor."""
+    for a vehicle that is not ftsc's '+' quadrotor.
+
+    Parameters
+    ----------
+    quad_params : mapping
+        A RotorPy vehicle's parameters (``quad_params`` of ``rotorpy.vehicles``).
+
+    Returns
+    -------
+    tuple of 4 int
+    """
     return _layout(quad_params)[0]
 
 
@@ -421,6 +484,16 @@ def plus_layout(quad_params: Mapping[str, Any]) -> dict[str, Any]:
     Raises :class:`ftsc.ConfigError` unless the vehicle has four rotors in the x–y
     plane at one arm length, two spinning each way with equal spins opposite
     each other.
+
+    Parameters
+    ----------
+    quad_params : mapping
+        A RotorPy vehicle's parameters.
+
+    Returns
+    -------
+    dict
+        The new vehicle's parameters (`quad_params` itself is not changed).
     """
     _, r, spin = _rotors(quad_params)
     arms = np.linalg.norm(r, axis=1)
@@ -468,6 +541,28 @@ def scenario(
     set-point at the origin, yaw 0 (:class:`FTSCControl` sets it from the flat
     outputs). No disturbance, wind or sensor tables: those are RotorPy's.
     `overrides` (field path → value) are applied last.
+
+    Parameters
+    ----------
+    quad_params : mapping
+        A RotorPy vehicle's parameters, on ftsc's '+' layout (:func:`plus_layout`).
+    base : str, path, dict or Scenario
+        The scenario whose controller and observers are used.
+    rate : float
+        The control rate (Hz), RotorPy's ``sim_rate``.
+    aero : bool
+        Take RotorPy's aerodynamic drag into the plant (:func:`to_ftsc`).
+    overrides : mapping, optional
+        Field path → value, applied last.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ConfigError
+        For a bad rate, a vehicle that is not ftsc's '+' quadrotor, or bad overrides.
     """
     tables = to_ftsc(quad_params, aero=aero)
     if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not (math.isfinite(rate) and rate > 0):
@@ -497,7 +592,20 @@ def state_to_ftsc(state: Mapping[str, Any], psi_near: float | None = None) -> np
     (``'x'`` world position, ``'v'`` world velocity, ``'q'`` ``[i, j, k, w]``,
     ``'w'`` body rates): ZYX angles of ``q`` and ``η̇ = W(η) ω``. ``ψ`` is taken
     within π of `psi_near` (default: in ``(−π, π]``), so a yaw followed from call
-    to call stays continuous."""
+    to call stays continuous.
+
+    Parameters
+    ----------
+    state : mapping
+        RotorPy's state dict.
+    psi_near : float, optional
+        A yaw (rad) the result's ``ψ`` is taken within π of.
+
+    Returns
+    -------
+    ndarray
+        ``(12,)``.
+    """
     eta = euler_from_quat(state["q"])
     if psi_near is not None:
         eta[2] = _nearest_turn(eta[2], psi_near)
@@ -516,7 +624,21 @@ def state_from_ftsc(
     :func:`state_to_ftsc`): ``'x'``, ``'v'``, ``'q'`` (``[i, j, k, w]``), ``'w'``
     (body rates ``W(η)⁻¹ η̇``), ``'wind'`` (zero) and ``'rotor_speeds'``: ftsc's
     rotor speeds (rotors 1..4) put in `quad_params`' rotor order
-    (:func:`rotor_order`; identity without it), zero if not given."""
+    (:func:`rotor_order`; identity without it), zero if not given.
+
+    Parameters
+    ----------
+    state : array_like
+        ``(12,)`` ftsc state.
+    rotor_speed : array_like, optional
+        ``(4,)`` ftsc rotor speeds (rad/s), rotors 1..4.
+    quad_params : mapping, optional
+        The RotorPy vehicle whose rotor order to use.
+
+    Returns
+    -------
+    dict of str to ndarray
+    """
     s = np.asarray(state, dtype=np.float64).reshape(12)
     speeds = np.zeros(4)
     if rotor_speed is not None:
@@ -548,7 +670,25 @@ def reference(flat_output: Mapping[str, Any], yaw_near: float | None = None) -> 
     ``reference=`` of :meth:`ftsc.Controller.step`) of RotorPy's flat outputs
     ``'x'``, ``'x_dot'``, ``'x_ddot'``, ``'yaw'``, ``'yaw_dot'``, ``'yaw_ddot'`` (a
     missing derivative is 0; jerk and snap are not used). ``ψ`` is taken within π
-    of `yaw_near` when given."""
+    of `yaw_near` when given.
+
+    Parameters
+    ----------
+    flat_output : mapping
+        RotorPy's flat outputs at one instant.
+    yaw_near : float, optional
+        A yaw (rad) the result's ``ψ`` is taken within π of.
+
+    Returns
+    -------
+    ndarray
+        ``(12,)``.
+
+    Raises
+    ------
+    ConfigError
+        For a flat output of the wrong shape, naming it.
+    """
     r = np.empty(12)
     r[0:3] = _flat(flat_output, "x", 3)
     r[3:6] = _flat(flat_output, "x_dot", 3)
@@ -676,7 +816,26 @@ class FTSCControl:
         self._out = None
 
     def update(self, t: float, state: Mapping[str, Any], flat_output: Mapping[str, Any]) -> dict[str, Any]:
-        """The command at `t` for RotorPy's `state` and desired `flat_output`."""
+        """The command at `t` for RotorPy's `state` and desired `flat_output`.
+
+        Parameters
+        ----------
+        t : float
+            Time (s). A time before the previous call's starts the controller over.
+        state : mapping
+            RotorPy's state dict (``'x'``, ``'v'``, ``'q'``, ``'w'``; ``'rotor_speeds'``
+            for lagging rotors).
+        flat_output : mapping
+            RotorPy's desired flat outputs at `t`.
+
+        Returns
+        -------
+        dict
+            RotorPy's control dict (``cmd_motor_speeds``, ``cmd_motor_thrusts``,
+            ``cmd_thrust``, ``cmd_moment``, ``cmd_q``, ``cmd_acc``) and ftsc's
+            signals, as the class describes; rotors in RotorPy's order. A second
+            call at the same `t` returns the same command.
+        """
         t = float(t)
         if self._t is not None and t == self._t and self._out is not None:
             return {k: np.copy(v) for k, v in self._out.items()}
@@ -768,7 +927,20 @@ class FtscWind:
         return self._scenario
 
     def update(self, t: float, position: Any = None) -> np.ndarray:
-        """The wind at `t` (m/s, world frame)."""
+        """The wind at `t` (m/s, world frame).
+
+        Parameters
+        ----------
+        t : float
+            Time (s); an earlier time than the last call's starts the wind over.
+        position : array_like, optional
+            Ignored (ftsc's wind is uniform in space); RotorPy passes the position.
+
+        Returns
+        -------
+        ndarray
+            ``(3,)`` wind velocity.
+        """
         k = max(1, round(float(t) / self._dt))
         if k < self._k:
             self._plant.reset()
@@ -794,6 +966,19 @@ def result(run: Mapping[str, Any], sc: ScenarioLike, quad_params: Mapping[str, A
     for another controller ``φ_d, θ_d`` are those of ``cmd_q`` if it has one.
     `sc` is the scenario the step-response metrics read their set-point from
     (e.g. ``FTSCControl.scenario`` or :func:`scenario` of the vehicle).
+
+    Parameters
+    ----------
+    run : mapping
+        What RotorPy's ``Environment.run()`` returned.
+    sc : str, path, dict or Scenario
+        The scenario of the step-response set-point and of the result.
+    quad_params : mapping, optional
+        The RotorPy vehicle, for its rotor order.
+
+    Returns
+    -------
+    SimResult
     """
     scn = as_scenario(sc)
     t = np.asarray(run["time"], dtype=np.float64)
