@@ -207,9 +207,29 @@ class QuadrotorEnv(gymnasium.Env):
 
     # --- Gymnasium ----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
-        """Starts an episode: with `seed`, episode 0 of that seed (or
-        ``options["episode"]``); without, the next episode of the current seed
-        (a random seed before the first episode)."""
+        """Starts an episode.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Episode 0 of this seed (or ``options["episode"]``); without it, the next
+            episode of the current seed (a random seed before the first episode).
+        options : dict, optional
+            ``{"episode": e}``: start episode `e` of the seed.
+
+        Returns
+        -------
+        observation : ndarray
+            The first observation (docs/gym.md, "Observation").
+        info : dict
+            ``t``, ``episode``, ``seed`` and, with randomisation, ``vary`` (the
+            episode's drawn values by field path).
+
+        Raises
+        ------
+        ConfigError
+            For a bad seed or an unknown option.
+        """
         opts = _check_options(options, _OPTIONS)
         seeds = seeds_for("seed", seed, 1)
         super().reset(seed=seed)
@@ -222,6 +242,32 @@ class QuadrotorEnv(gymnasium.Env):
         return self.lanes.observation()[0], self._reset_info()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Holds `action` for one control period and integrates the vehicle over it.
+
+        Parameters
+        ----------
+        action : array_like
+            In ``[−1, 1]^k``, as the action mode says (:data:`ftsc.gym.ACTIONS`).
+
+        Returns
+        -------
+        observation : ndarray
+        reward : float
+        terminated : bool
+            The vehicle crashed (below the ground), left the box or tilted past the
+            attitude limit, or its state diverged.
+        truncated : bool
+            The time limit was reached.
+        info : dict
+            ``t``, ``episode``, ``crashed``, ``out_of_box``, ``diverged``.
+
+        Raises
+        ------
+        ResetNeeded
+            Before the first :meth:`reset`, or after the episode ended.
+        ConfigError
+            For an action of the wrong shape or not finite.
+        """
         if self._ended:
             raise ResetNeeded(
                 "QuadrotorEnv.step: the episode has not started or has ended (terminated or truncated); call reset()"
@@ -275,7 +321,19 @@ class QuadrotorEnv(gymnasium.Env):
         return self.lanes.scenario_of(0)
 
     def episode_scenario(self, seed: int, episode: int = 0) -> Scenario:
-        """The scenario of episode `episode` of `seed`, drawn without running it."""
+        """The scenario of episode `episode` of `seed`, drawn without running it.
+
+        Parameters
+        ----------
+        seed : int
+        episode : int
+
+        Returns
+        -------
+        Scenario
+            ``ftsc.simulate`` of it (with the residual mode's zero action) is that
+            episode bit for bit.
+        """
         return Scenario(json.loads(self.lanes.sample(seed, episode)[1]))
 
     def __repr__(self) -> str:
@@ -342,10 +400,31 @@ class QuadrotorVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Resets every sub-environment (or those of ``options["reset_mask"]``).
 
-        `seed`: an int ``s`` gives sub-environment ``i`` the seed ``s + i``; a list
-        one each (None entries: no new seed); None: no new seeds. A sub-environment
-        given a seed starts its episode 0 (or ``options["episode"]``); one given
-        none its next episode (a random seed before the first one)."""
+        Parameters
+        ----------
+        seed : int or sequence of int or None, optional
+            An int ``s`` gives sub-environment ``i`` the seed ``s + i``; a list one
+            each (None entries: no new seed); None: no new seeds. A sub-environment
+            given a seed starts its episode 0 (or ``options["episode"]``); one given
+            none its next episode (a random seed before the first one).
+        options : dict, optional
+            ``"reset_mask"``: a bool array of shape ``(num_envs,)``, the
+            sub-environments to reset; ``"episode"``: the episode(s) to start.
+
+        Returns
+        -------
+        observations : ndarray
+            ``(num_envs, obs_size)``.
+        infos : dict
+            Gymnasium's vector form (an array per key and its ``_key`` mask): ``t``,
+            ``episode``, ``seed`` and, with randomisation, ``vary``.
+
+        Raises
+        ------
+        ConfigError
+            For bad seeds, an unknown option or a mask that is not a bool array of
+            the right shape or resets nothing.
+        """
         opts = _check_options(options, (*_OPTIONS, "reset_mask"))
         n = self.num_envs
         mask = np.ones(n, dtype=bool)
@@ -381,6 +460,32 @@ class QuadrotorVectorEnv(VectorEnv):
         return obs, info
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Steps every sub-environment by one control period, with Gymnasium's
+        autoreset (``autoreset_mode``: next step, same step or disabled).
+
+        Parameters
+        ----------
+        actions : array_like
+            ``(num_envs, k)`` in ``[−1, 1]``, as the action mode says.
+
+        Returns
+        -------
+        observations : ndarray
+        rewards, terminated, truncated : ndarray
+            One per sub-environment (terminated: crashed, out of the box, tilted past
+            the limit or diverged; truncated: the time limit).
+        infos : dict
+            Gymnasium's vector form: ``t``, ``episode``, ``crashed``, ``out_of_box``,
+            ``diverged`` (and ``final_obs``/``final_info`` in the same-step mode).
+
+        Raises
+        ------
+        ResetNeeded
+            When a sub-environment has not been reset, or (autoreset disabled) has
+            ended and not been reset.
+        ConfigError
+            For actions of the wrong shape or not finite.
+        """
         lanes = self.lanes
         if not lanes.started.all():
             raise ResetNeeded(
@@ -505,11 +610,31 @@ class QuadrotorVectorEnv(VectorEnv):
         return self.lanes.episode.copy()
 
     def scenario_of(self, i: int) -> Scenario:
-        """Sub-environment `i`'s scenario of its current episode, its seed included."""
+        """Sub-environment `i`'s scenario of its current episode, its seed included.
+
+        Parameters
+        ----------
+        i : int
+            The sub-environment.
+
+        Returns
+        -------
+        Scenario
+        """
         return self.lanes.scenario_of(int(i))
 
     def episode_scenario(self, seed: int, episode: int = 0) -> Scenario:
-        """The scenario of episode `episode` of `seed`, drawn without running it."""
+        """The scenario of episode `episode` of `seed`, drawn without running it.
+
+        Parameters
+        ----------
+        seed : int
+        episode : int
+
+        Returns
+        -------
+        Scenario
+        """
         return Scenario(json.loads(self.lanes.sample(seed, episode)[1]))
 
     def __repr__(self) -> str:
