@@ -356,6 +356,11 @@ def test_montecarlo_figure_and_its_plot_method_take_ax_and_fig(batch):
         batch.plot(fig=3)
 
 
+def test_an_empty_batch_draws_without_a_nan_failure_rate():
+    fig = plot.montecarlo(ftsc.monte_carlo(SHORT, 0, progress=False))
+    assert fig.get_suptitle() == "short: 0 runs, seed 0"
+
+
 def test_ax_of_another_figure_than_fig_is_refused(short_run):
     _, axes = plt.subplots(3, 1)
     with pytest.raises(ConfigError, match="not in that figure"):

@@ -1270,7 +1270,10 @@ def montecarlo(
                 ax.set_ylabel(column_label(m, tex_units=True))
                 ax.legend(loc="best")
         canvas.title(
-            title or f"{result.scenario.name}: {len(result)} runs, seed {result.seed}, {result.failure_rate:.1%} failed"
+            # no failure rate of an empty batch (it would read "nan% failed")
+            title
+            or f"{result.scenario.name}: {len(result)} runs, seed {result.seed}"
+            + (f", {result.failure_rate:.1%} failed" if len(result) else "")
         )
     return canvas.fig
 
