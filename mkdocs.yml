@@ -8,6 +8,10 @@ docs_dir: docs
 # the griffe extension the API reference uses is not a page
 exclude_docs: |
   /_griffe/
+# tables that scripts write next to their figures (ftsc reproduce, examples/*.py):
+# built and linkable, but they need no place in the nav
+not_in_nav: |
+  /figures/
 strict: true
 
 theme:

@@ -20,6 +20,8 @@ DOCS = ROOT / "docs"
 CONFIG = ROOT / "mkdocs.yml"
 # the folder of the API reference's griffe extension: not a page (exclude_docs)
 NOT_PAGES = ("_griffe",)
+# tables that scripts write next to their figures: pages, but not_in_nav
+GENERATED = "figures/"
 DIRECTIVE = re.compile(r"^:::\s+([\w.]+)\s*$", re.MULTILINE)
 
 
@@ -54,9 +56,11 @@ def _doc_pages() -> set[str]:
 
 
 def test_every_page_is_in_the_nav():
-    nav = set(_nav_pages(_config()["nav"]))
-    missing = sorted(_doc_pages() - nav)
+    config = _config()
+    nav = set(_nav_pages(config["nav"]))
+    missing = sorted(p for p in _doc_pages() - nav if not p.startswith(GENERATED))
     assert not missing, f"docs pages not in mkdocs.yml's nav: {missing}"
+    assert f"/{GENERATED}" in config["not_in_nav"].split()
 
 
 def test_every_nav_entry_exists():
