@@ -105,6 +105,24 @@ def test_widgets_are_found_as_ipywidgets_is():
     assert montecarlo._widgets() == (importlib.util.find_spec("ipywidgets") is not None)
 
 
+def test_in_a_real_kernel_the_bar_shows_and_results_display_as_html():
+    """End to end, in a Jupyter kernel (without ipywidgets here: the text bar)."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    pytest.importorskip("ipykernel")
+    code = f"import ftsc\nftsc.monte_carlo({SHORT!r}, 8, vary={MASS!r})"
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(code)])
+    nbclient.NotebookClient(nb, timeout=120, kernel_name="python3").execute()
+    outputs = nb.cells[0].outputs
+    streams = "".join(o.text for o in outputs if o.output_type == "stream")
+    assert "IProgress" not in streams and "Warning" not in streams
+    if importlib.util.find_spec("ipywidgets") is None:
+        assert "monte carlo: 100%" in streams and "8/8" in streams
+    (result,) = [o for o in outputs if o.output_type == "execute_result"]
+    assert result.data["text/html"].startswith('<div class="ftsc-repr">')
+    assert result.data["text/plain"].startswith("<MonteCarloResult 'short': 8/8 runs")
+
+
 # --- displays ------------------------------------------------------------------------------------
 NASTY = "<script>alert('x')</script> & co"
 
