@@ -7,6 +7,12 @@ it; close it with ``plt.close(fig)`` when writing many). Legends name the runs �
 by controller (``FTSC``, ``TSMC``, ``PID``, ``+ DO`` with an observer) when that
 tells them apart, else by run name; pass ``labels=`` to choose.
 
+Every figure also draws where you say: ``fig=`` an empty Figure or SubFigure
+(``fig.subfigures()``) to make its panels in, or ``ax=`` the axes to draw into
+(three for the stacked figures, a 2 × 2 grid for the overview, …; the title and
+the legend then go into the first). It returns the figure it drew on. A wrong
+number or kind of axes is a :class:`ftsc.ConfigError` saying what is needed.
+
 =========================  =====================  =========================
 function                   paper figure           panels
 =========================  =====================  =========================
@@ -23,6 +29,7 @@ function                   paper figure           panels
 :func:`montecarlo`         —                      batch robustness: histograms, scatter
 =========================  =====================  =========================
 
+:func:`animate` writes a GIF (or an MP4 with ffmpeg) of the vehicle flying its path.
 :func:`save` writes a figure as PNG (150 dpi by default) and/or vector PDF/SVG.
 matplotlib is imported on first use, so ``import ftsc`` stays light. Labels and
 units come from :mod:`ftsc.labels`; §13 is docs/semantics.md's.
