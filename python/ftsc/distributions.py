@@ -63,7 +63,18 @@ class Distribution:
     params: tuple[tuple[str, Any], ...]
 
     def spec(self) -> dict[str, Any]:
-        """The core's JSON form, ``{"dist": "uniform", "low": 1.0, "high": 2.0}``."""
+        """The core's JSON form of the distribution.
+
+        Returns
+        -------
+        dict
+            ``{"dist": "uniform", "low": 1.0, "high": 2.0}`` (unset bounds left out).
+
+        Examples
+        --------
+        >>> uniform(1, 2).spec()
+        {'dist': 'uniform', 'low': 1.0, 'high': 2.0}
+        """
         d: dict[str, Any] = {"dist": self.dist}
         d.update({k: list(v) if isinstance(v, tuple) else v for k, v in self.params if v is not None})
         return d
@@ -81,18 +92,33 @@ class Distribution:
 
 
 def uniform(low: float, high: float) -> Distribution:
-    """Uniform on ``[low, high)``.
+    """Uniform on ``[low, high)``: ``low + (high − low) u`` (docs/semantics.md §22).
 
     Parameters
     ----------
     low, high : float
         The bounds; the core requires finite ``low < high``.
+
+    Returns
+    -------
+    Distribution
+
+    Raises
+    ------
+    ConfigError
+        When a bound is not a real number.
+
+    Examples
+    --------
+    >>> str(uniform(1, 2))
+    'uniform(1, 2)'
     """
     return Distribution("uniform", (("low", _real("uniform", "low", low)), ("high", _real("uniform", "high", high))))
 
 
 def normal(mean: float, sd: float, low: float | None = None, high: float | None = None) -> Distribution:
-    """Normal, optionally truncated to ``[low, high]`` (by rejection).
+    """Normal, optionally truncated to ``[low, high]`` (by rejection: redrawn until
+    inside, at most 10 000 tries, then the run is ``invalid``).
 
     Parameters
     ----------
@@ -100,6 +126,20 @@ def normal(mean: float, sd: float, low: float | None = None, high: float | None 
         Mean and standard deviation (``sd > 0``).
     low, high : float, optional
         Truncation bounds; either may be omitted.
+
+    Returns
+    -------
+    Distribution
+
+    Raises
+    ------
+    ConfigError
+        When a parameter is not a real number.
+
+    Examples
+    --------
+    >>> str(normal(2, 0.5, low=0))
+    'normal(2, 0.5, low=0)'
     """
 
     def opt(name: str, x: float | None) -> float | None:
@@ -117,12 +157,28 @@ def normal(mean: float, sd: float, low: float | None = None, high: float | None 
 
 
 def relative(fraction: float) -> Distribution:
-    """Uniform within ``±fraction`` of the field's nominal value.
+    """Uniform within ``±fraction`` of the field's nominal value:
+    ``nominal · (1 + fraction (2u − 1))``. For a ``plant.*`` field that the
+    scenario does not override, the nominal value is ``[vehicle]``'s.
 
     Parameters
     ----------
     fraction : float
         The half-width, relative to the nominal value (``0 <= fraction < 1``).
+
+    Returns
+    -------
+    Distribution
+
+    Raises
+    ------
+    ConfigError
+        When `fraction` is not a real number.
+
+    Examples
+    --------
+    >>> relative(0.2).spec()
+    {'dist': 'relative', 'fraction': 0.2}
     """
     return Distribution("relative", (("fraction", _real("relative", "fraction", fraction)),))
 
@@ -133,7 +189,22 @@ def choice(values: Sequence[float]) -> Distribution:
     Parameters
     ----------
     values : sequence of float
-        At least one value.
+        At least one value, in an order (a list, tuple or numpy array: a set's
+        order would change with the hash seed, and so would the draws).
+
+    Returns
+    -------
+    Distribution
+
+    Raises
+    ------
+    ConfigError
+        For a set, a string, a mapping, or a value that is not a real number.
+
+    Examples
+    --------
+    >>> str(choice([7, 9]))
+    'choice([7, 9])'
     """
     ordered = isinstance(values, Sequence) or (type(values).__module__ == "numpy" and hasattr(values, "tolist"))
     if isinstance(values, (str, bytes, bytearray, Mapping)) or not ordered:
@@ -162,11 +233,22 @@ def parse(field: str, spec: Any) -> Distribution:
         ``"relative(0.2)"`` (or ``"relative(±0.2)"``), ``"choice([5, 7, 9])"``, or a
         table ``{"dist": "uniform", "low": 1, "high": 2}``.
 
+    Returns
+    -------
+    Distribution
+
     Raises
     ------
     ConfigError
         For an unknown distribution or a form that does not parse. Parameter values
         are not checked here (see :func:`vary_spec`).
+
+    Examples
+    --------
+    >>> parse("plant.m", "relative(±0.2)") == relative(0.2)
+    True
+    >>> parse("plant.m", {"dist": "uniform", "low": 1, "high": 2})
+    Distribution(dist='uniform', params=(('low', 1.0), ('high', 2.0)))
     """
     if isinstance(spec, Distribution):
         return spec
