@@ -99,7 +99,10 @@ def test_threads_and_executors_do_not_change_the_bits(res):
     one = evaluate(BASE, PARAMS, vary=VARY, n=5, seed=11, threads=1, chunk_size=2, progress=False)
     with cf.ThreadPoolExecutor(2) as ex:
         pooled = evaluate(BASE, PARAMS, vary=VARY, n=5, seed=11, executor=ex, progress=False)
-    for other in (one, pooled):
+    # a process pool ships run_set_chunk by name and the chunks as plain data (as Dask does)
+    with cf.ProcessPoolExecutor(1) as ex:
+        shipped = evaluate(BASE, PARAMS, vary=VARY, n=5, seed=11, executor=ex, chunk_size=3, progress=False)
+    for other in (one, pooled, shipped):
         for c in ("IAE.x", "effort.Uz", "plant.m"):
             assert np.array_equal(other.table[c], res.table[c])
 

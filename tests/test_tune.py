@@ -170,7 +170,10 @@ def test_plot(study):
 
 
 # --- constraints and failures -------------------------------------------------------------------
-def test_constraints_fail_trials_with_the_reason():
+def test_constraints_make_trials_infeasible_with_the_reason():
+    import sys
+
+    penalty = sys.modules["ftsc.tune"].PENALTY
     limit = 0.12
     res = _study(trials=8, constraints=[f"max(overshoot.x) <= {limit}"])
     trials = res.trials
@@ -181,17 +184,26 @@ def test_constraints_fail_trials_with_the_reason():
         runs = evaluate(BASE, [params], vary=VARY, n=4, seed=3, progress=False)
         worst = float(np.max(runs.table["overshoot.x"]))
         assert trials[k, column] == worst
+        assert trials[k, "value"] == runs.score(OBJECTIVE)[0]
         feasible = worst <= limit
-        assert (trials[k, "state"] == "COMPLETE") == feasible
-        if not feasible:
-            assert "does not hold" in trials[k, "reason"] and math.isnan(trials[k, "value"])
-    assert res.best_value == min(v for v, s in zip(trials["value"], trials["state"]) if s == "COMPLETE")
+        assert trials[k, "feasible"] == feasible and trials[k, "state"] == "COMPLETE"
+        told = res.study.trials[k].value
+        if feasible:
+            assert told == trials[k, "value"] and trials[k, "reason"] == ""
+        else:
+            # above every feasible value, ranked by the violation: the sampler learns to avoid it
+            assert "does not hold" in trials[k, "reason"]
+            assert told == penalty * (1 + (worst - limit))
+    assert not all(trials["feasible"]) and any(trials["feasible"])
+    assert res.best_value == min(v for v, f in zip(trials["value"], trials["feasible"]) if f)
 
 
 def test_no_feasible_trial():
     res = _study(trials=4, batch=4, constraints=["max(IAE.x) < 0"])
     assert res.best_params is None and res.best_scenario is None and math.isnan(res.best_value)
-    assert set(res.trials["state"]) == {"FAIL"}
+    assert not any(res.trials["feasible"]) and not res.baseline_feasible
+    # the baseline's objective is known even so
+    assert res.baseline_value == evaluate(BASE, [{}], vary=VARY, n=4, seed=3, progress=False).score(OBJECTIVE)[0]
 
 
 def test_failed_runs_count_against_the_failure_rate():
@@ -210,10 +222,10 @@ def test_failed_runs_count_against_the_failure_rate():
     trials = res.trials
     bad = np.asarray(trials["controller.position.tau"]) <= 0
     assert bad.any() and (~bad).any()
-    assert set(np.asarray(trials["state"])[bad]) == {"FAIL"}
+    assert not np.asarray(trials["feasible"])[bad].any() and np.asarray(trials["feasible"])[~bad].all()
     assert all("failure rate 1 > 0" in r for r in np.asarray(trials["reason"])[bad])
     assert list(np.asarray(trials["failure_rate"])[bad]) == [1.0] * int(bad.sum())
-    assert set(np.asarray(trials["state"])[~bad]) == {"COMPLETE"}
+    assert all(np.isnan(np.asarray(trials["value"])[bad]))
 
 
 def test_a_callable_objective():
@@ -263,13 +275,13 @@ def test_ctrl_c_keeps_finished_trials_and_resumes(tmp_path, monkeypatch):
     res = _study(trials=16, storage=url)
     assert res.interrupted and len(calls) == 3
     states = list(res.trials["state"])
-    assert states[:8] == ["COMPLETE"] * 8 and states[8:] == ["FAIL"] * 8
+    assert states[:8] == ["COMPLETE"] * 8 and states[8:] == ["FAIL"] * 8 and all(res.trials["feasible"][:8])
     assert list(res.trials["reason"][8:]) == ["interrupted"] * 8
     monkeypatch.setattr(module, "evaluate", real_evaluate)
     again = _study(trials=16, storage=url)
     # the interrupted trials do not count: 8 more are run
     assert not again.interrupted and again.runs == 8 * 4
-    assert sum(s == "COMPLETE" for s in again.trials["state"]) == 16
+    assert sum(again.trials["feasible"]) == 16
 
 
 def test_params_are_plain_python(study):
@@ -311,7 +323,7 @@ def test_cli_tune_end_to_end(tmp_path, capsys, monkeypatch):
     assert "study 'ftsc-case2-do' in sqlite:///ftsc-tune.db: 4 trials" in text and (tmp_path / "ftsc-tune.db").exists()
     best = ftsc.Scenario.from_toml(out)
     assert best.montecarlo["n"] == 3 and best["controller.position.p"] % 2 == 1
-    assert csv.read_text().startswith("trial,state,value,controller.position.alpha") and png.stat().st_size > 0
+    assert csv.read_text().startswith("trial,state,feasible,value,controller.position.alpha") and png.stat().st_size > 0
     # the same command with more trials resumes the study
     assert _cli(tmp_path, "--trials", "8") == 0
     text = capsys.readouterr().out

@@ -4,9 +4,12 @@ for every trial), constraints, resumable studies.
 
 Each round asks the sampler for B trials (Optuna's ask/tell), runs the B × n
 runs in one :func:`ftsc.evaluate` call, so both cores stay busy, and tells the
-sampler the B values. A trial whose runs fail more often than allowed, or that
-breaks a constraint, is told as failed (``TrialState.FAIL``, the reason in its
-``ftsc.reason`` user attribute): it never becomes the best. With an Optuna
+sampler the B values. A trial whose runs fail more often than allowed, that
+breaks a constraint or whose objective is not finite is *infeasible*: it never
+becomes the best, and it is told to the sampler as :data:`PENALTY` × (1 +
+its violation), above every feasible value, so that the sampler (CMA-ES and TPE
+rank the values) learns to leave the infeasible region — a failed trial would
+teach it nothing. Its reason is its ``ftsc.reason`` user attribute. With an Optuna
 storage URL (``sqlite:///tune.db``) every trial is written as it is told, so an
 interrupted study resumes where it stopped, and Ctrl-C keeps the finished trials.
 
@@ -43,8 +46,12 @@ __all__ = ["SAMPLERS", "Param", "TuneResult", "categorical", "integer", "odd_pai
 SAMPLERS = ("cmaes", "tpe", "random")
 #: The largest p of :func:`odd_pair`.
 MAX_ODD = 99
-#: User attribute of a trial that failed: why.
+#: User attribute of an infeasible or interrupted trial: why.
 REASON = "ftsc.reason"
+#: What an infeasible trial is told, times (1 + its violation): above any objective a study should have.
+PENALTY = 1e9
+# the largest violation told (so that the value stays finite)
+_MAX_VIOLATION = 1e6
 _INTERRUPTED = "interrupted"
 
 
@@ -341,8 +348,10 @@ class TuneResult:
         return out
 
     def _complete(self) -> list[Any]:
+        """The feasible trials."""
         optuna = _optuna()
-        return [t for t in self.study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+        complete = optuna.trial.TrialState.COMPLETE
+        return [t for t in self.study.trials if t.state == complete and t.user_attrs.get("ftsc.feasible", True)]
 
     @property
     def best_trial(self) -> Any:
@@ -362,10 +371,15 @@ class TuneResult:
 
     @property
     def baseline_value(self) -> float:
-        for t in self._complete():
+        for t in self.study.trials:
             if t.user_attrs.get("ftsc.baseline"):
-                return float(t.value)
+                return float(t.user_attrs.get("ftsc.objective", float("nan")))
         return float("nan")
+
+    @property
+    def baseline_feasible(self) -> bool:
+        """Whether the baseline trial (the scenario's own values) is feasible."""
+        return any(t.user_attrs.get("ftsc.baseline") for t in self._complete())
 
     @property
     def best_scenario(self) -> Scenario | None:
@@ -382,24 +396,29 @@ class TuneResult:
 
     @property
     def trials(self) -> Table:
-        """One row per trial (index ``trial``): ``state``, ``value``, the fields set
-        (both of an odd pair), ``failure_rate``, one column per constraint (its
-        left side) and ``reason`` (why a trial failed; empty otherwise)."""
+        """One row per trial (index ``trial``): ``state`` (Optuna's), ``feasible``,
+        ``value`` (the objective, also of an infeasible trial; NaN if not
+        computed), the fields set (both of an odd pair), ``failure_rate``, one
+        column per constraint (its left side) and ``reason`` (why a trial is
+        infeasible or was interrupted; empty otherwise)."""
         rows = self.study.trials
         fields: list[str] = []
         for key, p in self.space.items():
             fields += list(_pair_paths(key)) if p.kind == "odd_pair" else [key]
         constraints = list(self.meta.get("constraints", []))
-        cols: dict[str, list[Any]] = {"state": [], "value": [], **{f: [] for f in fields}, "failure_rate": []}
+        cols: dict[str, list[Any]] = {"state": [], "feasible": [], "value": []}
+        cols.update({f: [] for f in fields})
+        cols["failure_rate"] = []
         cols.update({c: [] for c in constraints})
         cols["reason"] = []
         for t in rows:
+            attrs = t.user_attrs
             cols["state"].append(t.state.name)
-            cols["value"].append(float(t.value) if t.value is not None else float("nan"))
+            cols["feasible"].append(t.state.name == "COMPLETE" and bool(attrs.get("ftsc.feasible", True)))
+            cols["value"].append(float(attrs.get("ftsc.objective", float("nan"))))
             params = self._params(t)
             for f in fields:
                 cols[f].append(params.get(f, float("nan")))
-            attrs = t.user_attrs
             cols["failure_rate"].append(float(attrs.get("ftsc.failure_rate", float("nan"))))
             for c in constraints:
                 cols[c].append(float(attrs.get("ftsc.constraints", {}).get(c, float("nan"))))
@@ -459,7 +478,7 @@ class TuneResult:
             fields += [(key, key if p.kind != "odd_pair" else f"{key} (r/p)")]
         table = self.trials
         value = np.asarray(table["value"], dtype=float)
-        ok = np.asarray(table["state"]) == "COMPLETE"
+        ok = np.asarray(table["feasible"], dtype=bool)
         number = np.array(table.index, dtype=float)
         panels = 1 if ax is not None else 1 + len(fields)
         ncols = min(3, panels)
@@ -479,7 +498,7 @@ class TuneResult:
                     marker="x",
                     s=14,
                     color="0.4",
-                    label=f"failed ({int((~ok).sum())})",
+                    label=f"infeasible ({int((~ok).sum())})",
                 )
             if np.any(ok):
                 best = np.minimum.accumulate(np.where(ok, value, np.inf))
@@ -814,17 +833,18 @@ def _run(
                     trial.set_user_attr(REASON, _INTERRUPTED)
                     study.tell(trial, state=fail)
                     continue
-                value, reason = _judge(res.set(k), expr, objective, checks, max_failure_rate, trial)
+                value, violation, reason = _judge(res.set(k), expr, objective, checks, max_failure_rate, trial)
+                trial.set_user_attr("ftsc.feasible", not reason)
                 if reason:
                     trial.set_user_attr(REASON, reason)
-                    study.tell(trial, state=fail)
+                    study.tell(trial, PENALTY * (1 + min(violation, _MAX_VIOLATION)))
                 else:
                     study.tell(trial, value)
                 done += 1
                 if bar is not None:
                     bar.update(1)
             pending = []
-            if bar is not None and any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
+            if bar is not None and study.best_value < PENALTY:
                 bar.set_postfix(best=f"{study.best_value:.4g}")
             if res.partial:
                 interrupted = True
@@ -848,31 +868,35 @@ def _judge(
     checks: list[Expression],
     max_failure_rate: float,
     trial: Any,
-) -> tuple[float, str]:
-    """A trial's objective and, if it is not feasible, why (else an empty reason);
-    its failure rate and constraint values go to its user attributes."""
+) -> tuple[float, float, str]:
+    """A trial's objective, how far it is from feasible (the excess failure rate
+    plus each constraint's violation; 0 if feasible) and, if it is not, why (else
+    an empty reason). The objective, the failure rate and the constraints' left
+    sides go to the trial's user attributes."""
     rate = runs.failure_rate
     trial.set_user_attr("ftsc.failure_rate", rate)
-    sides = {}
-    for c in checks:
-        left, _ = c.sides(runs)
-        sides[c.text] = left if math.isfinite(left) else None
-    if checks:
-        trial.set_user_attr("ftsc.constraints", {k: (v if v is not None else float("nan")) for k, v in sides.items()})
+    try:
+        value = float(expr.value(runs) if expr is not None else objective(runs))
+        why = "" if math.isfinite(value) else f"objective is {value}"
+    except Exception as e:  # the user's function: its error makes the trial infeasible, with the reason
+        if expr is not None:
+            raise
+        value, why = math.nan, f"objective raised {type(e).__name__}: {e}"
+    trial.set_user_attr("ftsc.objective", value)
+    reasons = [why] if why else []
+    violation = _MAX_VIOLATION if why else 0.0
     if rate > max_failure_rate:
         bad = ~runs.ok
         first = str(runs.table["message"][bad][0]) if np.any(bad) else ""
-        return math.nan, f"failure rate {rate:.3g} > {max_failure_rate:g} (e.g. {first[:200]})"
+        reasons.append(f"failure rate {rate:.3g} > {max_failure_rate:g} (e.g. {first[:200]})")
+        violation += rate - max_failure_rate
+    sides = {}
     for c in checks:
+        left, right = c.sides(runs)
+        sides[c.text] = left
         if not c.holds(runs):
-            a, b = c.sides(runs)
-            return math.nan, f"constraint {c.text} does not hold ({a:.4g} vs {b:.4g})"
-    try:
-        value = float(expr.value(runs) if expr is not None else objective(runs))
-    except Exception as e:  # the user's function: its error fails the trial, with the reason
-        if expr is not None:
-            raise
-        return math.nan, f"objective raised {type(e).__name__}: {e}"
-    if not math.isfinite(value):
-        return math.nan, f"objective is {value}"
-    return value, ""
+            reasons.append(f"constraint {c.text} does not hold ({left:.4g} vs {right:.4g})")
+            violation += c.violation(runs)
+    if checks:
+        trial.set_user_attr("ftsc.constraints", sides)
+    return value, violation, "; ".join(reasons)
