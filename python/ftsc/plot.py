@@ -1316,8 +1316,11 @@ def _ffmpeg() -> str | None:
 
 
 class _GifSink:
-    """Frames into a GIF with Pillow (it comes with matplotlib), each reduced to
-    an adaptive palette as it comes, so the frames held are one byte a pixel."""
+    """Frames into a GIF with Pillow (it comes with matplotlib), on one palette:
+    the first frame's adaptive palette (it holds the background, the legend's
+    colours and every moving line), to which each frame is mapped as it comes —
+    a few milliseconds, where an adaptive palette per frame takes a hundred —
+    so the frames held are one byte a pixel."""
 
     def __init__(self, target: Path, fps: float):
         self.target, self.fps = target, fps
@@ -1326,9 +1329,11 @@ class _GifSink:
     def add(self, rgba: np.ndarray) -> None:
         from PIL import Image
 
-        self.frames.append(
-            Image.fromarray(np.ascontiguousarray(rgba[..., :3])).convert("P", palette=Image.Palette.ADAPTIVE)
-        )
+        rgb = Image.fromarray(np.ascontiguousarray(rgba[..., :3]))
+        if self.frames:
+            self.frames.append(rgb.quantize(palette=self.frames[0], dither=Image.Dither.NONE))
+        else:
+            self.frames.append(rgb.convert("P", palette=Image.Palette.ADAPTIVE))
 
     def close(self) -> None:
         first, *rest = self.frames
