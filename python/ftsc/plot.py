@@ -1467,7 +1467,7 @@ def animate(
     position — the arm of rotors 1 and 3 (body x; rotor 1, the nose, marked), the
     arm of rotors 2 and 4 (body y), the thrust axis — with the trail flown so far,
     the reference path (dashed) and the time. The figure is drawn once and only
-    the moving lines each frame, so a frame costs a few milliseconds.
+    the moving lines each frame (tens of milliseconds a frame).
 
     Parameters
     ----------
