@@ -84,6 +84,7 @@ nav:
       - Wind and turbulence: wind.md
       - Rigid body: rigid-body.md
       - Monte Carlo: montecarlo.md
+      - Tuning: tuning.md
       - Beyond the paper: extensions.md
   - The paper:
       - Reproduction: reproduce.md

@@ -454,7 +454,7 @@ class TuneResult:
         )
 
     def plot(self, *, fig: Any = None, ax: Any = None, title: str | None = None) -> Any:
-        """The objective by trial (feasible trials as dots, failed ones as crosses at
+        """The objective by trial (feasible trials as dots, infeasible ones as crosses at
         the bottom, the best so far as a line, the baseline dashed) and, in a new
         figure or `fig`, each parameter against the objective.
 
@@ -559,7 +559,7 @@ def _sampler(name: Any, seed: int, batch: int) -> Any:
         raise ConfigError(f"sampler = {quote(name)}: use one of {', '.join(SAMPLERS)} or an optuna sampler")
     if name == "cmaes":
         try:  # Optuna imports it (and scipy) at the first CMA-ES trial: here, once, with a clear message
-            import cmaes  # noqa: F401
+            import cmaes  # type: ignore[import-untyped]  # noqa: F401
         except ImportError as e:
             raise ImportError("the CMA-ES sampler needs cmaes: pip install 'ftsc[tune]'") from e
         # one generation per batch, from the middle of the space (Optuna deprecates x0:
@@ -661,11 +661,13 @@ def tune(
     seed : int
         The samples' seed; the sampler's is derived from it and the trials so far.
     sampler : str or optuna sampler
-        ``"cmaes"`` (started at the scenario's own values when they are in the
-        space; choices are sampled at random), ``"tpe"`` or ``"random"``.
+        ``"cmaes"`` (population `batch`, from the middle of the space; choices
+        are sampled at random), ``"tpe"`` or ``"random"``.
     constraints : sequence of str
         Comparisons that a feasible trial meets, such as
-        ``"p95(settling_time.z) <= 4"`` or ``"max(overshoot.x) < 0.1"``.
+        ``"p95(settling_time.z) <= 4"`` or ``"max(overshoot.x) < 0.1"``. An
+        infeasible trial never becomes the best; it is told to the sampler as
+        :data:`PENALTY` × (1 + its violation).
     max_failure_rate : float
         The largest fraction of a trial's runs that may fail (not ``ok``: invalid,
         diverged, unsound); the objective uses the finished runs.
