@@ -149,9 +149,14 @@ class Command:
         return self._get("error")
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """Every field as ``(n, …)`` arrays (``thrust`` ``(n,)``), whatever the form
-        the state came in: the command's own arrays, not to be changed (what
-        :meth:`ftsc.Plant.step` holds)."""
+        """Every field as ``(n, …)`` arrays, whatever the form the state came in.
+
+        Returns
+        -------
+        dict of str to ndarray
+            The command's own arrays (``thrust`` ``(n,)``), not to be changed: what
+            :meth:`ftsc.Plant.step` holds.
+        """
         return dict(self._raw)
 
     def __repr__(self) -> str:

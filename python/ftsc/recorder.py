@@ -286,7 +286,13 @@ class Recorder:
         return SimResult.from_arrays(self._scenario_of(vehicle), signals, success=success, message=message)
 
     def results(self) -> list[SimResult]:
-        """:meth:`result` of every vehicle."""
+        """:meth:`result` of every vehicle.
+
+        Returns
+        -------
+        list of SimResult
+            One per vehicle, in order.
+        """
         return [self.result(i) for i in range(self._n)]
 
     def __repr__(self) -> str:

@@ -109,5 +109,17 @@ def metric_channels(metric: str) -> tuple[str, ...]:
 
 
 def metric_columns() -> tuple[str, ...]:
-    """Flat metric columns of a batch table: ``IAE.x`` … ``chattering.tau_z``."""
+    """Flat metric columns of a batch table.
+
+    Returns
+    -------
+    tuple of str
+        ``IAE.x`` … ``chattering.tau_z``: every metric of :data:`METRICS` on each
+        of its channels, in the core's order.
+
+    Examples
+    --------
+    >>> metric_columns()[:2], len(metric_columns())
+    (('IAE.x', 'IAE.y'), 48)
+    """
     return tuple(f"{m}.{c}" for m in METRICS for c in metric_channels(m))

@@ -162,12 +162,28 @@ class Table:
         return {self._index_name: key}
 
     def rows(self) -> list[dict[str, Any]]:
-        """Every row as a dict, the index first under its name(s):
-        ``[{"channel": "x", "s0": …, …}, …]``."""
+        """Every row as a dict, the index first under its name(s).
+
+        Returns
+        -------
+        list of dict
+            ``[{"channel": "x", "s0": …, …}, …]``.
+
+        Examples
+        --------
+        >>> Table({"a": [1.0, 2.0]}, index=["x", "y"], index_name="channel").rows()
+        [{'channel': 'x', 'a': 1.0}, {'channel': 'y', 'a': 2.0}]
+        """
         return [{**self._index_fields(key), **self.row(key)} for key in self._index]
 
     def to_dict(self) -> dict[Hashable, dict[str, Any]]:
-        """``{row key: {column: value}}``."""
+        """The rows by key.
+
+        Returns
+        -------
+        dict
+            ``{row key: {column: value}}``.
+        """
         return {key: self.row(key) for key in self._index}
 
     # --- conversions ---------------------------------------------------------------
