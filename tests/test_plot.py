@@ -207,3 +207,26 @@ def test_save_png_pdf_svg(tmp_path, case1):
     assert plot.save(fig, tmp_path / "f", formats="svg")[0].suffix == ".svg"
     with pytest.raises(ValueError, match="format"):
         plot.save(fig, tmp_path / "x", formats=("jpg",))
+
+
+def test_the_style_keeps_interactive_mode_switched_on_inside_it():
+    # Jupyter's inline backend switches interactive mode on at a notebook's first
+    # pyplot figure, inside the style's rc_context; it must stay on after it, or
+    # every later figure of the notebook is silently not shown
+    import matplotlib as mpl
+
+    before = mpl.is_interactive()
+    try:
+        mpl.interactive(False)
+        with ftsc.plot.style():
+            mpl.interactive(True)
+        assert mpl.is_interactive()
+        with ftsc.plot.style():
+            pass
+        assert mpl.is_interactive()
+        mpl.interactive(False)
+        with ftsc.plot.style():
+            pass
+        assert not mpl.is_interactive()
+    finally:
+        mpl.interactive(before)

@@ -118,7 +118,14 @@ def style() -> Iterator[None]:
     import matplotlib as mpl
 
     with mpl.rc_context(STYLE):
-        yield
+        try:
+            yield
+        finally:
+            # Jupyter's inline backend switches interactive mode on at the first
+            # pyplot figure; rc_context would switch it back off on exit, and every
+            # later figure of the notebook would not be shown
+            interactive = mpl.is_interactive()
+    mpl.interactive(interactive)
 
 
 def _runs(results: Any, labels: Sequence[str] | None = None) -> list[tuple[str, Any]]:
