@@ -754,21 +754,30 @@ def tune(
             raise ConfigError(f"storage = {quote(storage)}: cannot open it ({type(e).__name__}: {e})") from None
         done_before = _finished(existing) if existing is not None else 0
         chosen = _sampler(sampler, (seed * 1_000_003 + done_before) % 2**32, batch)
-        try:
-            study = optuna.create_study(
-                storage=storage, study_name=name, direction="minimize", sampler=chosen, load_if_exists=True
-            )
-        except Exception as e:
-            raise ConfigError(f"storage = {quote(storage)}: cannot open it ({type(e).__name__}: {e})") from None
-        where = f"study {name!r} in {storage}" if storage else f"study {name!r}"
-        _check_resumed(study, meta, where)
-        for t in study.trials:  # asked by a session that was killed: never told
-            if t.state == optuna.trial.TrialState.RUNNING:
-                study.tell(t.number, state=optuna.trial.TrialState.FAIL)
+        # the study runs in memory; a storage gets each batch's finished trials (with
+        # the sampler's state in their system attributes) in one write per trial, where
+        # Optuna's own use of a database costs ~0.1 s a trial on SQLite (a commit per
+        # parameter and attribute, every trial read back at each ask)
+        study = optuna.create_study(study_name=name, direction="minimize", sampler=chosen)
+        stored = None
+        if storage is not None:
+            try:
+                stored = optuna.create_study(
+                    storage=storage, study_name=name, direction="minimize", load_if_exists=True
+                )
+            except Exception as e:
+                raise ConfigError(f"storage = {quote(storage)}: cannot open it ({type(e).__name__}: {e})") from None
+            _check_resumed(stored, meta, f"study {name!r} in {storage}")
+            for t in stored.trials:  # asked by a session that was killed while telling: never told
+                if t.state == optuna.trial.TrialState.RUNNING:
+                    stored.tell(t.number, state=optuna.trial.TrialState.FAIL)
+            study.add_trials(stored.get_trials(deepcopy=False))
+        study.set_user_attr("ftsc", meta)
         if baseline and not study.trials and len(x0) == len(params):
             study.enqueue_trial(x0, user_attrs={"ftsc.baseline": True})
         return _run(
             study,
+            stored,
             sc,
             params,
             meta,
@@ -787,6 +796,7 @@ def tune(
 
 def _run(
     study: Any,
+    stored: Any,
     sc: Scenario,
     params: dict[str, Param],
     meta: dict[str, Any],
@@ -801,7 +811,8 @@ def _run(
     executor: cf.Executor | None,
     progress: bool,
 ) -> TuneResult:
-    """The ask/evaluate/tell rounds until the study has `trials` trials or Ctrl-C."""
+    """The ask/evaluate/tell rounds until the study has `trials` trials or Ctrl-C;
+    after each round the new finished trials go to `stored` (None: no storage)."""
     optuna = _optuna()
     fail = optuna.trial.TrialState.FAIL
     distributions = {k: p.distribution() for k, p in params.items()}
@@ -815,6 +826,17 @@ def _run(
         bar.update(min(done, trials))
     pending: list[Any] = []
     interrupted = False
+    # the trials in the storage already: those copied from it, all finished (the
+    # enqueued baseline trial of a new study is waiting)
+    kept = sum(1 for t in study.get_trials(deepcopy=False) if t.state.is_finished())
+
+    def store() -> None:
+        nonlocal kept
+        new = [t for t in study.get_trials(deepcopy=False)[kept:] if t.state.is_finished()]
+        if stored is not None and new:
+            stored.add_trials(new)
+        kept += len(new)
+
     try:
         while done < trials:
             pending = [study.ask(distributions) for _ in range(min(batch, trials - done))]
@@ -846,8 +868,10 @@ def _run(
                 if bar is not None:
                     bar.update(1)
             pending = []
-            if bar is not None and study.best_value < PENALTY:
-                bar.set_postfix(best=f"{study.best_value:.4g}")
+            store()
+            best = [t.value for t in study.get_trials(deepcopy=False) if t.value is not None and t.value < PENALTY]
+            if bar is not None and best:
+                bar.set_postfix(best=f"{min(best):.4g}")
             if res.partial:
                 interrupted = True
                 break
@@ -858,9 +882,11 @@ def _run(
             with contextlib.suppress(Exception):
                 trial.set_user_attr(REASON, _INTERRUPTED)
                 study.tell(trial, state=fail)
+        store()
         if bar is not None:
             bar.close()
-    return TuneResult(study, sc, params, meta, interrupted, time.perf_counter() - t0, batch_seconds, runs)
+    result = stored if stored is not None else study
+    return TuneResult(result, sc, params, meta, interrupted, time.perf_counter() - t0, batch_seconds, runs)
 
 
 def _judge(
