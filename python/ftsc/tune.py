@@ -9,9 +9,10 @@ breaks a constraint or whose objective is not finite is *infeasible*: it never
 becomes the best, and it is told to the sampler as :data:`PENALTY` × (1 +
 its violation), above every feasible value, so that the sampler (CMA-ES and TPE
 rank the values) learns to leave the infeasible region — a failed trial would
-teach it nothing. Its reason is its ``ftsc.reason`` user attribute. With an Optuna
-storage URL (``sqlite:///tune.db``) every trial is written as it is told, so an
-interrupted study resumes where it stopped, and Ctrl-C keeps the finished trials.
+teach it nothing. Its reason is its ``ftsc.reason`` user attribute. The study runs in
+memory; with an Optuna storage URL (``sqlite:///tune.db``) each batch's trials are
+written to it once told, so an interrupted study resumes where it stopped, and
+Ctrl-C keeps the finished trials.
 
 Optuna is imported only when a study runs (``pip install 'ftsc[tune]'``).
 """
