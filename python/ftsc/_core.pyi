@@ -21,6 +21,7 @@ __all__ = [
     "paper_scenario",
     "record_rows",
     "schema",
+    "simd_paths",
     "simulate",
     "step_response",
     "validate",
@@ -73,6 +74,11 @@ def record_rows(scenario_json: str) -> int:
     """Number of rows the recording of a scenario has."""
 
 _Array = npt.NDArray[np.float64]
+
+def simd_paths() -> dict[str, Any]:
+    """The compiled copies of the closed loop this process runs: ``{"single": str,
+    "block": str, "reason": str, "available": list[str]}`` (``FTSC_SIMD``
+    overrides the choice). Raises ``ConfigError`` for an invalid ``FTSC_SIMD``."""
 
 def cancel_running() -> None:
     """Stops every long call (run, batch chunk) running now, on any thread: they

@@ -1,11 +1,20 @@
 //! Runs per second of metrics-only `case2-do` runs (mass ±20 %), one at a time
 //! against blocks of eight: `cargo run --release -p ftsc-core --example block_speed`.
+//! `FTSC_SIMD=avx512|avx2|baseline` picks the compiled copy (docs: BENCHMARKS.md).
 use ftsc_core::Scenario;
 use ftsc_core::{simulate_block, simulate_with, BLOCK};
 use ftsc_core::{Distribution, Sampler, Variation};
 use std::time::Instant;
 
 fn main() {
+    let paths = ftsc_core::simd_paths().unwrap();
+    println!(
+        "copies: single runs {}, blocks {} ({}); available {:?}",
+        paths.single.name(),
+        paths.block.name(),
+        paths.reason,
+        ftsc_core::simd_available()
+    );
     let base = Scenario::paper("case2-do").unwrap();
     let s =
         Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }])

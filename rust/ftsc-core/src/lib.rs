@@ -35,8 +35,9 @@ pub use batch::runner::{run_one, run_range, run_range_cancellable, RunOutcome, S
 pub use batch::sampler::{run_seed, Sampler, Variation};
 pub use error::{Divergence, Error, Result};
 pub use scenario::Scenario;
-pub use simulation::block::{compatible, simulate_block, BLOCK};
+pub use simulation::block::{compatible, simulate_block, simulate_block_on, BLOCK};
 pub use simulation::closed_loop::DIVERGENCE_LIMIT;
+pub use simulation::dispatch::{simd_available, simd_paths, Simd, SimdPaths};
 pub use simulation::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
 pub use simulation::run::{Run, Signal, N_COLUMNS, SIGNALS};
 pub use simulation::{

@@ -93,6 +93,20 @@ fn schema() -> String {
     ftsc_core::schema::schema_json()
 }
 
+/// The compiled copies of the closed loop this process runs (single runs,
+/// blocks), why, and those the CPU can run: ``{"single", "block", "reason",
+/// "available"}``. Raises ``ConfigError`` for an invalid ``FTSC_SIMD``.
+#[pyfunction]
+fn simd_paths(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let paths = ftsc_core::simd_paths().map_err(|e| to_py_err(py, e))?;
+    let out = PyDict::new(py);
+    out.set_item("single", paths.single.name())?;
+    out.set_item("block", paths.block.name())?;
+    out.set_item("reason", paths.reason)?;
+    out.set_item("available", ftsc_core::simd_available().iter().map(|s| s.name()).collect::<Vec<_>>())?;
+    Ok(out)
+}
+
 /// Number of rows the recording of a scenario has.
 #[pyfunction]
 fn record_rows(scenario_json: &str) -> PyResult<u64> {
@@ -241,6 +255,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(monte_carlo_sample, m)?)?;
     m.add_function(wrap_pyfunction!(check_vary, m)?)?;
     m.add_function(wrap_pyfunction!(cancel_running, m)?)?;
+    m.add_function(wrap_pyfunction!(simd_paths, m)?)?;
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(record_rows, m)?)?;
     m.add_function(wrap_pyfunction!(step_response, m)?)?;

@@ -52,3 +52,14 @@ pub fn simulate_block_cancellable(scs: &[&Scenario; BLOCK], cancel: Option<&Atom
     debug_assert!(scs.iter().all(|s| compatible(scs[0], s)));
     dispatch::dispatch_block(scs, cancel)
 }
+
+/// [`simulate_block`] in a given compiled copy, whatever [`dispatch::simd_paths`]
+/// chose: for measuring the copies against each other in one process. Errs when
+/// the CPU lacks the copy's features.
+pub fn simulate_block_on(path: dispatch::Simd, scs: &[&Scenario; BLOCK]) -> Result<[Result<Run>; BLOCK]> {
+    if !dispatch::simd_available().contains(&path) {
+        return Err(crate::Error::config("simd", path.name(), "this CPU lacks the copy's features"));
+    }
+    debug_assert!(scs.iter().all(|s| compatible(scs[0], s)));
+    Ok(dispatch::block_on(path, scs, None))
+}
