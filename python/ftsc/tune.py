@@ -9,7 +9,7 @@ breaks a constraint or whose objective is not finite is *infeasible*: it never
 becomes the best, and it is told to the sampler as :data:`PENALTY` × (1 +
 its violation), above every feasible value, so that the sampler (CMA-ES and TPE
 rank the values) learns to leave the infeasible region — a failed trial would
-teach it nothing. Its reason is its ``ftsc.reason`` user attribute. The study runs in
+teach it nothing. Its reason is in its ``ftsc`` user attribute (:data:`ATTRS`). The study runs in
 memory; with an Optuna storage URL (``sqlite:///tune.db``) each batch's trials are
 written to it once told, so an interrupted study resumes where it stopped, and
 Ctrl-C keeps the finished trials.
@@ -47,8 +47,11 @@ __all__ = ["SAMPLERS", "Param", "TuneResult", "categorical", "integer", "odd_pai
 SAMPLERS = ("cmaes", "tpe", "random")
 #: The largest p of :func:`odd_pair`.
 MAX_ODD = 99
-#: User attribute of an infeasible or interrupted trial: why.
-REASON = "ftsc.reason"
+#: The user attribute of a trial that holds what ftsc knows of it, one dict (one
+#: write to a storage): ``objective``, ``feasible``, ``failure_rate``,
+#: ``constraints`` (each one's left side), ``reason`` (why it is infeasible or was
+#: interrupted) and ``baseline`` (the scenario's own values).
+ATTRS = "ftsc"
 #: What an infeasible trial is told, times (1 + its violation): above any objective a study should have.
 PENALTY = 1e9
 # the largest violation told (so that the value stays finite)
@@ -352,7 +355,7 @@ class TuneResult:
         """The feasible trials."""
         optuna = _optuna()
         complete = optuna.trial.TrialState.COMPLETE
-        return [t for t in self.study.trials if t.state == complete and t.user_attrs.get("ftsc.feasible", True)]
+        return [t for t in self.study.trials if t.state == complete and _info(t).get("feasible", True)]
 
     @property
     def best_trial(self) -> Any:
@@ -373,14 +376,14 @@ class TuneResult:
     @property
     def baseline_value(self) -> float:
         for t in self.study.trials:
-            if t.user_attrs.get("ftsc.baseline"):
-                return float(t.user_attrs.get("ftsc.objective", float("nan")))
+            if _info(t).get("baseline"):
+                return float(_info(t).get("objective", float("nan")))
         return float("nan")
 
     @property
     def baseline_feasible(self) -> bool:
         """Whether the baseline trial (the scenario's own values) is feasible."""
-        return any(t.user_attrs.get("ftsc.baseline") for t in self._complete())
+        return any(_info(t).get("baseline") for t in self._complete())
 
     @property
     def best_scenario(self) -> Scenario | None:
@@ -413,17 +416,17 @@ class TuneResult:
         cols.update({c: [] for c in constraints})
         cols["reason"] = []
         for t in rows:
-            attrs = t.user_attrs
+            attrs = _info(t)
             cols["state"].append(t.state.name)
-            cols["feasible"].append(t.state.name == "COMPLETE" and bool(attrs.get("ftsc.feasible", True)))
-            cols["value"].append(float(attrs.get("ftsc.objective", float("nan"))))
+            cols["feasible"].append(t.state.name == "COMPLETE" and bool(attrs.get("feasible", True)))
+            cols["value"].append(float(attrs.get("objective", float("nan"))))
             params = self._params(t)
             for f in fields:
                 cols[f].append(params.get(f, float("nan")))
-            cols["failure_rate"].append(float(attrs.get("ftsc.failure_rate", float("nan"))))
+            cols["failure_rate"].append(float(attrs.get("failure_rate", float("nan"))))
             for c in constraints:
-                cols[c].append(float(attrs.get("ftsc.constraints", {}).get(c, float("nan"))))
-            cols["reason"].append(str(attrs.get(REASON, "")))
+                cols[c].append(float(attrs.get("constraints", {}).get(c, float("nan"))))
+            cols["reason"].append(str(attrs.get("reason", "")))
         for f in fields:  # a choice of strings stays text
             if not all(isinstance(v, (int, float)) for v in cols[f]):
                 cols[f] = [str(v) for v in cols[f]]
@@ -593,7 +596,13 @@ def _finished(study: Any) -> int:
     """Trials that count toward the budget: told complete or failed, not interrupted."""
     optuna = _optuna()
     states = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL)
-    return sum(1 for t in study.trials if t.state in states and t.user_attrs.get(REASON) != _INTERRUPTED)
+    return sum(1 for t in study.trials if t.state in states and _info(t).get("reason") != _INTERRUPTED)
+
+
+def _info(trial: Any) -> dict[str, Any]:
+    """What ftsc keeps of a trial (:data:`ATTRS`)."""
+    info = trial.user_attrs.get(ATTRS)
+    return info if isinstance(info, dict) else {}
 
 
 def _check_resumed(study: Any, meta: dict[str, Any], where: str) -> None:
@@ -775,7 +784,7 @@ def tune(
             study.add_trials(stored.get_trials(deepcopy=False))
         study.set_user_attr("ftsc", meta)
         if baseline and not study.trials and len(x0) == len(params):
-            study.enqueue_trial(x0, user_attrs={"ftsc.baseline": True})
+            study.enqueue_trial(x0, user_attrs={ATTRS: {"baseline": True}})
         return _run(
             study,
             stored,
@@ -814,8 +823,6 @@ def _run(
 ) -> TuneResult:
     """The ask/evaluate/tell rounds until the study has `trials` trials or Ctrl-C;
     after each round the new finished trials go to `stored` (None: no storage)."""
-    optuna = _optuna()
-    fail = optuna.trial.TrialState.FAIL
     distributions = {k: p.distribution() for k, p in params.items()}
     t0 = time.perf_counter()
     batch_seconds, runs = 0.0, 0
@@ -830,13 +837,20 @@ def _run(
     # the trials in the storage already: those copied from it, all finished (the
     # enqueued baseline trial of a new study is waiting)
     kept = sum(1 for t in study.get_trials(deepcopy=False) if t.state.is_finished())
+    # a storage is written on a thread of its own while the next batch runs, so that
+    # Optuna's ORM (~70 ms a trial on SQLite) overlaps the runs instead of adding to
+    # them; one write at a time, in order, each awaited before the next
+    writer = cf.ThreadPoolExecutor(1, thread_name_prefix="ftsc-tune-store") if stored is not None else None
+    writing: list[cf.Future] = []
 
     def store() -> None:
         nonlocal kept
         new = [t for t in study.get_trials(deepcopy=False)[kept:] if t.state.is_finished()]
-        if stored is not None and new:
-            stored.add_trials(new)
         kept += len(new)
+        if writer is not None and new:
+            for fut in writing:
+                fut.result()  # the previous write, done (its error, if any, raised here)
+            writing[:] = [writer.submit(stored.add_trials, new)]
 
     try:
         while done < trials:
@@ -855,13 +869,11 @@ def _run(
             runs += len(res)
             for k, trial in enumerate(pending):
                 if not res.complete[k]:
-                    trial.set_user_attr(REASON, _INTERRUPTED)
-                    study.tell(trial, state=fail)
+                    _interrupt(study, trial)
                     continue
-                value, violation, reason = _judge(res.set(k), expr, objective, checks, max_failure_rate, trial)
-                trial.set_user_attr("ftsc.feasible", not reason)
-                if reason:
-                    trial.set_user_attr(REASON, reason)
+                value, violation, info = _judge(res.set(k), expr, objective, checks, max_failure_rate)
+                trial.set_user_attr(ATTRS, {**_info(trial), **info})
+                if info["reason"]:
                     study.tell(trial, PENALTY * (1 + min(violation, _MAX_VIOLATION)))
                 else:
                     study.tell(trial, value)
@@ -881,13 +893,25 @@ def _run(
     finally:
         for trial in pending:  # asked, never told: interrupted
             with contextlib.suppress(Exception):
-                trial.set_user_attr(REASON, _INTERRUPTED)
-                study.tell(trial, state=fail)
-        store()
-        if bar is not None:
-            bar.close()
+                _interrupt(study, trial)
+        try:
+            store()
+            for fut in writing:
+                fut.result()
+        finally:
+            if writer is not None:
+                writer.shutdown(wait=True)
+            if bar is not None:
+                bar.close()
     result = stored if stored is not None else study
     return TuneResult(result, sc, params, meta, interrupted, time.perf_counter() - t0, batch_seconds, runs)
+
+
+def _interrupt(study: Any, trial: Any) -> None:
+    """Tells a trial whose runs did not all finish: failed, marked interrupted."""
+    optuna = _optuna()
+    trial.set_user_attr(ATTRS, {**_info(trial), "reason": _INTERRUPTED, "feasible": False})
+    study.tell(trial, state=optuna.trial.TrialState.FAIL)
 
 
 def _judge(
@@ -896,14 +920,12 @@ def _judge(
     objective: Any,
     checks: list[Expression],
     max_failure_rate: float,
-    trial: Any,
-) -> tuple[float, float, str]:
+) -> tuple[float, float, dict[str, Any]]:
     """A trial's objective, how far it is from feasible (the excess failure rate
-    plus each constraint's violation; 0 if feasible) and, if it is not, why (else
-    an empty reason). The objective, the failure rate and the constraints' left
-    sides go to the trial's user attributes."""
+    plus each constraint's violation; 0 if feasible) and what is kept of it
+    (:data:`ATTRS`: the objective, the failure rate, the constraints' left sides,
+    whether it is feasible and if not, why)."""
     rate = runs.failure_rate
-    trial.set_user_attr("ftsc.failure_rate", rate)
     try:
         value = float(expr.value(runs) if expr is not None else objective(runs))
         why = "" if math.isfinite(value) else f"objective is {value}"
@@ -911,7 +933,6 @@ def _judge(
         if expr is not None:
             raise
         value, why = math.nan, f"objective raised {type(e).__name__}: {e}"
-    trial.set_user_attr("ftsc.objective", value)
     reasons = [why] if why else []
     violation = _MAX_VIOLATION if why else 0.0
     if rate > max_failure_rate:
@@ -926,6 +947,8 @@ def _judge(
         if not c.holds(runs):
             reasons.append(f"constraint {c.text} does not hold ({left:.4g} vs {right:.4g})")
             violation += c.violation(runs)
+    reason = "; ".join(reasons)
+    info: dict[str, Any] = {"objective": value, "failure_rate": rate, "feasible": not reason, "reason": reason}
     if checks:
-        trial.set_user_attr("ftsc.constraints", sides)
-    return value, violation, "; ".join(reasons)
+        info["constraints"] = sides
+    return value, violation, info
