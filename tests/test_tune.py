@@ -345,4 +345,4 @@ def test_cli_tune_errors_are_one_line(tmp_path, capsys, monkeypatch, extra, matc
     assert _cli(tmp_path, "--trials", "2", *extra) == 2
     err = capsys.readouterr().err
     assert match in err and err.startswith("ftsc tune: error: ") and err.count("\n") == 1
-    assert not (tmp_path / "best.txt").exists()
+    assert not (tmp_path / "best.txt").exists() and not (tmp_path / "ftsc-tune.db").exists()

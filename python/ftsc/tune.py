@@ -756,6 +756,7 @@ def tune(
         raise ConfigError(f"study_name = {quote(name)}: must be a non-empty string")
     x0 = {k: v for k, p in params.items() if (v := p.encode(k, sc)) is not None}
     with _quiet_optuna():
+        _sampler(sampler, 0, batch)  # a bad name is refused before a database is made
         try:
             existing = optuna.load_study(study_name=name, storage=storage) if storage is not None else None
         except KeyError:
