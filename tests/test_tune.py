@@ -346,3 +346,15 @@ def test_cli_tune_errors_are_one_line(tmp_path, capsys, monkeypatch, extra, matc
     err = capsys.readouterr().err
     assert match in err and err.startswith("ftsc tune: error: ") and err.count("\n") == 1
     assert not (tmp_path / "best.txt").exists() and not (tmp_path / "ftsc-tune.db").exists()
+
+
+def test_without_optuna_the_error_says_what_to_install(monkeypatch, tmp_path, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "optuna", None)  # import optuna raises ImportError
+    with pytest.raises(ImportError, match=r"pip install 'ftsc\[tune\]'"):
+        tune(BASE, SPACE, OBJECTIVE, n=1, trials=1, progress=False)
+    monkeypatch.chdir(tmp_path)
+    assert _cli(tmp_path, "--trials", "1") == 1
+    err = capsys.readouterr().err
+    assert err.startswith("ftsc tune: error: ") and "pip install 'ftsc[tune]'" in err and err.count("\n") == 1
