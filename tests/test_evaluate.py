@@ -214,3 +214,27 @@ def test_constraint_errors():
         Expression("0 < max(IAE.x) < 1", "constraint", compare=True)
     with pytest.raises(ftsc.ConfigError, match="must be a string"):
         Expression(3, "objective")  # type: ignore[arg-type]
+
+
+# --- saturation time (from the kept rotor speeds) ------------------------------------------------
+def test_saturation_time_by_hand():
+    from ftsc.evaluate import saturation_time
+
+    sc = BASE.replace({"actuators.saturation": True, "actuators.omega_max": 1200.0})
+    r = evaluate(sc, {"controller.position.kn": [1.0, 2.0]}, vary=VARY, n=3, signals=["rotor_speed"], progress=False)
+    for k in range(2):
+        got = saturation_time(r.set(k))
+        for j in range(3):
+            run = ftsc.simulate(r.scenario_of(k, j))
+            w, t = run.rotor_speed, run.t
+            at = ((w >= 1200.0 * (1 - 1e-6)) | (w <= 1200.0 * 1e-6)).any(axis=1)
+            want = float(np.sum(np.diff(t)[at[:-1]]))
+            assert got[j] == pytest.approx(want, rel=1e-12, abs=1e-12)
+        assert r.score("max(saturation_time)")[k] == np.max(got)
+    assert 0 < np.max(saturation_time(r.set(0))) < 1.0
+    # without the rotor speeds kept, saturation_time says what to ask for
+    plain = evaluate(sc, [{}], n=1, progress=False)
+    with pytest.raises(ftsc.ConfigError, match=r"signals=\['rotor_speed'\]"):
+        plain.score("max(saturation_time)")
+    assert Expression("max(saturation_time) <= 0.5", compare=True).signals == ["rotor_speed"]
+    assert Expression("mean(IAE.x)").signals == []

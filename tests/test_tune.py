@@ -358,3 +358,32 @@ def test_without_optuna_the_error_says_what_to_install(monkeypatch, tmp_path, ca
     assert _cli(tmp_path, "--trials", "1") == 1
     err = capsys.readouterr().err
     assert err.startswith("ftsc tune: error: ") and "pip install 'ftsc[tune]'" in err and err.count("\n") == 1
+
+
+def test_a_saturation_time_constraint():
+    sc = BASE.replace({"actuators.saturation": True, "actuators.omega_max": 1200.0})
+    limit = "max(saturation_time) <= 0.3"
+    res = tune(
+        sc,
+        {"controller.position.kn": "0.5:3"},
+        OBJECTIVE,
+        vary=VARY,
+        n=3,
+        trials=4,
+        batch=4,
+        constraints=[limit],
+        progress=False,
+    )
+    t = res.trials
+    for k in range(len(t)):
+        runs = evaluate(
+            sc,
+            {"controller.position.kn": [t[k, "controller.position.kn"]]},
+            vary=VARY,
+            n=3,
+            seed=0,
+            signals=["rotor_speed"],
+            progress=False,
+        )
+        assert t[k, limit] == runs.score("max(saturation_time)")[0]
+        assert t[k, "feasible"] == (t[k, limit] <= 0.3)

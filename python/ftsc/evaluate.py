@@ -45,7 +45,15 @@ from .montecarlo_result import METRIC_COLUMNS, MonteCarloResult
 from .scenario import N_LIMIT, Scenario, ScenarioLike, as_scenario, count
 from .table import Table
 
-__all__ = ["EvaluateResult", "Expression", "aggregate", "evaluate", "parameter_sets", "run_set_chunk"]
+__all__ = [
+    "EvaluateResult",
+    "Expression",
+    "aggregate",
+    "evaluate",
+    "parameter_sets",
+    "run_set_chunk",
+    "saturation_time",
+]
 
 #: The status of the runs of a parameter set whose scenario is invalid.
 INVALID = "invalid"
@@ -187,6 +195,12 @@ FUNCTIONS = ("abs",)
 #: Names of a whole set, used outside aggregates: the fraction of its runs that did
 #: not finish ``ok``, and of those that diverged.
 RATES = ("failure_rate", "divergence_rate")
+#: Values per run computed from the recorded signals, not metrics of the core:
+#: ``saturation_time`` (see :func:`saturation_time`) needs ``rotor_speed`` recorded.
+DERIVED = {"saturation_time": ("rotor_speed",)}
+#: How close to a rotor speed limit counts as at it (relative to ``omega_max``): a
+#: clamped, lag-free rotor is at its limit exactly, a lagging one approaches it.
+SATURATION_BAND = 1e-6
 #: The longest expression read.
 MAX_EXPRESSION = 10_000
 _PERCENTILE = re.compile(r"p(\d{1,3})(?:_(\d+))?")
@@ -320,7 +334,7 @@ class Expression:
         name = self._name(node)
         if name in RATES:
             return lambda env: env[name]
-        if name in METRIC_COLUMNS:
+        if name in METRIC_COLUMNS or name in DERIVED:
             raise self._bad(node, f"a metric column is a value per run: aggregate it, e.g. mean({name})")
         if isinstance(node, ast.Call):
             fname = self._name(node.func) if isinstance(node.func, ast.Name) else None
@@ -337,7 +351,7 @@ class Expression:
             arg = self._runs(node.args[0])
             return lambda env: aggregate(fname, arg(env))
         if name is not None:
-            raise self._unknown(node, name, [*METRIC_COLUMNS, *RATES])
+            raise self._unknown(node, name, [*METRIC_COLUMNS, *DERIVED, *RATES])
         raise self._bad(node, "not allowed (numbers, + - * / **, aggregates such as mean(IAE.x), rates)")
 
     def _unknown_call(self, node: ast.AST, fname: str | None, valid: Sequence[str]) -> ConfigError:
@@ -353,7 +367,7 @@ class Expression:
         if f is not None:
             return f
         name = self._name(node)
-        if name in METRIC_COLUMNS:
+        if name in METRIC_COLUMNS or name in DERIVED:
             self.columns.add(name)
             return lambda env: env["columns"][name]
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in FUNCTIONS:
@@ -366,15 +380,25 @@ class Expression:
         if name in RATES:
             raise self._bad(node, f"{name} is a number of the whole set: use it outside the aggregate")
         if name is not None:
-            raise self._unknown(node, name, [*METRIC_COLUMNS, *RATES])
+            raise self._unknown(node, name, [*METRIC_COLUMNS, *DERIVED, *RATES])
         raise self._bad(node, "not allowed inside an aggregate (metric columns, numbers, + - * / **, abs)")
+
+    @property
+    def signals(self) -> list[str]:
+        """The recorded signals its derived columns need (none for metrics only)."""
+        return sorted({s for c in self.columns if c in DERIVED for s in DERIVED[c]})
 
     # --- evaluation ---------------------------------------------------------------------
     def _env(self, result: MonteCarloResult) -> dict[str, Any]:
         ok = result.ok
         status = result.table["status"]
+        columns = {
+            # a set without a finished run (an invalid scenario) keeps no signals: nothing to derive
+            c: (saturation_time(result) if c in DERIVED and ok.any() else result.table.get(c, np.zeros(len(ok))))[ok]
+            for c in self.columns
+        }
         return {
-            "columns": {c: result.table[c][ok] for c in self.columns},
+            "columns": columns,
             "failure_rate": result.failure_rate,
             "divergence_rate": float(np.mean(status == DIVERGED)) if len(status) else float("nan"),
         }
@@ -404,6 +428,42 @@ class Expression:
 
     def __repr__(self) -> str:
         return f"Expression({self.text!r})"
+
+
+def saturation_time(result: MonteCarloResult) -> np.ndarray:
+    """Per run of a batch kept with ``rotor_speed``, the time (s) during which some
+    rotor is at or beyond its speed limits ``actuators.omega_min``/``omega_max``
+    (per run when varied), within :data:`SATURATION_BAND` × ``omega_max``: on the
+    recorded grid, each row counting until the next (left rectangles). Without
+    ``actuators.saturation`` it is the time the rotors would be saturated. NaN for
+    a run that did not finish.
+
+    Raises
+    ------
+    ConfigError
+        When the batch did not keep ``rotor_speed`` (``evaluate(..., signals=["rotor_speed"])``).
+    """
+    traj = result.trajectories
+    if traj is None or "rotor_speed" not in traj:
+        raise ConfigError(
+            "saturation_time needs the runs' rotor speeds: evaluate(..., signals=['rotor_speed']) "
+            "(ftsc.tune asks for them when an objective or constraint uses saturation_time)"
+        )
+
+    def limit(field: str) -> np.ndarray:
+        path = f"actuators.{field}"
+        if path in result.table:
+            return np.asarray(result.table[path], dtype=float)[:, None, None]
+        return np.full((1, 1, 1), float(result.scenario[path]))
+
+    w = np.asarray(traj["rotor_speed"], dtype=float)  # (runs, rows, 4)
+    t = np.asarray(traj["t"], dtype=float)
+    band = SATURATION_BAND * limit("omega_max")
+    at = ((w >= limit("omega_max") - band) | (w <= limit("omega_min") + band)).any(axis=2)
+    out = (at[:, :-1] * np.diff(t)[None, :]).sum(axis=1) if w.shape[1] > 1 else np.zeros(len(w))
+    out = out.astype(float)
+    out[~result.ok] = np.nan
+    return out
 
 
 class EvaluateResult:
@@ -576,6 +636,8 @@ def evaluate(
     executor: cf.Executor | None = None,
     chunk_size: int | None = None,
     progress: bool = True,
+    signals: Sequence[str] | None = None,
+    record_every: int = 1,
     max_memory: int = 2 << 30,
 ) -> EvaluateResult:
     """Runs K parameter sets of `scenario`, each over the same `n` Monte Carlo samples.
@@ -608,8 +670,14 @@ def evaluate(
         Samples per chunk (a chunk never spans two sets).
     progress : bool
         Show a progress bar (only on a terminal or in a notebook).
+    signals : sequence of str, optional
+        Signals of :data:`ftsc.SIGNALS` to keep per run (``set(k).trajectories``),
+        e.g. ``["rotor_speed"]`` for ``saturation_time``; default: metrics only.
+    record_every : int
+        Decimation of the kept signals.
     max_memory : int
-        Bytes the K × n run table and the chunks in flight may take, checked first.
+        Bytes the K × n run table, the kept signals and the chunks in flight may
+        take, checked first.
 
     Returns
     -------
@@ -643,10 +711,10 @@ def evaluate(
         )
     workers = _executor_workers(executor) if executor is not None else (inputs.threads or os.cpu_count() or 1)
     total = _Inputs(base, len(sets) * inputs.n, inputs.seed, inputs.vary, inputs.vary_json, inputs.threads)
-    plan = _plan(total, True, 1, None, None, local, workers, max_memory)
+    plan = _plan(total, signals is None, record_every, signals, None, local, workers, max_memory)
     size = plan.chunk_size if chunk_size is None else count("chunk_size", chunk_size, 1)
     size = max(1, min(size, inputs.n))
-    per_set = _Plan([], 0, 0, size, plan.in_flight)
+    per_set = _Plan(plan.keep, plan.every, plan.rows, size, plan.in_flight)
 
     scenarios: list[Scenario | None] = []
     errors: list[str] = []
@@ -665,7 +733,7 @@ def evaluate(
     per_chunk = 1 if local else inputs.threads
     jsons = [sc.to_json() if sc is not None else "" for sc in scenarios]
     tasks = (
-        (jsons[k], inputs.vary_json, inputs.seed, a, min(a + size, inputs.n), per_chunk, 0, k)
+        (jsons[k], inputs.vary_json, inputs.seed, a, min(a + size, inputs.n), per_chunk, plan.every, k)
         for k in range(len(sets))
         if scenarios[k] is not None
         for a in range(0, inputs.n, size)

@@ -720,6 +720,8 @@ def tune(
     if isinstance(constraints, str):
         constraints = [constraints]
     checks = [Expression(c, "constraint", compare=True) for c in constraints]
+    # the signals derived columns need (saturation_time: rotor_speed), else metrics only
+    signals = sorted({s for e in ([expr] if expr is not None else []) + checks for s in e.signals}) or None
     n = count("n", n, 1, N_LIMIT, " (samples per trial)")
     trials = count("trials", trials, 1, None)
     batch = count("batch", batch, 1, 100_000)
@@ -799,6 +801,7 @@ def tune(
             trials,
             batch,
             vary_spec_,
+            signals,
             threads,
             executor,
             progress,
@@ -818,6 +821,7 @@ def _run(
     trials: int,
     batch: int,
     vary: Mapping[str, Any],
+    signals: list[str] | None,
     threads: int | None,
     executor: cf.Executor | None,
     progress: bool,
@@ -864,7 +868,15 @@ def _run(
                 sets.append(values)
             t1 = time.perf_counter()
             res = evaluate(
-                sc, sets, vary=vary, n=meta["n"], seed=meta["seed"], threads=threads, executor=executor, progress=False
+                sc,
+                sets,
+                vary=vary,
+                n=meta["n"],
+                seed=meta["seed"],
+                threads=threads,
+                executor=executor,
+                progress=False,
+                signals=signals,
             )
             batch_seconds += time.perf_counter() - t1
             runs += len(res)
