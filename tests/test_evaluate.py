@@ -107,6 +107,21 @@ def test_threads_and_executors_do_not_change_the_bits(res):
             assert np.array_equal(other.table[c], res.table[c])
 
 
+def test_identical_on_a_dask_local_cluster(res):
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None, silence_logs=40
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        on_dask = evaluate(
+            BASE, PARAMS, vary=VARY, n=5, seed=11, executor=client.get_executor(), threads=1, progress=False
+        )
+    for c in ("IAE.x", "chattering.tau_z", "disturbance.1.phase"):
+        assert np.array_equal(on_dask.table[c], res.table[c])
+
+
 def test_an_invalid_set_is_marked_and_the_others_run():
     r = evaluate(BASE, {"controller.position.p": [7, 6]}, n=2, progress=False)
     assert r.table["status"].tolist() == ["ok", "ok", "invalid", "invalid"]
