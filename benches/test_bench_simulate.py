@@ -1,6 +1,9 @@
 """One 10 s `case2-do` run (10,000 RK4 steps at dt = 1e-3, continuous mode):
-the Rust core alone, `ftsc.simulate()` (Rust + Python front), and a plain numba
-`@njit` version of the same loop, timed side by side in one run.
+the Rust core alone, `ftsc.simulate()` (Rust + Python front), and plain numba
+`@njit` versions of the same loop, timed side by side in one run: the old
+recording kernel (`numba_ftsc`) and the like-for-like kernels of
+`numba_metrics` (metrics only against ftsc's metrics-only run, recording against
+its recording run). `benches/like_for_like.py` times each pair alternately.
 
     pip install '.[bench]' && python -m pytest benches/test_bench_simulate.py
 """
@@ -49,3 +52,29 @@ def test_numba(benchmark, numba_loop):
     # the same loop: same trajectory to round-off
     ref = ftsc.simulate("case2-do")
     assert np.max(np.abs(out["position"] - ref.position)) < 1e-9
+
+
+@pytest.fixture(scope="module")
+def like_for_like():
+    nm = pytest.importorskip("numba_metrics", reason="numba is an optional bench dependency")
+    nm.warmup()
+    return nm
+
+
+def test_numba_metrics_only(benchmark, like_for_like):
+    benchmark.group = "case2-do, one 10 s run"
+    p = like_for_like.params()
+    out = benchmark(like_for_like.run_metrics, p)
+    # an independent kernel of docs/semantics.md: the metrics ftsc computes
+    ref = _core.simulate(SCENARIO.to_json(), False)["metrics"]
+    for i, name in enumerate(like_for_like.METRICS):
+        np.testing.assert_allclose(out[i], ref[name], rtol=1e-7, atol=1e-12, err_msg=name)
+
+
+def test_numba_recording_like_for_like(benchmark, like_for_like):
+    benchmark.group = "case2-do, one 10 s run"
+    p = like_for_like.params()
+    data, _ = benchmark(like_for_like.run_recorded, p)
+    ref = _core.simulate(SCENARIO.to_json())["data"]
+    assert data.shape == ref.shape
+    np.testing.assert_allclose(data, ref, rtol=1e-7, atol=1e-9)

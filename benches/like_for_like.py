@@ -1,0 +1,220 @@
+"""ftsc against numba, like for like (issue #17), and how ftsc's cost grows.
+
+    pip install '.[bench]' && python benches/like_for_like.py            # ~15 min here
+    python benches/like_for_like.py --quick                               # ~4 min, fewer rounds
+    python benches/like_for_like.py --full                                # N up to 100,000 too
+
+Pairs, each timed alternately in this one process (the order swapped every round,
+so both see the machine in the same state), the median of the per-round ratios
+reported beside each side's median time:
+
+- **metrics only, one run**: ``_core.simulate(scenario, record=False)`` against
+  ``numba_metrics.run_metrics`` — neither records, both compute the 48 metrics;
+- **recording, one run**: ``_core.simulate(scenario)`` (48 signals at every step)
+  against ``numba_metrics.run_recorded`` (the same 48 columns, preallocated);
+- **metrics-only batches** (``--batch-n``, 400 runs by default) with the mass ±20 %:
+  ``ftsc.monte_carlo`` against ``numba_metrics.batch_metrics`` (``prange``), on 1
+  and 2 threads each (``numba.set_num_threads``).
+
+Both sides do the same work: the script first checks that the kernels' metrics
+agree with ftsc's (they follow docs/semantics.md independently). Then the scaling
+table: ftsc's time against duration, ``record_every``, N and threads.
+
+Prints Markdown (the tables of BENCHMARKS.md) and, with ``--json PATH``, the raw
+numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+# as benches/conftest.py: numba's OpenMP threads would otherwise spin after each
+# prange region and steal the cores from whatever is timed next
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import numba
+import numba_metrics as nm
+
+import ftsc
+from ftsc import _core
+
+BASE = ftsc.Scenario.builtin("case2-do")
+VARY = {"vehicle.m": ftsc.relative(0.2)}  # plant and controller, as the kernel's batch
+
+
+def cpu() -> str:
+    fields: dict[str, str] = {}
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            k, _, v = line.partition(":")
+            fields.setdefault(k.strip(), v.strip())
+    except OSError:
+        return platform.processor()
+    flags = fields.get("flags", "").split()
+    simd = "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "SSE2"
+    return f"{fields.get('model name', '?')} (family {fields.get('cpu family')} model {fields.get('model')}, {simd})"
+
+
+def paired(a, b, rounds: int) -> tuple[float, float, float]:
+    """Median seconds of `a` and of `b`, and the median of b/a per round (a first in
+    even rounds, b first in odd ones)."""
+    ta, tb, ratio = [], [], []
+    for k in range(rounds):
+        order = [(a, ta), (b, tb)] if k % 2 == 0 else [(b, tb), (a, ta)]
+        for f, out in order:
+            t0 = time.perf_counter()
+            f()
+            out.append(time.perf_counter() - t0)
+        ratio.append(tb[-1] / ta[-1])
+    return statistics.median(ta), statistics.median(tb), statistics.median(ratio)
+
+
+def check_agreement() -> float:
+    """The kernels compute what ftsc computes: largest relative difference of the
+    metrics (single run, recorded and not, and a small batch)."""
+    p = nm.params()
+    ref = _core.simulate(BASE.to_json(), False)["metrics"]
+    got = nm.run_metrics(p)
+    data, rec = nm.run_recorded(p)
+    ftsc_rec = _core.simulate(BASE.to_json())
+    worst = 0.0
+    for i, name in enumerate(nm.METRICS):
+        for mine in (got[i], rec[i]):
+            both = np.isfinite(ref[name])
+            if not np.array_equal(both, np.isfinite(mine)):
+                raise SystemExit(f"{name}: NaN pattern differs: ftsc {ref[name]} numba {mine}")
+            scale = np.maximum(np.abs(ref[name][both]), 1e-9)
+            worst = max(worst, float(np.max(np.abs(mine[both] - ref[name][both]) / scale, initial=0.0)))
+    # the recorded rows too: the trajectory (columns 1-12) and the controls
+    scale = np.maximum(np.abs(ftsc_rec["data"]), 1.0)
+    worst = max(worst, float(np.max(np.abs(data - ftsc_rec["data"]) / scale)))
+    mc = ftsc.monte_carlo(BASE, 16, seed=0, vary=VARY, progress=False)
+    out = nm.batch_metrics(p, mc["vehicle.m"])
+    iae = mc.metric("IAE")
+    worst = max(worst, float(np.max(np.abs(out[:, 0, :] - iae) / np.maximum(np.abs(iae), 1e-9))))
+    if worst > 1e-6:
+        raise SystemExit(f"the numba kernels disagree with ftsc: relative difference {worst:.2e}")
+    return worst
+
+
+def single_pairs(rounds: int) -> dict[str, tuple[float, float, float]]:
+    text = BASE.to_json()
+    p = nm.params()
+    return {
+        "metrics only": paired(lambda: _core.simulate(text, False), lambda: nm.run_metrics(p), rounds),
+        "recording": paired(lambda: _core.simulate(text), lambda: nm.run_recorded(p), rounds),
+    }
+
+
+def batch_pairs(n: int, rounds: int) -> dict[int, tuple[float, float, float]]:
+    masses = ftsc.monte_carlo(BASE, n, seed=0, vary=VARY, progress=False)["vehicle.m"]
+    p = nm.params()
+    out = {}
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        out[threads] = paired(
+            lambda: ftsc.monte_carlo(BASE, n, seed=0, vary=VARY, threads=threads, progress=False),  # noqa: B023
+            lambda: nm.batch_metrics(p, masses),
+            rounds,
+        )
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    return out
+
+
+def best_of(f, rounds: int) -> float:
+    times = []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def scaling(quick: bool, full: bool) -> dict[str, list[tuple]]:
+    """ftsc's cost against duration, record_every, N and threads (min of rounds)."""
+    r = 2 if quick else 3
+    rows: dict[str, list[tuple]] = {"duration": [], "record_every": [], "n": [], "threads": []}
+    for dur in (1.0, 10.0, 100.0):
+        sc = BASE.replace({"simulation.duration": dur})
+        text = sc.to_json()
+        rows["duration"].append(
+            (dur, best_of(lambda: _core.simulate(text, False), r), best_of(lambda: _core.simulate(text), r))  # noqa: B023
+        )
+    for every in (1, 10, 100):
+        sc = BASE.replace({"simulation.record_every": every})
+        text = sc.to_json()
+        rows["record_every"].append((every, best_of(lambda: _core.simulate(text), r)))  # noqa: B023
+    sizes = (100, 1_000, 10_000, 100_000) if full else (100, 1_000) if quick else (100, 1_000, 10_000)
+    for n in sizes:
+        rounds = 1 if n >= 10_000 else r
+        t = best_of(lambda: ftsc.monte_carlo(BASE, n, vary=VARY, progress=False), rounds)  # noqa: B023
+        rows["n"].append((n, t, n / t))
+    for threads in (1, 2):
+        t = best_of(lambda: ftsc.monte_carlo(BASE, 1000, vary=VARY, threads=threads, progress=False), r)  # noqa: B023
+        rows["threads"].append((threads, t, 1000 / t))
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="fewer rounds, N up to 1,000")
+    ap.add_argument("--full", action="store_true", help="the scaling table up to N = 100,000")
+    ap.add_argument("--batch-n", type=int, default=400, help="runs per batch of the batch pairs")
+    ap.add_argument("--json", type=Path, help="also write the numbers here")
+    ap.add_argument("--skip-scaling", action="store_true")
+    args = ap.parse_args(argv)
+    nm.warmup()
+    _core.simulate(BASE.to_json(), False)
+    worst = check_agreement()
+    print(f"CPU: {cpu()}; {os.cpu_count()} cores; numba {numba.__version__}; ftsc {ftsc.__version__}")
+    print(f"kernels agree with ftsc to {worst:.1e} (relative, metrics and recorded rows)\n")
+
+    single = single_pairs(9 if args.quick else 25)
+    print("| one 10 s `case2-do` run | ftsc | numba | ftsc / numba (paired median) |")
+    print("|---|---|---|---|")
+    for name, (a, b, ratio) in single.items():
+        print(f"| {name} | {a * 1e3:.2f} ms | {b * 1e3:.2f} ms | **{1 / ratio:.2f}×** the time |")
+
+    n = args.batch_n
+    batch = batch_pairs(n, 3 if args.quick else 7)
+    print(f"\n| {n} metrics-only runs, mass ±20 % | ftsc | numba `prange` | ftsc / numba runs/s (paired median) |")
+    print("|---|---|---|---|")
+    for threads, (a, b, ratio) in batch.items():
+        print(
+            f"| {threads} thread{'s' if threads > 1 else ''} | {a:.2f} s ({n / a:.0f} runs/s) "
+            f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
+        )
+    print(f"\n2 threads / 1 thread: ftsc {batch[1][0] / batch[2][0]:.2f}×, numba {batch[1][1] / batch[2][1]:.2f}×")
+    result = {"cpu": cpu(), "agreement": worst, "single": single, "batch": batch}
+
+    if not args.skip_scaling:
+        rows = scaling(args.quick, args.full)
+        result["scaling"] = rows
+        print("\n| duration | metrics only | recording |\n|---|---|---|")
+        for dur, a, b in rows["duration"]:
+            print(f"| {dur:g} s | {a * 1e3:.1f} ms | {b * 1e3:.1f} ms |")
+        print("\n| record_every (10 s run) | recording |\n|---|---|")
+        for every, a in rows["record_every"]:
+            print(f"| {every} | {a * 1e3:.1f} ms |")
+        print("\n| N (metrics only, all cores) | time | runs/s |\n|---|---|---|")
+        for n_, t, rate in rows["n"]:
+            print(f"| {n_:,} | {t:.2f} s | {rate:.0f} |")
+        print("\n| threads (1,000 runs) | time | runs/s |\n|---|---|---|")
+        for th, t, rate in rows["threads"]:
+            print(f"| {th} | {t:.2f} s | {rate:.0f} |")
+    if args.json:
+        args.json.write_text(json.dumps(result, indent=1, default=str))
+
+
+if __name__ == "__main__":
+    main()
