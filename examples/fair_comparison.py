@@ -99,7 +99,8 @@ def main() -> None:
 
     studies: dict[str, ftsc.TuneResult] = {}
     for kind, space in SPACES.items():
-        sc = base.replace({"controller.kind": kind, "name": f"case2-do-{kind}"})
+        about = f"Case II made robust (±20 % mass and inertia, disturbances varied), {NAMES[kind]} with DO (kd = 50)"
+        sc = base.replace({"controller.kind": kind, "name": f"case2-do-{kind}", "description": about})
         res = ftsc.tune(
             sc,
             space,
