@@ -137,3 +137,16 @@ def test_folders_are_layered():
             if other in rank and rank[other] > rank[top]:
                 bad.append(f"{mod} uses {t}")
     assert not bad, bad
+
+
+def test_the_contract_lives_in_the_repository():
+    # the semantics are docs/semantics.md's; nothing shipped or documented may point
+    # to a specification outside the repository (an installed package has none)
+    root = SRC.parents[2]
+    outside = re.compile(r"SPEC\.md|SPEC §|shared/SPEC|\.\./shared/")
+    paths = [*root.glob("*.md"), *root.glob("docs/**/*.md"), *root.glob("python/**/*.py")]
+    paths += [*root.glob("rust/**/*.rs"), *root.glob("notebooks/*.ipynb"), *root.glob("examples/*.py")]
+    assert len(paths) > 100
+    found = [str(p.relative_to(root)) for p in paths if outside.search(p.read_text(encoding="utf-8"))]
+    assert not found, found
+    assert (root / "docs" / "semantics.md").stat().st_size > 10_000
