@@ -132,6 +132,7 @@ class Claim:
     notes : list of str
         What qualifies the verdict.
     """
+
     number: int
     statement: str
     rule: str
@@ -166,6 +167,7 @@ class Reproduction:
     runs : dict of str to SimResult
         Every run, by name (the fine-step re-runs as :func:`fine_name`).
     """
+
     out: Path
     files: list[Path]
     claims: list[Claim]
