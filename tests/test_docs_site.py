@@ -142,7 +142,11 @@ def test_docstring_examples_hold(name: str):
 
     try:
         module = importlib.import_module(name)
-    except ImportError as e:  # an optional dependency missing
+    except ImportError as e:
+        # only an optional dependency may be missing (the test extra has them all);
+        # a broken import of ftsc's own fails
+        if e.name is None or e.name.split(".")[0] == "ftsc":
+            raise
         pytest.skip(f"{name}: {e}")
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE, report=False)
     assert result.failed == 0, (

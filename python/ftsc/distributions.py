@@ -299,16 +299,23 @@ def _nominal(scenario: Any, path: str) -> Any:
     return scenario[path]
 
 
-def _check_path(scenario: Any, path: str) -> None:
-    field = f"montecarlo.vary.{named(path)}"
+def _checked_nominal(scenario: Any, path: str, where: str, missing: str = "no such field") -> Any:
+    """`path`'s nominal value (:func:`_nominal`), or a :class:`ConfigError` under
+    `where`: the scenario's own key checks name a bad key and suggest the closest,
+    and `missing` is said of a path they accept but that holds no value."""
     try:
-        nominal = _nominal(scenario, path)
+        return _nominal(scenario, path)
     except (KeyError, IndexError, ValueError, TypeError):
-        try:  # the scenario's own key checks name the bad key and suggest the closest
+        try:
             scenario.replace({path: 0.0})
         except ConfigError as e:
-            raise ConfigError(f"{field}: {e}") from None
-        raise ConfigError(f"{field}: no such field") from None
+            raise ConfigError(f"{where}: {e}") from None
+        raise ConfigError(f"{where}: {missing}") from None
+
+
+def _check_path(scenario: Any, path: str) -> None:
+    field = f"montecarlo.vary.{named(path)}"
+    nominal = _checked_nominal(scenario, path, field)
     if isinstance(nominal, bool) or not isinstance(nominal, (int, float)):
         raise ConfigError(
             f"{field}: {named(path)} = {quote(nominal)} is not a number; "

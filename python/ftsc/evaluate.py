@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from . import schema
-from .distributions import _nominal
+from .distributions import _checked_nominal
 from .errors import ConfigError, quote
 from .errors import name as named
 from .montecarlo import (
@@ -177,14 +177,7 @@ def _check_paths(base: Scenario, paths: Sequence[str], first: Mapping[str, Any])
     except ConfigError as e:
         raise ConfigError(f"params[0]: {e}") from None
     for p in paths:
-        try:
-            _nominal(probe, p)
-        except (KeyError, IndexError, ValueError, TypeError):
-            try:  # the scenario's own key checks name the bad key and suggest the closest
-                probe.replace({p: 0.0})
-            except ConfigError as e:
-                raise ConfigError(f"params.{named(p)}: {e}") from None
-            raise ConfigError(f"params.{named(p)}: no such field") from None
+        _checked_nominal(probe, p, f"params.{named(p)}")
 
 
 # --- the expression language of objectives and constraints --------------------------------

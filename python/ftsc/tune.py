@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from .distributions import _nominal
+from .distributions import _checked_nominal, _nominal
 from .errors import ConfigError, quote
 from .errors import name as named
 from .evaluate import EvaluateResult, Expression, evaluate
@@ -283,14 +283,7 @@ def parse_space(scenario: Scenario, space: Mapping[str, Any]) -> dict[str, Param
 
 def _check_field(scenario: Scenario, path: str, key: str, numeric: bool) -> None:
     where = f"space.{named(key)}"
-    try:
-        nominal = _nominal(scenario, path)
-    except (KeyError, IndexError, ValueError, TypeError):
-        try:  # the scenario's own key checks name the bad key and suggest the closest
-            scenario.replace({path: 0.0})
-        except ConfigError as e:
-            raise ConfigError(f"{where}: {e}") from None
-        raise ConfigError(f"{where}: {named(path)}: no such field") from None
+    nominal = _checked_nominal(scenario, path, where, f"{named(path)}: no such field")
     if numeric and (isinstance(nominal, bool) or not isinstance(nominal, (int, float))):
         raise ConfigError(
             f"{where}: {named(path)} = {quote(nominal)} is not a number; tune numeric fields (or use choice)"

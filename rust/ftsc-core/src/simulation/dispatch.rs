@@ -173,7 +173,9 @@ pub(crate) fn block_on<const N: usize>(
     scs: &[&Scenario; N],
     cancel: Option<&AtomicBool>,
 ) -> [Result<Run>; N] {
-    assert!(simd_available().contains(&path), "{path:?} is not available on this CPU");
+    // both callers pass a copy of simd_available() (simd_paths chooses among them,
+    // simulate_block_on checks)
+    debug_assert!(simd_available().contains(&path), "{path:?} is not available on this CPU");
     let opts = RunOptions { record: false, thin: 1, cancel };
     #[cfg(all(target_arch = "x86_64", not(test)))]
     {
@@ -186,7 +188,7 @@ pub(crate) fn block_on<const N: usize>(
             run_lanes(scs, opts)
         }
         match path {
-            // SAFETY: the path's features were detected on this CPU (asserted above)
+            // SAFETY: the path's features were detected on this CPU (see above)
             Simd::Avx512 => return unsafe { avx512(scs, &opts) },
             Simd::Avx2 => return unsafe { avx2(scs, &opts) },
             Simd::Baseline => {}
