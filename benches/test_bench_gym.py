@@ -155,9 +155,11 @@ class _CoreAlone:
         else:
             self.plant.step_rotor_speeds(self.w, self.cfg.substeps)
         t1 = time.perf_counter()
+        # what the environment reads after its step (ftsc.gym._lanes.Lanes.read)
         self.x = self.plant.state()
-        self.w = self.plant.inputs()["rotor_speed"]
+        self.w = self.plant.rotor_speed()
         self.plant.diverged()
+        self.plant.times()
         t2 = time.perf_counter()
         self.k += 1
         self.t = np.full(len(self.t), self.k * self.cfg.substeps * self.cfg.dt)

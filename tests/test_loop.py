@@ -430,3 +430,22 @@ def test_the_disturbance_and_the_wind_acting_now():
     plant = ftsc.Plant(windy, n=2)
     plant.step(rotor_speed=np.full((2, 4), 850.0))
     np.testing.assert_array_equal(plant.wind, [[3.0, -1.0, 0.5]] * 2)
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.03])
+def test_the_rotor_speed_read_alone_is_the_inputs_rotor_speed(lag):
+    """``_core.PlantStepper.rotor_speed()`` (the vector environment reads it every
+    step) is ``inputs()["rotor_speed"]``: without lag the held command clamped to
+    the rotors' limits (by hand), with lag the rotors' own state."""
+    sc = sampled("hover-wind", 100.0, 1.0, actuators__time_constant=lag)
+    plant = ftsc.Plant(sc, n=3)
+    w = np.array([[0.0, 500.0, 900.0, 2000.0], [850.0, 860.0, 870.0, 880.0], [100.0, 1500.0, 99.0, 1501.0]])
+    plant.step(rotor_speed=w, duration=0.05)
+    core = plant._core
+    got = core.rotor_speed()
+    np.testing.assert_array_equal(got, core.inputs()["rotor_speed"])
+    if lag == 0.0:
+        lo, hi = sc["actuators.omega_min"], sc["actuators.omega_max"]
+        np.testing.assert_array_equal(got, np.sqrt(np.clip(w * w, lo * lo, hi * hi)))
+    else:
+        assert not np.allclose(got, np.clip(w, 100.0, 1500.0))  # still spinning up or down

@@ -148,5 +148,7 @@ class PlantStepper:
     def raw_state(self) -> _Array: ...
     def inputs(self) -> dict[str, _Array]:
         """``{"rotor_speed": (n, 4), "thrust": (n,), "torque": (n, 3), "disturbance": (n, 6), "wind": (n, 3)}``."""
+    def rotor_speed(self) -> _Array:
+        """The rotor speeds now (n, 4), rad/s: ``inputs()["rotor_speed"]`` alone."""
     def diverged(self) -> _Array:
         """Per vehicle, the time it diverged (NaN: it did not)."""

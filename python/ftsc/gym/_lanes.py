@@ -428,7 +428,7 @@ class Lanes:
         p = self.plant
         self.state = p.state()
         self.measured = p.measured() if self.config.sensors else self.state
-        self.rotor_speed = p.inputs()["rotor_speed"]
+        self.rotor_speed = p.rotor_speed()
         self.diverged = ~np.isnan(p.diverged())
         self.t = self.times()
         self._ref = self.reference.state(self.t)

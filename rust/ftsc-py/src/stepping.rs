@@ -301,6 +301,12 @@ impl PlantStepperPy {
         inputs_to_dict(py, p.inputs(), p.n())
     }
 
+    /// The rotor speeds now (n, 4), rad/s: ``inputs()["rotor_speed"]`` alone.
+    fn rotor_speed<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let p = self.get();
+        table(py, p.rotor_speed(), p.n(), 4)
+    }
+
     /// Per vehicle, the time it diverged (NaN: it did not).
     fn diverged<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.get().diverged().into_iter().map(|t| t.unwrap_or(f64::NAN)).collect())

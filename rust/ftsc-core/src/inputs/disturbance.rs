@@ -77,6 +77,15 @@ impl<const N: usize> Disturbance<N> {
         d
     }
 
+    /// [`Self::at`] with each lane at its own time (lanes of an independent stepper).
+    #[inline(always)]
+    pub fn at_lanes(&self, t: F<N>) -> [F<N>; 6] {
+        if self.terms.is_empty() {
+            return [F::splat(0.0); 6];
+        }
+        self.compute(t)
+    }
+
     #[inline(always)]
     fn compute(&self, t: F<N>) -> [F<N>; 6] {
         let mut d = [F::splat(0.0); 6];

@@ -194,17 +194,24 @@ struct Grid<const N: usize, const C: usize> {
     index: u64,
     prev: [F<N>; C],
     next: [F<N>; C],
+    /// `k / every` and `k % every` of the step expected next, `k = ahead`
+    /// (steps come one after the other: no integer division per step)
+    ahead: u64,
+    quotient: u64,
+    remainder: u64,
 }
 
 impl<const N: usize, const C: usize> Grid<N, C> {
     fn new(every: u64, first: [F<N>; C]) -> Self {
-        Self { every, index: 0, prev: first, next: first }
+        Self { every, index: 0, prev: first, next: first, ahead: 0, quotient: 0, remainder: 0 }
     }
 
     /// The interpolated outputs at the start and the end of step `k`.
     #[inline(always)]
     fn window(&mut self, k: u64, mut sample: impl FnMut(u64) -> [F<N>; C]) -> ([F<N>; C], [F<N>; C]) {
-        let (j, r) = (k / self.every, k % self.every);
+        let (j, r) = if k == self.ahead { (self.quotient, self.remainder) } else { (k / self.every, k % self.every) };
+        (self.ahead, self.quotient, self.remainder) =
+            if r + 1 == self.every { (k + 1, j + 1, 0) } else { (k + 1, j, r + 1) };
         assert!(self.index <= j + 1, "Exogenous::step: steps must come in increasing order");
         while self.index < j + 1 {
             self.prev = self.next;
@@ -510,37 +517,88 @@ pub struct ExoStep<const N: usize> {
 }
 
 impl<const N: usize> ExoStep<N> {
-    /// Position of `t` in the step, in [0, 1].
+    /// The steps of `N` one-lane generators side by side, each lane at its own
+    /// stage times (lanes of an independent stepper keep their own clocks): the
+    /// inputs and the stage times the lanes have alone. The lanes share the
+    /// structure (which generators are on) and `dt`.
+    pub fn from_lanes(lanes: &[ExoStep<1>; N]) -> (Self, [F<N>; 3]) {
+        let l0 = &lanes[0];
+        let mut step = ExoStep {
+            t: l0.t,
+            inv_dt: l0.inv_dt,
+            mean: [F::splat(0.0); 3],
+            turbulent: l0.turbulent,
+            turbulence: [[F::splat(0.0); 3]; 2],
+            gusty: l0.gusty,
+            gust: [[F::splat(0.0); 3]; 3],
+            random_on: l0.random_on,
+            random: [[F::splat(0.0); 6]; 2],
+        };
+        let mut times = [F::splat(0.0); 3];
+        for (k, l) in lanes.iter().enumerate() {
+            for i in 0..3 {
+                times[i].0[k] = l.t[i];
+                step.mean[i].0[k] = l.mean[i].0[0];
+                for s in 0..3 {
+                    step.gust[s][i].0[k] = l.gust[s][i].0[0];
+                }
+            }
+            for e in 0..2 {
+                for i in 0..3 {
+                    step.turbulence[e][i].0[k] = l.turbulence[e][i].0[0];
+                }
+                for i in 0..6 {
+                    step.random[e][i].0[k] = l.random[e][i].0[0];
+                }
+            }
+        }
+        (step, times)
+    }
+
+    /// The step's own stage times on every lane.
     #[inline(always)]
-    fn fraction(&self, t: f64) -> f64 {
-        ((t - self.t[0]) * self.inv_dt).clamp(0.0, 1.0)
+    pub fn stage_times_splat(&self) -> [F<N>; 3] {
+        self.t.map(F::splat)
+    }
+
+    /// Position of `t` in the step that starts at `t0`, in [0, 1], lane by lane.
+    #[inline(always)]
+    fn fraction(&self, t0: F<N>, t: F<N>) -> F<N> {
+        ((t - t0) * self.inv_dt).clamp(F::splat(0.0), F::splat(1.0))
     }
 
     /// World-frame wind velocity (m/s) at `t` in the step: mean + turbulence
     /// (linear between samples) + gusts (exact at the RK4 stage times; quadratic
-    /// through them at other `t`).
-    #[inline(always)]
+    /// through them at other `t`). (The loops call [`Self::wind_lanes`].)
+    #[cfg(test)]
     pub fn wind(&self, t: f64) -> [F<N>; 3] {
+        self.wind_lanes(&self.stage_times_splat(), F::splat(t))
+    }
+
+    /// [`Self::wind`] with each lane at its own time `t` in its step, whose
+    /// stage times are `times`.
+    #[inline(always)]
+    pub fn wind_lanes(&self, times: &[F<N>; 3], t: F<N>) -> [F<N>; 3] {
         let mut w = self.mean;
         if self.turbulent {
-            let s = self.fraction(t);
+            let s = self.fraction(times[0], t);
             let a = 1.0 - s;
             for i in 0..3 {
                 w[i] += self.turbulence[0][i] * a + self.turbulence[1][i] * s;
             }
         }
         if self.gusty {
-            let g = if t == self.t[0] {
-                self.gust[0]
-            } else if t == self.t[1] {
-                self.gust[1]
-            } else if t == self.t[2] {
-                self.gust[2]
-            } else {
-                let s = self.fraction(t);
-                let (l0, l1, l2) = (2.0 * (s - 0.5) * (s - 1.0), 4.0 * s * (1.0 - s), 2.0 * s * (s - 0.5));
-                std::array::from_fn(|i| self.gust[0][i] * l0 + self.gust[1][i] * l1 + self.gust[2][i] * l2)
-            };
+            let s = self.fraction(times[0], t);
+            let (l0, l1, l2) = (2.0 * (s - 0.5) * (s - 1.0), 4.0 * s * (1.0 - s), 2.0 * s * (s - 0.5));
+            let mut g: [F<N>; 3] =
+                std::array::from_fn(|i| self.gust[0][i] * l0 + self.gust[1][i] * l1 + self.gust[2][i] * l2);
+            // at a stage time the sum itself (the first stage that matches)
+            for stage in (0..3).rev() {
+                let at = t.cmp(times[stage], |a, b| a == b);
+                for i in 0..3 {
+                    g[i] = at.select(self.gust[stage][i], g[i]);
+                }
+            }
             for i in 0..3 {
                 w[i] += g[i];
             }
@@ -549,12 +607,19 @@ impl<const N: usize> ExoStep<N> {
     }
 
     /// Random accelerations (m/s², rad/s²) at `t` in the step, to add to `d(t)`.
-    #[inline(always)]
+    #[cfg(test)]
     pub fn random_disturbance(&self, t: f64) -> [F<N>; 6] {
+        self.random_disturbance_lanes(&self.stage_times_splat(), F::splat(t))
+    }
+
+    /// [`Self::random_disturbance`] with each lane at its own time (as
+    /// [`Self::wind_lanes`]).
+    #[inline(always)]
+    pub fn random_disturbance_lanes(&self, times: &[F<N>; 3], t: F<N>) -> [F<N>; 6] {
         if !self.random_on {
             return [F::splat(0.0); 6];
         }
-        let s = self.fraction(t);
+        let s = self.fraction(times[0], t);
         let a = 1.0 - s;
         std::array::from_fn(|i| self.random[0][i] * a + self.random[1][i] * s)
     }

@@ -90,15 +90,50 @@ impl<const N: usize, P: Plant<N>> PlantSide<N, P> {
         w2: &[F<N>; 4],
         exo: Option<&ExoStep<N>>,
     ) -> VehicleRates<N> {
+        let d = self.disturbance.at(t);
+        let exo = exo.map(|e| (e, e.stage_times_splat()));
+        self.rates_given(F::splat(t), d, q, trig, rotors, command, w2, exo.as_ref().map(|(e, ts)| (*e, ts)))
+    }
+
+    /// [`Self::rates`] with each lane at its own time `t`, and `exo` with each
+    /// lane's stage times (lanes of an independent stepper, each with its own
+    /// clock: every lane computes what it computes alone).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn rates_lanes(
+        &self,
+        t: F<N>,
+        q: &[F<N>; NQ],
+        trig: &AttitudeTrig<N>,
+        rotors: &[F<N>; 4],
+        command: &Wrench<N>,
+        w2: &[F<N>; 4],
+        exo: Option<(&ExoStep<N>, &[F<N>; 3])>,
+    ) -> VehicleRates<N> {
+        self.rates_given(t, self.disturbance.at_lanes(t), q, trig, rotors, command, w2, exo)
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn rates_given(
+        &self,
+        t: F<N>,
+        mut d: [F<N>; 6],
+        q: &[F<N>; NQ],
+        trig: &AttitudeTrig<N>,
+        rotors: &[F<N>; 4],
+        command: &Wrench<N>,
+        w2: &[F<N>; 4],
+        exo: Option<(&ExoStep<N>, &[F<N>; 3])>,
+    ) -> VehicleRates<N> {
         let act = self.rotors.actuate(command, w2, rotors);
-        let mut d = self.disturbance.at(t);
         let mut wind = [F::splat(0.0); 3];
-        if let Some(exo) = exo {
-            let random = exo.random_disturbance(t);
+        if let Some((exo, times)) = exo {
+            let random = exo.random_disturbance_lanes(times, t);
             for i in 0..6 {
                 d[i] += random[i];
             }
-            wind = exo.wind(t);
+            wind = exo.wind_lanes(times, t);
         }
         let input =
             PlantInput { wrench: act.applied, rotor_speed_sum: act.speed_sum, rotor_accel_sum: act.accel_sum, wind, d };

@@ -10,6 +10,7 @@
 
 use crate::control::inverter::SpeedInverter;
 use crate::error::{Error, Result};
+use crate::inputs::sensors::Sensors;
 use crate::inputs::wind::{ExoStep, Exogenous};
 use crate::model::paper::PaperPlant;
 use crate::model::plant::{AttitudeTrig, Plant, Wrench, NQ};
@@ -17,7 +18,7 @@ use crate::model::rigid_body::{body_rates, RigidBody};
 use crate::model::rotors::{mixer, Rotors};
 use crate::model::{self};
 use crate::numerics::lanes::{matrix4_lanes, mul4, F};
-use crate::numerics::rk4::rk4_step_lanes;
+use crate::numerics::rk4::{rk4_step_lanes, System};
 use crate::scenario::{PlantModel, Scenario};
 use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
 use crate::simulation::plant_side::{PlantSide, VehicleRates};
@@ -65,6 +66,64 @@ struct Block<const N: usize, P: Plant<N>> {
     /// The block's clock: RK4 steps and sensor samples since its reset.
     k: u64,
     samples: u64,
+    /// A clock per lane instead (an independent stepper's block: its vehicles
+    /// reset one by one).
+    clocks: Option<Box<Clocks<N>>>,
+}
+
+/// The lanes' own clocks, generators and sensors: each lane steps as a block of
+/// one lane does, so a vehicle's bits do not depend on its neighbours' episodes.
+#[derive(Clone, Debug)]
+struct Clocks<const N: usize> {
+    /// RK4 steps and sensor samples since each lane's reset.
+    k: [u64; N],
+    samples: [u64; N],
+    /// Each lane's generators at its start, running, and the next step's inputs.
+    initial: [Exogenous<1>; N],
+    exogenous: [Exogenous<1>; N],
+    next: [Option<ExoStep<1>>; N],
+    sensors: [Sensors<1>; N],
+}
+
+impl<const N: usize> Clocks<N> {
+    fn new(scs: &[&Scenario; N], exo_on: bool) -> Self {
+        let initial: [Exogenous<1>; N] = std::array::from_fn(|j| Exogenous::from_scenarios(&[scs[j]]));
+        let mut exogenous = initial.clone();
+        Self {
+            k: [0; N],
+            samples: [0; N],
+            next: std::array::from_fn(|j| exo_on.then(|| exogenous[j].step(0))),
+            initial,
+            exogenous,
+            sensors: std::array::from_fn(|j| Sensors::new(&[scs[j].sensors], &[scs[j].simulation.seed])),
+        }
+    }
+
+    /// Lane `j`'s generators and sensors as scenario `sc` (its seed) draws them.
+    fn reseed(&mut self, j: usize, sc: &Scenario) {
+        self.initial[j] = Exogenous::from_scenarios(&[sc]);
+        self.sensors[j] = Sensors::new(&[sc.sensors], &[sc.simulation.seed]);
+    }
+
+    /// Lane `j` back to its clock's start.
+    fn restart(&mut self, j: usize, exo_on: bool) {
+        self.k[j] = 0;
+        self.samples[j] = 0;
+        self.exogenous[j] = self.initial[j].clone();
+        self.next[j] = exo_on.then(|| self.exogenous[j].step(0));
+    }
+
+    /// The next step's inputs of all lanes, with their stage times.
+    #[inline(always)]
+    fn next_step(&self) -> Option<(ExoStep<N>, [F<N>; 3])> {
+        self.next[0]?;
+        Some(ExoStep::from_lanes(&std::array::from_fn(|j| self.next[j].expect("every lane draws ahead"))))
+    }
+
+    /// Each lane's time `k dt`.
+    fn times(&self, dt: f64) -> F<N> {
+        F::from_fn(|j| self.k[j] as f64 * dt)
+    }
 }
 
 impl<const N: usize, P: Plant<N>> Block<N, P> {
@@ -88,7 +147,15 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
             diverged: [None; N],
             k: 0,
             samples: 0,
+            clocks: None,
         }
+    }
+
+    /// A block whose lanes keep their own clocks (module documentation).
+    fn with_clocks(scs: &[&Scenario; N], plant: P) -> Self {
+        let mut block = Self::new(scs, plant);
+        block.clocks = Some(Box::new(Clocks::new(scs, block.exo_on)));
+        block
     }
 
     /// Back to its clock's start at plant state `q` and rotor speeds `w`.
@@ -102,6 +169,29 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
         self.diverged = [None; N];
         self.k = 0;
         self.samples = 0;
+        if let Some(c) = self.clocks.as_mut() {
+            for j in 0..N {
+                c.restart(j, self.exo_on);
+            }
+        }
+    }
+
+    /// Lane `j` alone back to its clock's start at plant state `q` and rotor
+    /// speeds `w` (a block with clocks).
+    fn restart_lane(&mut self, j: usize, q: &[f64; NQ], w: &[f64; 4]) {
+        for i in 0..NQ {
+            self.x[i].0[j] = q[i];
+        }
+        for i in 0..4 {
+            self.x[NQ + i].0[j] = w[i];
+            self.w2[i].0[j] = w[i] * w[i];
+        }
+        self.command.thrust.0[j] = 0.0;
+        for i in 0..3 {
+            self.command.torque[i].0[j] = 0.0;
+        }
+        self.diverged[j] = None;
+        self.clocks.as_mut().expect("a block with clocks").restart(j, self.exo_on);
     }
 
     /// The right-hand side of one RK4 step: the vehicle under the held command.
@@ -119,16 +209,34 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
         dx
     }
 
+    /// [`Self::rhs`] with each lane at its own time `t` (a block with clocks).
+    #[inline(always)]
+    fn rhs_lanes(&self, t: F<N>, x: &[F<N>; NS], exo: Option<(&ExoStep<N>, &[F<N>; 3])>) -> [F<N>; NS] {
+        let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
+        let rotors: &[F<N>; 4] = x[NQ..].try_into().unwrap();
+        let trig = AttitudeTrig::new(&q[3..6]);
+        let r = self.side.rates_lanes(t, q, &trig, rotors, &self.command, &self.w2, exo);
+        let mut dx = [F::splat(0.0); NS];
+        dx[..NQ].copy_from_slice(&r.dq);
+        if self.side.rotors.lags() {
+            dx[NQ..].copy_from_slice(&r.act.rotor_rate);
+        }
+        dx
+    }
+
     #[inline(always)]
     fn advance(&mut self, n_steps: u64, dt: f64) {
+        if self.clocks.is_some() {
+            return self.advance_clocked(n_steps, dt);
+        }
         let k0 = self.k;
         self.k += n_steps;
         self.samples += 1;
         for k in k0..k0 + n_steps {
             let t = k as f64 * dt; // multiplied, not accumulated (docs/semantics.md §9)
             let exo = self.next_exo.take();
-            let f = |t: f64, x: &[F<N>; NS]| self.rhs(t, x, exo.as_ref());
-            let k1 = f(t, &self.x);
+            let f = Stage { block: self, exo: exo.as_ref() };
+            let k1 = f.rhs(t, &self.x);
             let next = rk4_step_lanes(&f, t, &self.x, &k1, dt);
             self.next_exo = self.exo_on.then(|| self.exogenous.step(k + 1));
             for lane in 0..N {
@@ -146,13 +254,107 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
         }
     }
 
-    /// The vehicle now, at time `t`, under the held command (with the inputs the
-    /// next step starts from).
-    fn rates_now(&self, t: f64) -> VehicleRates<N> {
+    /// [`Self::advance`] of a block with clocks: lane `j` takes the steps
+    /// `k_j, k_j + 1, …` of its own clock. The integrator runs from `t = 0` and
+    /// each lane adds its `k_j dt`, which forms the stage times `k_j dt + dt/2`,
+    /// `k_j dt + dt` exactly as a lane alone forms them.
+    #[inline(always)]
+    fn advance_clocked(&mut self, n_steps: u64, dt: f64) {
+        for i in 0..n_steps {
+            let c = self.clocks.as_deref().expect("a block with clocks");
+            let k: [u64; N] = std::array::from_fn(|j| c.k[j] + i);
+            let t0 = F::from_fn(|j| k[j] as f64 * dt); // multiplied, not accumulated (docs/semantics.md §9)
+            let exo = c.next_step();
+            let f = ClockedStage { block: self, t0, exo: exo.as_ref().map(|(e, ts)| (e, ts)) };
+            let k1 = f.rhs(0.0, &self.x);
+            let next = rk4_step_lanes(&f, 0.0, &self.x, &k1, dt);
+            let c = self.clocks.as_deref_mut().expect("a block with clocks");
+            if self.exo_on {
+                for j in 0..N {
+                    c.next[j] = Some(c.exogenous[j].step(k[j] + 1));
+                }
+            }
+            for lane in 0..N {
+                if self.diverged[lane].is_some() {
+                    continue; // stays where it left the range
+                }
+                if next.iter().all(|v| v.0[lane].abs() <= DIVERGENCE_LIMIT) {
+                    for v in 0..NS {
+                        self.x[v].0[lane] = next[v].0[lane];
+                    }
+                } else {
+                    self.diverged[lane] = Some((k[lane] + 1) as f64 * dt);
+                }
+            }
+        }
+        let c = self.clocks.as_deref_mut().expect("a block with clocks");
+        for j in 0..N {
+            c.k[j] += n_steps;
+            c.samples[j] += 1;
+        }
+    }
+
+    /// The vehicle now, at its time `k dt` (each lane's own with clocks), under the
+    /// held command (with the inputs the next step starts from).
+    fn rates_now(&self, dt: f64) -> VehicleRates<N> {
         let q: &[F<N>; NQ] = self.x[..NQ].try_into().unwrap();
         let rotors: &[F<N>; 4] = self.x[NQ..].try_into().unwrap();
         let trig = AttitudeTrig::new(&q[3..6]);
-        self.side.rates(t, q, &trig, rotors, &self.command, &self.w2, self.next_exo.as_ref())
+        match self.clocks.as_deref() {
+            None => {
+                self.side.rates(self.k as f64 * dt, q, &trig, rotors, &self.command, &self.w2, self.next_exo.as_ref())
+            }
+            Some(c) => {
+                let exo = c.next_step();
+                let exo = exo.as_ref().map(|(e, ts)| (e, ts));
+                self.side.rates_lanes(c.times(dt), q, &trig, rotors, &self.command, &self.w2, exo)
+            }
+        }
+    }
+
+    /// The sensors' errors of the current sample, lane by lane (`None`: ideal).
+    fn sensor_errors(&self) -> Option<[F<N>; 12]> {
+        if self.side.sensors.is_ideal() {
+            return None;
+        }
+        Some(match self.clocks.as_deref() {
+            None => self.side.sensors.errors(self.samples),
+            Some(c) => {
+                let lanes: [[F<1>; 12]; N] = std::array::from_fn(|j| c.sensors[j].errors(c.samples[j]));
+                std::array::from_fn(|i| F::from_fn(|j| lanes[j][i].0[0]))
+            }
+        })
+    }
+}
+
+/// The right-hand side of a block's RK4 step. A type rather than a closure: a
+/// closure's body is a function of its own, compiled for the baseline CPU (SSE2,
+/// `mul_add` a libm call) even when called from [`step_blocks_cpu`]'s AVX2 copy;
+/// this `rhs` inlines into that copy (as the closed loop's stage does).
+struct Stage<'a, const N: usize, P: Plant<N>> {
+    block: &'a Block<N, P>,
+    exo: Option<&'a ExoStep<N>>,
+}
+
+impl<const N: usize, P: Plant<N>> System<F<N>, NS> for Stage<'_, N, P> {
+    #[inline(always)]
+    fn rhs(&self, t: f64, x: &[F<N>; NS]) -> [F<N>; NS] {
+        self.block.rhs(t, x, self.exo)
+    }
+}
+
+/// [`Stage`] of a block with clocks: the integrator's time `t` counts from each
+/// lane's `t0 = k_j dt`.
+struct ClockedStage<'a, const N: usize, P: Plant<N>> {
+    block: &'a Block<N, P>,
+    t0: F<N>,
+    exo: Option<(&'a ExoStep<N>, &'a [F<N>; 3])>,
+}
+
+impl<const N: usize, P: Plant<N>> System<F<N>, NS> for ClockedStage<'_, N, P> {
+    #[inline(always)]
+    fn rhs(&self, t: f64, x: &[F<N>; NS]) -> [F<N>; NS] {
+        self.block.rhs_lanes(self.t0 + t, x, self.exo)
     }
 }
 
@@ -180,8 +382,7 @@ impl<const N: usize, P: Plant<N>> Lanes<N, P> {
     fn measured(&self, n: usize, out: &mut [f64]) {
         for (b, block) in self.blocks.iter().enumerate() {
             let q: &[F<N>; NQ] = block.x[..NQ].try_into().unwrap();
-            let error = (!block.side.sensors.is_ideal()).then(|| block.side.sensors.errors(block.samples));
-            let (_, _, y, _) = block.side.measure(q, error.as_ref());
+            let (_, _, y, _) = block.side.measure(q, block.sensor_errors().as_ref());
             scatter(&y, out, n, b);
         }
     }
@@ -195,7 +396,7 @@ impl<const N: usize, P: Plant<N>> Lanes<N, P> {
 
     fn inputs(&self, n: usize, dt: f64, out: &mut Inputs) {
         for (b, block) in self.blocks.iter().enumerate() {
-            let r = block.rates_now(block.k as f64 * dt);
+            let r = block.rates_now(dt);
             let speeds: [F<N>; 4] = if block.side.rotors.lags() {
                 block.x[NQ..].try_into().unwrap()
             } else {
@@ -209,29 +410,91 @@ impl<const N: usize, P: Plant<N>> Lanes<N, P> {
         }
     }
 
+    fn rotor_speed(&self, n: usize, out: &mut [f64]) {
+        for (b, block) in self.blocks.iter().enumerate() {
+            // as `inputs` reads them, without the rest of the vehicle's rates
+            let speeds: [F<N>; 4] = if block.side.rotors.lags() {
+                block.x[NQ..].try_into().unwrap()
+            } else {
+                Rotors::steady_speeds(&block.w2)
+            };
+            scatter(&speeds, out, n, b);
+        }
+    }
+
+    /// Resets `vehicles` (rows of `initial` and `speeds`) under `scenarios`
+    /// (every vehicle's, the new ones in place): vehicle `j`'s parameters rebuilt
+    /// when `rebuild[j]`, its generators and sensors redrawn (a new seed) when
+    /// `reseed`.
+    #[allow(clippy::too_many_arguments)]
     fn reset_some(
         &mut self,
         vehicles: &[usize],
         scenarios: &[Scenario],
-        rebuild: bool,
+        rebuild: &[bool],
+        reseed: bool,
         initial: &[f64],
         speeds: &[f64],
         plant: impl Fn(&[&Scenario; N]) -> P,
     ) {
-        debug_assert_eq!(N, 1, "per-vehicle resets need one lane per block");
-        let k = vehicles.len();
-        for (j, &v) in vehicles.iter().enumerate() {
-            if rebuild {
-                let block = [&scenarios[j]; N];
-                self.blocks[v] = Block::new(&block, plant(&block));
+        let n = scenarios.len();
+        if self.blocks[0].clocks.is_none() {
+            // one lane per block: each vehicle is its block
+            for (j, &v) in vehicles.iter().enumerate() {
+                if reseed {
+                    let block = [&scenarios[v]; N];
+                    self.blocks[v] = Block::new(&block, plant(&block));
+                }
+                self.blocks[v].restart(gather(initial, vehicles.len(), j), gather(speeds, vehicles.len(), j));
             }
-            self.blocks[v].restart(gather(initial, k, j), gather(speeds, k, j));
+            return;
+        }
+        if rebuild.iter().any(|&r| r) {
+            // each block once: its parameters from its lanes' scenarios, its lanes'
+            // states and clocks kept (the vehicles reset restart just below)
+            let mut blocks: Vec<usize> =
+                vehicles.iter().zip(rebuild).filter(|(_, &r)| r).map(|(&v, _)| v / N).collect();
+            blocks.sort_unstable();
+            blocks.dedup();
+            for b in blocks {
+                let scs = block_scenarios::<N>(scenarios, b);
+                let old = std::mem::replace(&mut self.blocks[b], Block::with_clocks(&scs, plant(&scs)));
+                let new = &mut self.blocks[b];
+                new.x = old.x;
+                new.command = old.command;
+                new.w2 = old.w2;
+                new.diverged = old.diverged;
+                let (c, old_c) = (new.clocks.as_deref_mut().unwrap(), old.clocks.unwrap());
+                (c.k, c.samples, c.exogenous, c.next) = (old_c.k, old_c.samples, old_c.exogenous, old_c.next);
+            }
+        }
+        if reseed {
+            for &v in vehicles {
+                let c = self.blocks[v / N].clocks.as_deref_mut().expect("a block with clocks");
+                let pads = if v == n - 1 { v % N..N } else { v % N..v % N + 1 };
+                for lane in pads {
+                    c.reseed(lane, &scenarios[v]);
+                }
+            }
+        }
+        for (j, &v) in vehicles.iter().enumerate() {
+            let q: [f64; NQ] = initial[NQ * j..NQ * (j + 1)].try_into().unwrap();
+            let w: [f64; 4] = speeds[4 * j..4 * (j + 1)].try_into().unwrap();
+            let block = &mut self.blocks[v / N];
+            block.restart_lane(v % N, &q, &w);
+            if v == n - 1 {
+                // the last block's padding lanes repeat its last vehicle
+                for pad in (v % N + 1)..N {
+                    block.restart_lane(pad, &q, &w);
+                }
+            }
         }
     }
 
     fn times(&self, n: usize, dt: f64, out: &mut [f64]) {
         for (b, block) in self.blocks.iter().enumerate() {
-            scatter(&[F::<N>::splat(block.k as f64 * dt)], out, n, b);
+            let t = block.clocks.as_deref().map_or(F::<N>::splat(block.k as f64 * dt), |c| c.times(dt));
+            scatter(&[t], out, n, b);
         }
     }
 
@@ -245,11 +508,16 @@ impl<const N: usize, P: Plant<N>> Lanes<N, P> {
         }
     }
 
-    fn new(scs: &[Scenario], plant: impl Fn(&[&Scenario; N]) -> P) -> Self {
+    /// Blocks of `scs`, whose lanes keep their own clocks when `clocked`.
+    fn new(scs: &[Scenario], clocked: bool, plant: impl Fn(&[&Scenario; N]) -> P) -> Self {
         let blocks = (0..n_blocks::<N>(scs.len()))
             .map(|b| {
                 let block = block_scenarios::<N>(scs, b);
-                Block::new(&block, plant(&block))
+                if clocked {
+                    Block::with_clocks(&block, plant(&block))
+                } else {
+                    Block::new(&block, plant(&block))
+                }
             })
             .collect();
         Self { blocks }
@@ -292,7 +560,7 @@ impl PlantStepper {
     /// One vehicle per scenario (valid, one structure; each keeps its own seed
     /// for turbulence, random disturbances and sensor noise). Starts reset.
     pub fn new(scenarios: &[Scenario]) -> Result<Self> {
-        Self::build(scenarios, scenarios.len() == 1)
+        Self::build(scenarios, false)
     }
 
     /// As [`Self::new`], one lane per vehicle, each with its own clock: vehicles
@@ -304,23 +572,17 @@ impl PlantStepper {
         Ok(out)
     }
 
-    fn build(scenarios: &[Scenario], one_lane: bool) -> Result<Self> {
+    /// One lane for one vehicle, else blocks of lanes; an independent stepper's
+    /// blocks keep a clock per lane.
+    fn build(scenarios: &[Scenario], independent: bool) -> Result<Self> {
         check_scenarios(scenarios)?;
         let first = &scenarios[0];
-        let n = if one_lane { 1 } else { scenarios.len() };
-        let vehicles = |s: &[&Scenario; 1]| s.map(|s| s.plant.vehicle(&s.vehicle));
-        let engine = match (first.plant.model, n) {
-            (PlantModel::Paper, 1) => Engine::Paper1(Lanes::new(scenarios, |s| PaperPlant::new(&vehicles(s)))),
-            (PlantModel::Paper, _) => Engine::Paper8(Lanes::new(scenarios, |s: &[&Scenario; BLOCK]| {
-                PaperPlant::new(&s.map(|s| s.plant.vehicle(&s.vehicle)))
-            })),
-            (PlantModel::RigidBody, 1) => Engine::Rigid1(Lanes::new(scenarios, |s| {
-                RigidBody::new(&vehicles(s), &s.map(|s| s.plant)).with_motor_lag(s[0].actuators.time_constant > 0.0)
-            })),
-            (PlantModel::RigidBody, _) => Engine::Rigid8(Lanes::new(scenarios, |s: &[&Scenario; BLOCK]| {
-                RigidBody::new(&s.map(|s| s.plant.vehicle(&s.vehicle)), &s.map(|s| s.plant))
-                    .with_motor_lag(s[0].actuators.time_constant > 0.0)
-            })),
+        let one = scenarios.len() == 1;
+        let engine = match (first.plant.model, one) {
+            (PlantModel::Paper, true) => Engine::Paper1(Lanes::new(scenarios, false, paper_plant)),
+            (PlantModel::Paper, false) => Engine::Paper8(Lanes::new(scenarios, independent, paper_plant)),
+            (PlantModel::RigidBody, true) => Engine::Rigid1(Lanes::new(scenarios, false, rigid_body)),
+            (PlantModel::RigidBody, false) => Engine::Rigid8(Lanes::new(scenarios, independent, rigid_body)),
         };
         let mut out = Self {
             n: scenarios.len(),
@@ -447,16 +709,31 @@ impl PlantStepper {
         };
         let initial = initial_rows(&new, states, self.rigid);
         let speeds = rotor_speed.map_or_else(|| hover_speeds(&new), <[f64]>::to_vec);
-        let rebuild = scenarios.is_some();
+        // a vehicle whose new scenario differs from its old one in the seed alone
+        // keeps its lane's parameters: only its generators and sensors are redrawn
+        let rebuild: Vec<bool> = match scenarios {
+            None => vec![false; k],
+            Some(_) => vehicles
+                .iter()
+                .zip(&new)
+                .map(|(&v, sc)| {
+                    let mut same = self.scenarios[v].clone();
+                    same.simulation.seed = sc.simulation.seed;
+                    same != *sc
+                })
+                .collect(),
+        };
+        let reseed = scenarios.is_some();
+        // every vehicle's scenario, the new ones in place
+        let mut all = self.scenarios.clone();
+        for (j, &v) in vehicles.iter().enumerate() {
+            all[v] = new[j].clone();
+        }
         match &mut self.engine {
-            Engine::Paper1(l) => l.reset_some(vehicles, &new, rebuild, &initial, &speeds, |s| {
-                PaperPlant::new(&s.map(|s| s.plant.vehicle(&s.vehicle)))
-            }),
-            Engine::Rigid1(l) => l.reset_some(vehicles, &new, rebuild, &initial, &speeds, |s| {
-                RigidBody::new(&s.map(|s| s.plant.vehicle(&s.vehicle)), &s.map(|s| s.plant))
-                    .with_motor_lag(s[0].actuators.time_constant > 0.0)
-            }),
-            _ => unreachable!("an independent stepper has one lane per block"),
+            Engine::Paper1(l) => l.reset_some(vehicles, &all, &rebuild, reseed, &initial, &speeds, paper_plant),
+            Engine::Paper8(l) => l.reset_some(vehicles, &all, &rebuild, reseed, &initial, &speeds, paper_plant),
+            Engine::Rigid1(l) => l.reset_some(vehicles, &all, &rebuild, reseed, &initial, &speeds, rigid_body),
+            Engine::Rigid8(l) => l.reset_some(vehicles, &all, &rebuild, reseed, &initial, &speeds, rigid_body),
         }
         for (j, &v) in vehicles.iter().enumerate() {
             self.scenarios[v] = new[j].clone();
@@ -538,12 +815,31 @@ impl PlantStepper {
         out
     }
 
+    /// The rotor speeds now (n × 4, rad/s): [`Self::inputs`]' `rotor_speed` alone,
+    /// for callers that read it every step (a vector environment's observation).
+    pub fn rotor_speed(&self) -> Vec<f64> {
+        let mut out = vec![0.0; 4 * self.n];
+        each_engine!(&self.engine, lanes => lanes.rotor_speed(self.n, &mut out));
+        out
+    }
+
     /// For every vehicle, the time it left the finite range (`None`: it did not).
     pub fn diverged(&self) -> Vec<Option<f64>> {
         let mut out = vec![None; self.n];
         each_engine!(&self.engine, lanes => lanes.diverged(self.n, &mut out));
         out
     }
+}
+
+/// Model (4) of a block's scenarios.
+fn paper_plant<const N: usize>(s: &[&Scenario; N]) -> PaperPlant<N> {
+    PaperPlant::new(&s.map(|s| s.plant.vehicle(&s.vehicle)))
+}
+
+/// The rigid body of a block's scenarios (motor lag as the first has it: one structure).
+fn rigid_body<const N: usize>(s: &[&Scenario; N]) -> RigidBody<N> {
+    RigidBody::new(&s.map(|s| s.plant.vehicle(&s.vehicle)), &s.map(|s| s.plant))
+        .with_motor_lag(s[0].actuators.time_constant > 0.0)
 }
 
 /// The initial plant states of `scs` (rows of `states`, in the controller's

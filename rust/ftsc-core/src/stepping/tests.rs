@@ -3,7 +3,9 @@
 //! of the same scenario in sampled mode bit for bit; `n` vehicles at once equal
 //! `n` single ones; bad arguments change nothing.
 
-use crate::scenario::{ControllerSpec, Intensity, PlantModel, Scenario};
+use crate::scenario::{
+    Channel, ControllerSpec, DisturbanceKind, DisturbanceTerm, GustSpec, Intensity, PlantModel, Scenario,
+};
 use crate::simulation::run::{Run, N_COLUMNS, SIGNALS};
 use crate::simulation::simulate;
 use crate::stepping::{Commands, ControllerStepper, PlantCommand, PlantStepper};
@@ -439,4 +441,86 @@ fn lagging_rotors_accelerating_react_on_the_yaw_axis() {
     plant.step(PlantCommand::RotorSpeeds(&wc), 100).unwrap();
     let steady = v.km * (2.0 * 900.0f64.powi(2) - 2.0 * 600.0f64.powi(2)) / v.iz * 0.1;
     assert!((plant.raw_state()[11] - steady).abs() < 1e-12 * steady.abs(), "{}", plant.raw_state()[11]);
+}
+
+#[test]
+fn lanes_with_their_own_clocks_compute_what_each_vehicle_computes_alone() {
+    // time enters through gusts, a sine disturbance switching on, turbulence and
+    // random inputs between samples, and the sensors' samples
+    let mut base = rigid_windy_noisy();
+    base.wind.gusts = vec![GustSpec { amplitude: [1.0, -0.5, 0.3], frequency: 7.0, phase: 0.2, t_on: 0.013 }];
+    base.disturbance = vec![DisturbanceTerm {
+        channel: Channel::Theta,
+        kind: DisturbanceKind::Sine,
+        amplitude: 0.5,
+        frequency: 9.0,
+        phase: 0.1,
+        t_on: 0.021,
+    }];
+    let n = 11; // two blocks, the second padded
+    let scs: Vec<Scenario> = (0..n as u64)
+        .map(|i| {
+            let mut s = base.clone();
+            s.simulation.seed = 30 + i;
+            s
+        })
+        .collect();
+    let mut lanes = PlantStepper::independent(&scs).unwrap();
+    let mut alone: Vec<PlantStepper> =
+        scs.iter().map(|s| PlantStepper::new(std::slice::from_ref(s)).unwrap()).collect();
+    // resets staggered over the vehicles (the last one's padding lanes too): the
+    // same scenario (0), a new seed (1), a new mass and seed (2)
+    let resets: [(usize, &[usize], u8); 6] =
+        [(3, &[1, 10], 0), (4, &[7, 3], 1), (5, &[4], 2), (8, &[10, 2, 9], 2), (9, &[0], 0), (11, &[10, 5], 1)];
+    let mut current = scs.clone();
+    for call in 0..14 {
+        for &(at, vehicles, kind) in &resets {
+            if at != call {
+                continue;
+            }
+            let new_scs: Vec<Scenario> = vehicles
+                .iter()
+                .map(|&v| {
+                    let mut s = current[v].clone();
+                    if kind >= 1 {
+                        s.simulation.seed = 500 + (v + call) as u64;
+                    }
+                    if kind == 2 {
+                        s.plant.m = Some(0.6 + 0.01 * v as f64);
+                    }
+                    s
+                })
+                .collect();
+            lanes.reset_vehicles(vehicles, (kind > 0).then_some(&new_scs[..]), None, None).unwrap();
+            for (j, &v) in vehicles.iter().enumerate() {
+                current[v] = new_scs[j].clone();
+            }
+            for (j, &v) in vehicles.iter().enumerate() {
+                alone[v] = PlantStepper::new(std::slice::from_ref(&new_scs[j])).unwrap();
+            }
+        }
+        let w: Vec<f64> = (0..4 * n).map(|i| 700.0 + 40.0 * ((i * 7 + call * 3) % 11) as f64).collect();
+        lanes.step(PlantCommand::RotorSpeeds(&w), 3 + call as u64 % 2).unwrap();
+        for (v, p) in alone.iter_mut().enumerate() {
+            p.step(PlantCommand::RotorSpeeds(&w[4 * v..4 * v + 4]), 3 + call as u64 % 2).unwrap();
+        }
+        let (state, measured, inputs, times) = (lanes.state(), lanes.measured(), lanes.inputs(), lanes.times());
+        for (v, p) in alone.iter().enumerate() {
+            let (a, b) = (v * 12..v * 12 + 12, v * 4..v * 4 + 4);
+            assert_eq!(&state[a.clone()], &p.state()[..], "state of vehicle {v} after call {call}");
+            assert_eq!(&measured[a], &p.measured()[..], "measured, vehicle {v}, call {call}");
+            let i = p.inputs();
+            assert_eq!(&inputs.rotor_speed[b.clone()], &i.rotor_speed[..]);
+            assert_eq!(&lanes.rotor_speed()[b], &i.rotor_speed[..]);
+            assert_eq!(inputs.thrust[v], i.thrust[0]);
+            assert_eq!(&inputs.wind[v * 3..v * 3 + 3], &i.wind[..], "wind, vehicle {v}, call {call}");
+            assert_eq!(&inputs.disturbance[v * 6..v * 6 + 6], &i.disturbance[..], "d, vehicle {v}, call {call}");
+            assert_eq!(times[v], p.times()[0]);
+            assert_eq!(lanes.diverged()[v], p.diverged()[0]);
+        }
+    }
+    // the clocks did differ, and a disturbance was on somewhere
+    let times = lanes.times();
+    assert!(times.iter().any(|&t| t != times[5]));
+    assert!(lanes.inputs().disturbance.iter().any(|&d| d != 0.0));
 }

@@ -1,5 +1,5 @@
 //! Runs per second of metrics-only `case2-do` runs (mass ±20 %), one at a time
-//! against blocks of eight: `cargo run --release -p ftsc-core --example block_speed`.
+//! against blocks of eight: `cargo run --release -p ftsc-bench --example block_speed`.
 //! `FTSC_SIMD=avx512|avx2|baseline` picks the compiled copy (docs: BENCHMARKS.md).
 use ftsc_core::Scenario;
 use ftsc_core::{simulate_block, simulate_with, BLOCK};

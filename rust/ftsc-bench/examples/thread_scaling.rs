@@ -1,5 +1,5 @@
 //! Metrics-only `case2-do` batches (mass ±20 %) on 1 and 2 threads, alternated in
-//! one process: `cargo run --release -p ftsc-core --example thread_scaling [runs] [rounds]`.
+//! one process: `cargo run --release -p ftsc-bench --example thread_scaling [runs] [rounds]`.
 use ftsc_core::{run_range, Distribution, Sampler, Scenario, Variation};
 use std::time::Instant;
 

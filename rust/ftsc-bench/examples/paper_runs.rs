@@ -1,5 +1,5 @@
 //! Runs the paper's four scenarios and prints a few numbers and the wall time
-//! (best of five): `cargo run --release -p ftsc-core --example paper_runs`.
+//! (best of five): `cargo run --release -p ftsc-bench --example paper_runs`.
 use ftsc_core::{simulate_with, Scenario};
 use std::time::Instant;
 

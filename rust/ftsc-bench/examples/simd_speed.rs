@@ -2,7 +2,7 @@
 //! by block in one process (so every copy sees the machine in the same state):
 //! metrics-only `case2-do` blocks of eight (mass ±20 %), per copy the median
 //! runs/s and the median per-round ratio to the copy the dispatch chose.
-//! `cargo run --release -p ftsc-core --example simd_speed [rounds]`.
+//! `cargo run --release -p ftsc-bench --example simd_speed [rounds]`.
 use ftsc_core::{simd_available, simd_paths, simulate_block_on, Scenario, BLOCK};
 use ftsc_core::{Distribution, Sampler, Variation};
 use std::time::Instant;

@@ -2,7 +2,7 @@
 //! recorded and metrics-only, and a block of eight runs (mass ±20 %) side by side;
 //! then the same run on the rigid-body plant with drag, motor lag and a 5 m/s mean
 //! wind with moderate Dryden turbulence (issue #5: at most 1.5× the paper plant's
-//! cost per step): `cargo bench -p ftsc-core --bench closed_loop`.
+//! cost per step): `cargo bench -p ftsc-bench --bench closed_loop`.
 use criterion::{criterion_group, criterion_main, Criterion};
 use ftsc_core::{simulate_block, BLOCK};
 use ftsc_core::{simulate_with, Scenario};
