@@ -90,9 +90,8 @@ impl<const N: usize, P: Plant<N>> PlantSide<N, P> {
         w2: &[F<N>; 4],
         exo: Option<&ExoStep<N>>,
     ) -> VehicleRates<N> {
-        let d = self.disturbance.at(t);
-        let exo = exo.map(|e| (e, e.stage_times_splat()));
-        self.rates_given(F::splat(t), d, q, trig, rotors, command, w2, exo.as_ref().map(|(e, ts)| (*e, ts)))
+        let times = exo.map(ExoStep::stage_times_splat);
+        self.rates_given(F::splat(t), self.disturbance.at(t), q, trig, rotors, command, w2, exo.zip(times.as_ref()))
     }
 
     /// [`Self::rates`] with each lane at its own time `t`, and `exo` with each

@@ -194,13 +194,16 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
         self.clocks.as_mut().expect("a block with clocks").restart(j, self.exo_on);
     }
 
-    /// The right-hand side of one RK4 step: the vehicle under the held command.
+    /// A state's plant part and rotor speeds.
     #[inline(always)]
-    fn rhs(&self, t: f64, x: &[F<N>; NS], exo: Option<&ExoStep<N>>) -> [F<N>; NS] {
-        let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
-        let rotors: &[F<N>; 4] = x[NQ..].try_into().unwrap();
-        let trig = AttitudeTrig::new(&q[3..6]);
-        let r = self.side.rates(t, q, &trig, rotors, &self.command, &self.w2, exo);
+    fn parts(x: &[F<N>; NS]) -> (&[F<N>; NQ], &[F<N>; 4]) {
+        (x[..NQ].try_into().unwrap(), x[NQ..].try_into().unwrap())
+    }
+
+    /// The state's derivative from the vehicle's rates (the rotor speeds' only
+    /// when they lag).
+    #[inline(always)]
+    fn derivative(&self, r: &VehicleRates<N>) -> [F<N>; NS] {
         let mut dx = [F::splat(0.0); NS];
         dx[..NQ].copy_from_slice(&r.dq);
         if self.side.rotors.lags() {
@@ -209,19 +212,20 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
         dx
     }
 
+    /// The right-hand side of one RK4 step: the vehicle under the held command.
+    #[inline(always)]
+    fn rhs(&self, t: f64, x: &[F<N>; NS], exo: Option<&ExoStep<N>>) -> [F<N>; NS] {
+        let (q, rotors) = Self::parts(x);
+        let trig = AttitudeTrig::new(&q[3..6]);
+        self.derivative(&self.side.rates(t, q, &trig, rotors, &self.command, &self.w2, exo))
+    }
+
     /// [`Self::rhs`] with each lane at its own time `t` (a block with clocks).
     #[inline(always)]
     fn rhs_lanes(&self, t: F<N>, x: &[F<N>; NS], exo: Option<(&ExoStep<N>, &[F<N>; 3])>) -> [F<N>; NS] {
-        let q: &[F<N>; NQ] = x[..NQ].try_into().unwrap();
-        let rotors: &[F<N>; 4] = x[NQ..].try_into().unwrap();
+        let (q, rotors) = Self::parts(x);
         let trig = AttitudeTrig::new(&q[3..6]);
-        let r = self.side.rates_lanes(t, q, &trig, rotors, &self.command, &self.w2, exo);
-        let mut dx = [F::splat(0.0); NS];
-        dx[..NQ].copy_from_slice(&r.dq);
-        if self.side.rotors.lags() {
-            dx[NQ..].copy_from_slice(&r.act.rotor_rate);
-        }
-        dx
+        self.derivative(&self.side.rates_lanes(t, q, &trig, rotors, &self.command, &self.w2, exo))
     }
 
     #[inline(always)]
@@ -239,17 +243,24 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
             let k1 = f.rhs(t, &self.x);
             let next = rk4_step_lanes(&f, t, &self.x, &k1, dt);
             self.next_exo = self.exo_on.then(|| self.exogenous.step(k + 1));
-            for lane in 0..N {
-                if self.diverged[lane].is_some() {
-                    continue; // stays where it left the range
+            self.accept(&next, &[k + 1; N], dt);
+        }
+    }
+
+    /// Takes the step to `next` on every lane still in the finite range; a lane
+    /// that leaves it stops where it was, at its time `ends[lane] dt`.
+    #[inline(always)]
+    fn accept(&mut self, next: &[F<N>; NS], ends: &[u64; N], dt: f64) {
+        for lane in 0..N {
+            if self.diverged[lane].is_some() {
+                continue; // stays where it left the range
+            }
+            if next.iter().all(|v| v.0[lane].abs() <= DIVERGENCE_LIMIT) {
+                for i in 0..NS {
+                    self.x[i].0[lane] = next[i].0[lane];
                 }
-                if next.iter().all(|v| v.0[lane].abs() <= DIVERGENCE_LIMIT) {
-                    for i in 0..NS {
-                        self.x[i].0[lane] = next[i].0[lane];
-                    }
-                } else {
-                    self.diverged[lane] = Some((k + 1) as f64 * dt);
-                }
+            } else {
+                self.diverged[lane] = Some(ends[lane] as f64 * dt);
             }
         }
     }
@@ -274,18 +285,7 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
                     c.next[j] = Some(c.exogenous[j].step(k[j] + 1));
                 }
             }
-            for lane in 0..N {
-                if self.diverged[lane].is_some() {
-                    continue; // stays where it left the range
-                }
-                if next.iter().all(|v| v.0[lane].abs() <= DIVERGENCE_LIMIT) {
-                    for v in 0..NS {
-                        self.x[v].0[lane] = next[v].0[lane];
-                    }
-                } else {
-                    self.diverged[lane] = Some((k[lane] + 1) as f64 * dt);
-                }
-            }
+            self.accept(&next, &k.map(|k| k + 1), dt);
         }
         let c = self.clocks.as_deref_mut().expect("a block with clocks");
         for j in 0..N {
@@ -297,8 +297,7 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
     /// The vehicle now, at its time `k dt` (each lane's own with clocks), under the
     /// held command (with the inputs the next step starts from).
     fn rates_now(&self, dt: f64) -> VehicleRates<N> {
-        let q: &[F<N>; NQ] = self.x[..NQ].try_into().unwrap();
-        let rotors: &[F<N>; 4] = self.x[NQ..].try_into().unwrap();
+        let (q, rotors) = Self::parts(&self.x);
         let trig = AttitudeTrig::new(&q[3..6]);
         match self.clocks.as_deref() {
             None => {
@@ -309,6 +308,16 @@ impl<const N: usize, P: Plant<N>> Block<N, P> {
                 let exo = exo.as_ref().map(|(e, ts)| (e, ts));
                 self.side.rates_lanes(c.times(dt), q, &trig, rotors, &self.command, &self.w2, exo)
             }
+        }
+    }
+
+    /// The rotor speeds now: the lagging rotors' state, else the held command's
+    /// (its clamped `ω_i²`, which is what the rotors apply without lag).
+    fn rotor_speeds(&self) -> [F<N>; 4] {
+        if self.side.rotors.lags() {
+            *Self::parts(&self.x).1
+        } else {
+            Rotors::steady_speeds(&self.w2)
         }
     }
 
@@ -397,12 +406,7 @@ impl<const N: usize, P: Plant<N>> Lanes<N, P> {
     fn inputs(&self, n: usize, dt: f64, out: &mut Inputs) {
         for (b, block) in self.blocks.iter().enumerate() {
             let r = block.rates_now(dt);
-            let speeds: [F<N>; 4] = if block.side.rotors.lags() {
-                block.x[NQ..].try_into().unwrap()
-            } else {
-                Rotors::steady_speeds(&r.act.omega_sq)
-            };
-            scatter(&speeds, &mut out.rotor_speed, n, b);
+            scatter(&block.rotor_speeds(), &mut out.rotor_speed, n, b);
             scatter(&[r.act.applied.thrust], &mut out.thrust, n, b);
             scatter(&r.act.applied.torque, &mut out.torque, n, b);
             scatter(&r.d, &mut out.disturbance, n, b);
@@ -412,13 +416,7 @@ impl<const N: usize, P: Plant<N>> Lanes<N, P> {
 
     fn rotor_speed(&self, n: usize, out: &mut [f64]) {
         for (b, block) in self.blocks.iter().enumerate() {
-            // as `inputs` reads them, without the rest of the vehicle's rates
-            let speeds: [F<N>; 4] = if block.side.rotors.lags() {
-                block.x[NQ..].try_into().unwrap()
-            } else {
-                Rotors::steady_speeds(&block.w2)
-            };
-            scatter(&speeds, out, n, b);
+            scatter(&block.rotor_speeds(), out, n, b);
         }
     }
 
