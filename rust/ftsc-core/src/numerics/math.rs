@@ -279,27 +279,44 @@ pub fn sig(x: f64, a: f64) -> f64 {
 #[inline(always)]
 pub fn sig_channels<const N: usize, const C: usize>(x: &[F<N>; C], a: &[F<N>; C]) -> [F<N>; C] {
     let mut out = [F([0.0; N]); C];
-    {
-        let xs = flat(x);
-        let as_ = flat(a);
-        let os = flat_mut(&mut out);
-        let mut redo = false;
-        for i in 0..xs.len() {
-            let xi = xs[i];
-            // out of range the cores return garbage (never a trap, every table
-            // index is masked), which only lanes that are redone below, or are
-            // zero, can hold
-            let (p, ok) = pow_core(xi.abs(), as_[i]);
-            redo |= !ok & (xi != 0.0);
-            os[i] = if xi == 0.0 { 0.0 } else { p.copysign(xi) };
-        }
-        if redo {
-            for i in 0..xs.len() {
-                os[i] = sig(xs[i], as_[i]);
-            }
-        }
+    let (xs, as_) = (flat(x), flat(a));
+    if xs.len() < PAD && xs.len() % 4 != 0 {
+        // a single run's six channels: LLVM leaves a loop of six scalar (a vector
+        // of four and a remainder of two costs it more than six scalars, which
+        // made the powers 44 % of a single run); padded to eight, they are two
+        // full vectors. The padding (1^1) is in range, so it never asks for a redo.
+        let (mut xp, mut ap, mut op) = ([1.0; PAD], [1.0; PAD], [0.0; PAD]);
+        xp[..xs.len()].copy_from_slice(xs);
+        ap[..xs.len()].copy_from_slice(as_);
+        sig_flat(&xp, &ap, &mut op);
+        flat_mut(&mut out).copy_from_slice(&op[..xs.len()]);
+    } else {
+        sig_flat(xs, as_, flat_mut(&mut out));
     }
     out
+}
+
+/// Elements up to which [`sig_channels`] pads to whole vectors of four.
+const PAD: usize = 8;
+
+/// [`sig`] of every element of `xs`, `as_` into `os` (all the same length).
+#[inline(always)]
+fn sig_flat(xs: &[f64], as_: &[f64], os: &mut [f64]) {
+    let mut redo = false;
+    for i in 0..xs.len() {
+        let xi = xs[i];
+        // out of range the cores return garbage (never a trap, every table
+        // index is masked), which only lanes that are redone below, or are
+        // zero, can hold
+        let (p, ok) = pow_core(xi.abs(), as_[i]);
+        redo |= !ok & (xi != 0.0);
+        os[i] = if xi == 0.0 { 0.0 } else { p.copysign(xi) };
+    }
+    if redo {
+        for i in 0..xs.len() {
+            os[i] = sig(xs[i], as_[i]);
+        }
+    }
 }
 
 // A single lane calls `libm` directly: the branchy scalar code is faster there
@@ -317,11 +334,20 @@ pub fn sin_cos_f<const N: usize>(x: F<N>) -> (F<N>, F<N>) {
     (F(s), F(c))
 }
 
-/// [`sin_cos_f`] of three angles, bit-identical to it; across lanes, one test
-/// skips the argument reduction of all three when they are all below π/4.
+/// [`sin_cos_f`] of three angles, bit-identical to it: one test skips the
+/// argument reduction of all three when they are all below π/4, then one
+/// vectorised kernel computes them (one run's three padded to a vector of four).
 #[inline(always)]
 pub fn sin_cos_angles<const N: usize>(eta: &[F<N>; 3]) -> [(F<N>, F<N>); 3] {
-    if N > 1 {
+    if N == 1 {
+        // one run's three angles padded to a vector of four: one pass of the
+        // kernel instead of three `libm` calls (the same bits)
+        let x = [eta[0].0[0], eta[1].0[0], eta[2].0[0], 0.0];
+        let (mut s, mut c) = ([0.0; 4], [0.0; 4]);
+        if math_lanes::sin_cos_unreduced(&x, &mut s, &mut c) {
+            return std::array::from_fn(|i| (F::splat(s[i]), F::splat(c[i])));
+        }
+    } else {
         let (mut s, mut c) = ([F([0.0; N]); 3], [F([0.0; N]); 3]);
         if math_lanes::sin_cos_unreduced(flat(eta), flat_mut(&mut s), flat_mut(&mut c)) {
             return [(s[0], c[0]), (s[1], c[1]), (s[2], c[2])];
@@ -332,10 +358,15 @@ pub fn sin_cos_angles<const N: usize>(eta: &[F<N>; 3]) -> [(F<N>, F<N>); 3] {
 
 /// `sin` per lane. A sinusoid whose parameters every lane shares (a Monte Carlo
 /// that varies the vehicle, not the disturbance) has one argument in all lanes: it
-/// is evaluated once, by the same `libm` function the lanes port reproduces.
+/// is evaluated once, by the same `libm` function the lanes port reproduces, as
+/// is a single lane's.
 #[inline(always)]
 pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
-    if N > 1 {
+    if N == 1 {
+        // the sine alone (`sin_cos_f` would compute the cosine too)
+        return F::splat(libm::sin(x.0[0]));
+    }
+    {
         let x0 = x.0[0].to_bits();
         let mut same = true;
         for v in x.0 {
@@ -510,6 +541,14 @@ mod tests {
             let (one, got) = (sig(xs[i], a[i]), wide[i / 5].0[i % 5]);
             assert!(one.to_bits() == got.to_bits() || (one.is_nan() && got.is_nan()), "{i}: {one} vs {got}");
         }
+        // six channels of one lane take the padded path, with and without a redo
+        let odd = [0.0, -1e-310, f64::NAN, -3.0, f64::INFINITY, 1e300];
+        let g6 = [0.8, 5.0 / 7.0, 0.8, 1.9, 0.5, 1.9];
+        let lanes = sig_channels(&odd.map(|x| F([x])), &g6.map(|x| F([x])));
+        for i in 0..6 {
+            let (one, got) = (sig(odd[i], g6[i]), lanes[i].0[0]);
+            assert!(one.to_bits() == got.to_bits() || (one.is_nan() && got.is_nan()), "{i}: {one} vs {got}");
+        }
         let typical = [0.3, -1.2, 2.0, -0.01, 0.5, 4.0];
         let g = [0.8, 0.8, 0.8, 5.0 / 7.0, 5.0 / 7.0, 5.0 / 7.0];
         let lanes = sig_channels(&typical.map(|x| F([x])), &g.map(|x| F([x])));
@@ -539,10 +578,26 @@ mod tests {
     }
 
     #[test]
+    fn three_angles_of_one_lane_are_bit_identical_to_each() {
+        // all below π/4 (the padded kernel), then one that needs the reduction
+        for eta in [[0.3, -1e-9, -0.0], [0.785, 1e-310, -0.78], [0.1, 2.5, -0.2], [f64::NAN, 0.0, 0.1]] {
+            let got = sin_cos_angles(&eta.map(|x| F([x])));
+            for a in 0..3 {
+                let (s, c) = sin_cos(eta[a]);
+                let (gs, gc) = (got[a].0 .0[0], got[a].1 .0[0]);
+                assert!(gs.to_bits() == s.to_bits() || (gs.is_nan() && s.is_nan()), "sin {}", eta[a]);
+                assert!(gc.to_bits() == c.to_bits() || (gc.is_nan() && c.is_nan()), "cos {}", eta[a]);
+            }
+        }
+    }
+
+    #[test]
     fn sin_of_one_shared_argument_is_the_lanes_sin() {
         for x in [0.0, -0.0, 0.3, -2.5, 50.0, 1e7, 1e300, f64::NAN] {
             let shared = sin_f(F([x; 8]));
             let apart = sin_cos_f(F([x, x, x, x, x, x, x, -1.0])).0;
+            let (one, both) = (sin_f(F([x])).0[0], sin_cos(x).0);
+            assert!(one.to_bits() == both.to_bits() || (one.is_nan() && both.is_nan()), "one lane's sin({x:e})");
             for k in 0..7 {
                 assert_eq!(shared.0[k].to_bits(), apart.0[k].to_bits(), "sin({x:e})");
             }
