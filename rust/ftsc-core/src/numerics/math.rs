@@ -358,24 +358,18 @@ pub fn sin_cos_angles<const N: usize>(eta: &[F<N>; 3]) -> [(F<N>, F<N>); 3] {
 
 /// `sin` per lane. A sinusoid whose parameters every lane shares (a Monte Carlo
 /// that varies the vehicle, not the disturbance) has one argument in all lanes: it
-/// is evaluated once, by the same `libm` function the lanes port reproduces, as
-/// is a single lane's.
+/// is evaluated once, by the same `libm` function the lanes port reproduces. A
+/// single lane is always that case.
 #[inline(always)]
 pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
-    if N == 1 {
-        // the sine alone (`sin_cos_f` would compute the cosine too)
-        return F::splat(libm::sin(x.0[0]));
+    let x0 = x.0[0].to_bits();
+    let mut same = true;
+    for v in x.0 {
+        same &= v.to_bits() == x0;
     }
-    {
-        let x0 = x.0[0].to_bits();
-        let mut same = true;
-        for v in x.0 {
-            same &= v.to_bits() == x0;
-        }
-        if same {
-            // `libm::sin` runs `sincos`'s reduction and sine kernel alone: the same bits
-            return F::splat(libm::sin(x.0[0]));
-        }
+    if same {
+        // `libm::sin` runs `sincos`'s reduction and sine kernel alone: the same bits
+        return F::splat(libm::sin(x.0[0]));
     }
     sin_cos_f(x).0
 }
