@@ -14,11 +14,16 @@ reported beside each side's median time:
   against ``numba_metrics.run_recorded`` (the same 48 columns, preallocated);
 - **metrics-only batches** (``--batch-n``, 400 runs by default) with the mass ±20 %:
   ``ftsc.monte_carlo`` against ``numba_metrics.batch_metrics`` (``prange``), on 1
-  and 2 threads each (``numba.set_num_threads``).
+  and 2 threads each (``numba.set_num_threads``);
+- **the rigid body in wind against the paper plant**: the same batches on issue
+  #5's rigid body (drag, rotor inertia, motor lag, Dryden wind), ftsc against
+  ftsc, 1 and 2 threads.
 
 Both sides do the same work: the script first checks that the kernels' metrics
 agree with ftsc's (they follow docs/semantics.md independently). Then the scaling
-table: ftsc's time against duration, ``record_every``, N and threads.
+table: ftsc's time against duration, ``record_every``, N and threads; the runs/s
+of each N are timed between two batches of N = 100, so that "flat from N = 100
+on" compares neighbours.
 
 Prints Markdown (the tables of BENCHMARKS.md) and, with ``--json PATH``, the raw
 numbers.
@@ -131,6 +136,54 @@ def batch_pairs(n: int, rounds: int) -> dict[int, tuple[float, float, float]]:
     return out
 
 
+# issue #5's rigid body: drag, rotor inertia, motor lag, 5 m/s mean wind with
+# moderate Dryden turbulence (as rust/ftsc-bench/benches/closed_loop.rs)
+RIGID_WIND = {
+    "plant.model": "rigid-body",
+    "plant.rotor_inertia": 6e-6,
+    "plant.drag_linear": [0.1, 0.1, 0.15],
+    "plant.drag_quadratic": 0.01,
+    "actuators.time_constant": 0.03,
+    "wind.mean": [5.0, 0.0, 0.0],
+    "wind.turbulence.intensity": "moderate",
+}
+
+
+def rigid_pairs(n: int, rounds: int) -> dict[int, tuple[float, float, float]]:
+    """Metrics-only batches on the paper plant against the rigid body in wind, the
+    same samples, alternated: median seconds of each and of rigid/paper per round."""
+    windy = BASE.replace(RIGID_WIND)
+    return {
+        threads: paired(
+            lambda: ftsc.monte_carlo(BASE, n, seed=0, vary=VARY, threads=threads, progress=False),  # noqa: B023
+            lambda: ftsc.monte_carlo(windy, n, seed=0, vary=VARY, threads=threads, progress=False),  # noqa: B023
+            rounds,
+        )
+        for threads in (1, 2)
+    }
+
+
+def flatness(sizes: tuple[int, ...], rounds: int) -> list[tuple[int, float, float]]:
+    """Runs/s of N = 100 against each larger N, timed next to each other: a batch of
+    100 before and after every larger batch, so both see the same machine state.
+    Rows (N, runs/s at N, runs/s at 100 around it, median per round)."""
+
+    def rate(n: int) -> float:
+        t0 = time.perf_counter()
+        ftsc.monte_carlo(BASE, n, vary=VARY, progress=False)
+        return n / (time.perf_counter() - t0)
+
+    rows = []
+    for n in sizes:
+        big, small = [], []
+        for _ in range(rounds if n <= 1_000 else 1):
+            before = rate(100)
+            big.append(rate(n))
+            small.append((before + rate(100)) / 2)
+        rows.append((n, statistics.median(big), statistics.median(small)))
+    return rows
+
+
 def best_of(f, rounds: int) -> float:
     times = []
     for _ in range(rounds):
@@ -155,10 +208,7 @@ def scaling(quick: bool, full: bool) -> dict[str, list[tuple]]:
         text = sc.to_json()
         rows["record_every"].append((every, best_of(lambda: _core.simulate(text), r)))  # noqa: B023
     sizes = (100, 1_000, 10_000, 100_000) if full else (100, 1_000) if quick else (100, 1_000, 10_000)
-    for n in sizes:
-        rounds = 1 if n >= 10_000 else r
-        t = best_of(lambda: ftsc.monte_carlo(BASE, n, vary=VARY, progress=False), rounds)  # noqa: B023
-        rows["n"].append((n, t, n / t))
+    rows["n"] = flatness(tuple(n for n in sizes if n > 100), r)
     for threads in (1, 2):
         t = best_of(lambda: ftsc.monte_carlo(BASE, 1000, vary=VARY, threads=threads, progress=False), r)  # noqa: B023
         rows["threads"].append((threads, t, 1000 / t))
@@ -195,7 +245,16 @@ def main(argv: list[str] | None = None) -> None:
             f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
         )
     print(f"\n2 threads / 1 thread: ftsc {batch[1][0] / batch[2][0]:.2f}×, numba {batch[1][1] / batch[2][1]:.2f}×")
-    result = {"cpu": cpu(), "agreement": worst, "single": single, "batch": batch}
+    rigid = rigid_pairs(n, 3 if args.quick else 5)
+    print(f"\n| {n} metrics-only runs, mass ±20 % | paper plant | rigid body + lag + wind | rigid / paper time |")
+    print("|---|---|---|---|")
+    for threads, (a, b, ratio) in rigid.items():
+        print(
+            f"| {threads} thread{'s' if threads > 1 else ''} | {a:.2f} s ({n / a:.0f} runs/s) "
+            f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
+        )
+    print(f"\n2 threads / 1 thread, rigid body + wind: {rigid[1][1] / rigid[2][1]:.2f}×")
+    result = {"cpu": cpu(), "agreement": worst, "single": single, "batch": batch, "rigid": rigid}
 
     if not args.skip_scaling:
         rows = scaling(args.quick, args.full)
@@ -206,9 +265,9 @@ def main(argv: list[str] | None = None) -> None:
         print("\n| record_every (10 s run) | recording |\n|---|---|")
         for every, a in rows["record_every"]:
             print(f"| {every} | {a * 1e3:.1f} ms |")
-        print("\n| N (metrics only, all cores) | time | runs/s |\n|---|---|---|")
-        for n_, t, rate in rows["n"]:
-            print(f"| {n_:,} | {t:.2f} s | {rate:.0f} |")
+        print("\n| N (metrics only, all cores) | runs/s | N = 100 next to it | N = 100 / N |\n|---|---|---|---|")
+        for n_, rate, small in rows["n"]:
+            print(f"| {n_:,} | {rate:.0f} | {small:.0f} | **{small / rate:.2f}** |")
         print("\n| threads (1,000 runs) | time | runs/s |\n|---|---|---|")
         for th, t, rate in rows["threads"]:
             print(f"| {th} | {t:.2f} s | {rate:.0f} |")

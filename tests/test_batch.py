@@ -54,6 +54,28 @@ def test_identical_whatever_threads_and_chunks(local, threads, chunk):
     _same(local, ftsc.monte_carlo(SHORT, 24, seed=5, vary=VARY, threads=threads, chunk_size=chunk, progress=False))
 
 
+@pytest.mark.parametrize("n,size", [(100, 8), (27, 16), (8, 8), (5, 8), (10_005, 80)])
+def test_default_chunks_share_the_tail(n, size):
+    from ftsc.montecarlo import _plan_chunks
+
+    for split in (False, True):
+        chunks = list(_plan_chunks(n, size, split))
+        assert [a for a, _ in chunks] == [0] + [b for _, b in chunks[:-1]] and chunks[-1][1] == n
+        whole = n - n % ftsc.schema.BLOCK
+        lengths = [b - a for a, b in chunks]
+        if split:  # the runs past the last whole block, one per chunk; before them whole blocks
+            assert lengths[len(lengths) - n % ftsc.schema.BLOCK :] == [1] * (n % ftsc.schema.BLOCK)
+            assert all(a % ftsc.schema.BLOCK == 0 and b - a <= size for a, b in chunks if b <= whole and b - a > 1)
+        else:  # a chunk size the user gave is kept as given
+            assert lengths == [min(size, n - a) for a, _ in chunks]
+
+
+def test_a_shared_tail_gives_the_same_bits():
+    # 27 runs by the default plan (three blocks, three one-run chunks) against one chunk
+    one = ftsc.monte_carlo(SHORT, 27, seed=5, vary=VARY, chunk_size=27, threads=1, progress=False)
+    _same(one, ftsc.monte_carlo(SHORT, 27, seed=5, vary=VARY, threads=2, progress=False))
+
+
 def test_identical_with_thread_and_process_executors(local):
     with cf.ThreadPoolExecutor(2) as ex:
         _same(local, ftsc.monte_carlo(SHORT, 24, seed=5, vary=VARY, executor=ex, chunk_size=5, progress=False))

@@ -125,13 +125,15 @@ def _resolve_inputs(
 class _Plan:
     """How a batch runs and what it keeps: the signals (none for metrics only),
     the decimation of the recorded rows (0: metrics only), the rows kept per run,
-    the chunk size and how many chunks may be in flight at once."""
+    the chunk size, how many chunks may be in flight at once, and whether the
+    runs past the last whole block go one per chunk (default chunking)."""
 
     keep: list[str]
     every: int
     rows: int
     chunk_size: int
     in_flight: int
+    split_tail: bool
 
 
 def _signals(metrics_only: bool, record_every: Any, signals: Sequence[str] | None) -> tuple[list[str], int]:
@@ -176,6 +178,7 @@ def _plan(
     width = sum(w for s, w in schema.SIGNALS if s in keep)
     time_width = schema.SIGNALS[0][1]
     per_run_chunk = 8 * (len(METRIC_COLUMNS) + len(inputs.vary)) + 1 + 8 + 2 * 8 * rows * len(schema.COLUMNS)
+    split_tail = chunk_size is None
     if chunk_size is None:
         chunk_size = _default_chunk_size(n, local, workers)
         if keep:
@@ -204,7 +207,7 @@ def _plan(
             parts = f"a batch of {n} runs needs {parts} ({per_run_table} bytes a run) and {size(chunks)} in flight"
             fix = "run fewer runs or raise max_memory"
         raise ConfigError(f"{parts}: {size(need)} in all (max_memory = {size(limit)}): {fix}")
-    return _Plan(keep, every, rows, chunk_size, in_flight)
+    return _Plan(keep, every, rows, chunk_size, in_flight, split_tail)
 
 
 def _size(n: float) -> str:
@@ -226,9 +229,15 @@ def _default_chunk_size(n: int, local: bool, workers: int) -> int:
     return block * max(1, min(256, math.ceil(n / (block * 20))))
 
 
-def _plan_chunks(n: int, chunk_size: int) -> Iterator[tuple[int, int]]:
-    """The run ranges ``(start, stop)`` of the chunks, made as they are submitted."""
-    return ((s, min(s + chunk_size, n)) for s in range(0, n, chunk_size))
+def _plan_chunks(n: int, chunk_size: int, split_tail: bool = False) -> Iterator[tuple[int, int]]:
+    """The run ranges ``(start, stop)`` of the chunks, made as they are submitted.
+    With `split_tail`, the runs past the last whole block (fewer than a block,
+    run one by one by the core) come one per chunk: as one chunk they would run
+    on one worker while the others idle (at n = 100 on two workers: twelve
+    blocks, then four single runs on one of them)."""
+    whole = n - n % schema.BLOCK if split_tail else n
+    yield from ((s, min(s + chunk_size, whole)) for s in range(0, whole, chunk_size))
+    yield from ((s, s + 1) for s in range(whole, n))
 
 
 def _in_notebook() -> bool:
@@ -493,7 +502,10 @@ def monte_carlo(
         ``ProcessPoolExecutor``); chunks of plain data go to :func:`run_chunk`.
         Results are identical in every case.
     chunk_size : int, optional
-        Runs per chunk (progress and Ctrl-C act between chunks).
+        Runs per chunk (progress and Ctrl-C act between chunks). By default
+        whole blocks of eight runs (the vector path), sized
+        to the batch and the workers, and the runs past the last whole block
+        one per chunk, so that the workers share them.
     progress : bool
         Show a progress bar (tqdm: a widget in Jupyter with ipywidgets, else text;
         only on a terminal or in a notebook).
@@ -534,7 +546,7 @@ def monte_carlo(
     base = inputs.scenario.to_json()
     tasks = (
         (base, inputs.vary_json, inputs.seed, a, b, per_chunk, plan.every)
-        for a, b in _plan_chunks(inputs.n, plan.chunk_size)
+        for a, b in _plan_chunks(inputs.n, plan.chunk_size, plan.split_tail)
     )
     collector = _Collector(inputs, plan)
     _log.debug(
