@@ -3,6 +3,7 @@
     pip install '.[bench]' && python benches/like_for_like.py            # ~15 min here
     python benches/like_for_like.py --quick                               # ~4 min, fewer rounds
     python benches/like_for_like.py --full                                # N up to 100,000 too
+    python benches/like_for_like.py --skip-pairs                          # the scaling table alone
 
 Pairs, each timed alternately in this one process (the order swapped every round,
 so both see the machine in the same state), the median of the per-round ratios
@@ -164,9 +165,11 @@ def rigid_pairs(n: int, rounds: int) -> dict[int, tuple[float, float, float]]:
 
 
 def flatness(sizes: tuple[int, ...], rounds: int) -> list[tuple[int, float, float]]:
-    """Runs/s of N = 100 against each larger N, timed next to each other: a batch of
-    100 before and after every larger batch, so both see the same machine state.
-    Rows (N, runs/s at N, runs/s at 100 around it, median per round)."""
+    """Runs/s of N = 100 against each larger N, timed next to each other: three
+    batches of 100 before and three after every larger batch, so both see the same
+    machine state (a batch of 100 takes half a second here, and this box's speed
+    drifts within seconds). Rows (N, median runs/s at N, median runs/s at 100
+    around it)."""
 
     def rate(n: int) -> float:
         t0 = time.perf_counter()
@@ -177,9 +180,9 @@ def flatness(sizes: tuple[int, ...], rounds: int) -> list[tuple[int, float, floa
     for n in sizes:
         big, small = [], []
         for _ in range(rounds if n <= 1_000 else 1):
-            before = rate(100)
+            small += [rate(100) for _ in range(3)]
             big.append(rate(n))
-            small.append((before + rate(100)) / 2)
+            small += [rate(100) for _ in range(3)]
         rows.append((n, statistics.median(big), statistics.median(small)))
     return rows
 
@@ -222,6 +225,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--batch-n", type=int, default=400, help="runs per batch of the batch pairs")
     ap.add_argument("--json", type=Path, help="also write the numbers here")
     ap.add_argument("--skip-scaling", action="store_true")
+    ap.add_argument("--skip-pairs", action="store_true", help="only the scaling table")
     args = ap.parse_args(argv)
     nm.warmup()
     _core.simulate(BASE.to_json(), False)
@@ -229,32 +233,34 @@ def main(argv: list[str] | None = None) -> None:
     print(f"CPU: {cpu()}; {os.cpu_count()} cores; numba {numba.__version__}; ftsc {ftsc.__version__}")
     print(f"kernels agree with ftsc to {worst:.1e} (relative, metrics and recorded rows)\n")
 
-    single = single_pairs(9 if args.quick else 25)
-    print("| one 10 s `case2-do` run | ftsc | numba | ftsc / numba (paired median) |")
-    print("|---|---|---|---|")
-    for name, (a, b, ratio) in single.items():
-        print(f"| {name} | {a * 1e3:.2f} ms | {b * 1e3:.2f} ms | **{1 / ratio:.2f}×** the time |")
+    result: dict = {"cpu": cpu(), "agreement": worst}
+    if not args.skip_pairs:
+        single = single_pairs(9 if args.quick else 25)
+        print("| one 10 s `case2-do` run | ftsc | numba | ftsc / numba (paired median) |")
+        print("|---|---|---|---|")
+        for name, (a, b, ratio) in single.items():
+            print(f"| {name} | {a * 1e3:.2f} ms | {b * 1e3:.2f} ms | **{1 / ratio:.2f}×** the time |")
 
-    n = args.batch_n
-    batch = batch_pairs(n, 3 if args.quick else 7)
-    print(f"\n| {n} metrics-only runs, mass ±20 % | ftsc | numba `prange` | ftsc / numba runs/s (paired median) |")
-    print("|---|---|---|---|")
-    for threads, (a, b, ratio) in batch.items():
-        print(
-            f"| {threads} thread{'s' if threads > 1 else ''} | {a:.2f} s ({n / a:.0f} runs/s) "
-            f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
-        )
-    print(f"\n2 threads / 1 thread: ftsc {batch[1][0] / batch[2][0]:.2f}×, numba {batch[1][1] / batch[2][1]:.2f}×")
-    rigid = rigid_pairs(n, 3 if args.quick else 5)
-    print(f"\n| {n} metrics-only runs, mass ±20 % | paper plant | rigid body + lag + wind | rigid / paper time |")
-    print("|---|---|---|---|")
-    for threads, (a, b, ratio) in rigid.items():
-        print(
-            f"| {threads} thread{'s' if threads > 1 else ''} | {a:.2f} s ({n / a:.0f} runs/s) "
-            f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
-        )
-    print(f"\n2 threads / 1 thread, rigid body + wind: {rigid[1][1] / rigid[2][1]:.2f}×")
-    result = {"cpu": cpu(), "agreement": worst, "single": single, "batch": batch, "rigid": rigid}
+        n = args.batch_n
+        batch = batch_pairs(n, 3 if args.quick else 7)
+        print(f"\n| {n} metrics-only runs, mass ±20 % | ftsc | numba `prange` | ftsc / numba runs/s (paired median) |")
+        print("|---|---|---|---|")
+        for threads, (a, b, ratio) in batch.items():
+            print(
+                f"| {threads} thread{'s' if threads > 1 else ''} | {a:.2f} s ({n / a:.0f} runs/s) "
+                f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
+            )
+        print(f"\n2 threads / 1 thread: ftsc {batch[1][0] / batch[2][0]:.2f}×, numba {batch[1][1] / batch[2][1]:.2f}×")
+        rigid = rigid_pairs(n, 3 if args.quick else 5)
+        print(f"\n| {n} metrics-only runs, mass ±20 % | paper plant | rigid body + lag + wind | rigid / paper time |")
+        print("|---|---|---|---|")
+        for threads, (a, b, ratio) in rigid.items():
+            print(
+                f"| {threads} thread{'s' if threads > 1 else ''} | {a:.2f} s ({n / a:.0f} runs/s) "
+                f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
+            )
+        print(f"\n2 threads / 1 thread, rigid body + wind: {rigid[1][1] / rigid[2][1]:.2f}×")
+        result.update(single=single, batch=batch, rigid=rigid)
 
     if not args.skip_scaling:
         rows = scaling(args.quick, args.full)

@@ -54,7 +54,12 @@ def _probe(simd: str | None) -> dict:
 
 def test_the_choice_is_reported():
     paths = _core.simd_paths()
-    assert set(paths) == {"single", "block", "reason", "available"}
+    assert set(paths) == {"single", "block", "reason", "available", "gathers"}
+    # the project's builds apply .cargo/config.toml: no hardware gathers, so the
+    # AVX-512 blocks are the fastest wherever the CPU has them
+    assert paths["gathers"] is False
+    if "avx512" in paths["available"] and paths["reason"] != "FTSC_SIMD":
+        assert paths["block"] == "avx512"
     assert paths["available"][-1] == "baseline"
     assert paths["single"] in paths["available"] and paths["block"] in paths["available"]
     # a single run has no lanes across runs: never the 512-bit copy

@@ -77,8 +77,10 @@ _Array = npt.NDArray[np.float64]
 
 def simd_paths() -> dict[str, Any]:
     """The compiled copies of the closed loop this process runs: ``{"single": str,
-    "block": str, "reason": str, "available": list[str]}`` (``FTSC_SIMD``
-    overrides the choice). Raises ``ConfigError`` for an invalid ``FTSC_SIMD``."""
+    "block": str, "reason": str, "available": list[str], "gathers": bool}``
+    (``gathers``: whether the copies were compiled with hardware gathers, false
+    for the project's own builds; ``FTSC_SIMD`` overrides the choice). Raises
+    ``ConfigError`` for an invalid ``FTSC_SIMD``."""
 
 def cancel_running() -> None:
     """Stops every long call (run, batch chunk) running now, on any thread: they

@@ -133,7 +133,7 @@ class _Plan:
     rows: int
     chunk_size: int
     in_flight: int
-    split_tail: bool
+    split_tail: bool = False
 
 
 def _signals(metrics_only: bool, record_every: Any, signals: Sequence[str] | None) -> tuple[list[str], int]:

@@ -37,7 +37,7 @@ pub use error::{Divergence, Error, Result};
 pub use scenario::Scenario;
 pub use simulation::block::{compatible, simulate_block, simulate_block_on, BLOCK};
 pub use simulation::closed_loop::DIVERGENCE_LIMIT;
-pub use simulation::dispatch::{simd_available, simd_paths, Simd, SimdPaths};
+pub use simulation::dispatch::{hardware_gathers, simd_available, simd_paths, Simd, SimdPaths};
 pub use simulation::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
 pub use simulation::run::{Run, Signal, N_COLUMNS, SIGNALS};
 pub use simulation::{

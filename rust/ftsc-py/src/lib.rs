@@ -94,8 +94,9 @@ fn schema() -> String {
 }
 
 /// The compiled copies of the closed loop this process runs (single runs,
-/// blocks), why, and those the CPU can run: ``{"single", "block", "reason",
-/// "available"}``. Raises ``ConfigError`` for an invalid ``FTSC_SIMD``.
+/// blocks), why, those the CPU can run, and whether the copies were compiled
+/// with hardware gathers: ``{"single", "block", "reason", "available",
+/// "gathers"}``. Raises ``ConfigError`` for an invalid ``FTSC_SIMD``.
 #[pyfunction]
 fn simd_paths(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let paths = ftsc_core::simd_paths().map_err(|e| to_py_err(py, e))?;
@@ -104,6 +105,7 @@ fn simd_paths(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     out.set_item("block", paths.block.name())?;
     out.set_item("reason", paths.reason)?;
     out.set_item("available", ftsc_core::simd_available().iter().map(|s| s.name()).collect::<Vec<_>>())?;
+    out.set_item("gathers", ftsc_core::hardware_gathers())?;
     Ok(out)
 }
 

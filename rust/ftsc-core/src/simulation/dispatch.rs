@@ -8,6 +8,9 @@
 //! [`simd_paths`]: by what the CPU has, by its model where the widest copy is
 //! measured to be slower (BENCHMARKS.md, "Which compiled copy runs"), and by the
 //! `FTSC_SIMD` environment variable, which overrides both for benchmarking.
+//! The workspace compiles without hardware gathers (`.cargo/config.toml`);
+//! [`hardware_gathers`] tells whether this build did, because the choice on
+//! CPUs with slow gathers depends on it.
 //!
 //! The crate's own unit tests are built without the vector copies (`cfg(test)`):
 //! they run the baseline path, a third of the code to compile, while the Python
@@ -94,8 +97,16 @@ pub struct SimdPaths {
     pub reason: &'static str,
 }
 
-/// Chooses the copies from the available ones, the CPU model and the override.
-fn choose(available: &[Simd], model: Option<(u32, u32)>, request: Option<&str>) -> Result<SimdPaths> {
+/// Whether the vector copies of this build may use hardware gathers: false when
+/// it was compiled with LLVM's `prefer-no-gather` tuning, as the workspace's
+/// `.cargo/config.toml` asks (build.rs detects it).
+pub fn hardware_gathers() -> bool {
+    cfg!(ftsc_gathers)
+}
+
+/// Chooses the copies from the available ones, the CPU model, the override and
+/// whether the copies use hardware gathers.
+fn choose(available: &[Simd], model: Option<(u32, u32)>, request: Option<&str>, gathers: bool) -> Result<SimdPaths> {
     let widest = available[0];
     // a single run has no lanes across runs: its widest useful copy is AVX2
     let single_of = |s: Simd| if s == Simd::Avx512 { Simd::Avx2 } else { s };
@@ -117,10 +128,11 @@ fn choose(available: &[Simd], model: Option<(u32, u32)>, request: Option<&str>) 
             return Ok(SimdPaths { single: single_of(want), block: want, reason: "FTSC_SIMD" });
         }
     }
-    // Skylake-SP / Cascade Lake / Cooper Lake (Intel family 6 model 85): 512-bit
-    // arithmetic lowers the clock and gathers are slow, so AVX2 blocks are faster
-    // there (BENCHMARKS.md, "Which compiled copy runs")
-    if widest == Simd::Avx512 && model == Some((6, 85)) {
+    // Skylake-SP / Cascade Lake / Cooper Lake (Intel family 6 model 85): gathers
+    // are slow, so an AVX-512 copy compiled with them is slower than the AVX2
+    // copy there; compiled without them it is the fastest (BENCHMARKS.md, "Which
+    // compiled copy runs")
+    if widest == Simd::Avx512 && model == Some((6, 85)) && gathers {
         return Ok(SimdPaths { single: Simd::Avx2, block: Simd::Avx2, reason: "cpu model" });
     }
     Ok(SimdPaths { single: single_of(widest), block: widest, reason: "auto" })
@@ -134,7 +146,7 @@ pub fn simd_paths() -> Result<SimdPaths> {
     PATHS
         .get_or_init(|| {
             let request = std::env::var("FTSC_SIMD").ok();
-            choose(&simd_available(), intel_model(), request.as_deref())
+            choose(&simd_available(), intel_model(), request.as_deref(), hardware_gathers())
         })
         .clone()
 }
@@ -204,26 +216,37 @@ mod tests {
     const X86: [Simd; 3] = [Simd::Avx512, Simd::Avx2, Simd::Baseline];
 
     #[test]
-    fn auto_takes_the_widest_copy_but_on_skylake_sp() {
-        let p = choose(&X86, Some((6, 143)), None).unwrap();
-        assert_eq!((p.single, p.block, p.reason), (Simd::Avx2, Simd::Avx512, "auto"));
-        let p = choose(&X86, Some((6, 85)), Some("auto")).unwrap();
+    fn auto_takes_the_widest_copy_but_on_skylake_sp_with_gathers() {
+        for gathers in [false, true] {
+            let p = choose(&X86, Some((6, 143)), None, gathers).unwrap();
+            assert_eq!((p.single, p.block, p.reason), (Simd::Avx2, Simd::Avx512, "auto"));
+            let p = choose(&X86[1..], None, None, gathers).unwrap();
+            assert_eq!((p.single, p.block), (Simd::Avx2, Simd::Avx2));
+            let p = choose(&X86[2..], None, None, gathers).unwrap();
+            assert_eq!((p.single, p.block), (Simd::Baseline, Simd::Baseline));
+        }
+        let p = choose(&X86, Some((6, 85)), Some("auto"), true).unwrap();
         assert_eq!((p.single, p.block, p.reason), (Simd::Avx2, Simd::Avx2, "cpu model"));
-        let p = choose(&X86[1..], None, None).unwrap();
-        assert_eq!((p.single, p.block), (Simd::Avx2, Simd::Avx2));
-        let p = choose(&X86[2..], None, None).unwrap();
-        assert_eq!((p.single, p.block), (Simd::Baseline, Simd::Baseline));
+        let p = choose(&X86, Some((6, 85)), Some("auto"), false).unwrap();
+        assert_eq!((p.single, p.block, p.reason), (Simd::Avx2, Simd::Avx512, "auto"));
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_workspace_builds_without_gathers() {
+        // .cargo/config.toml applies to `cargo test` as to the wheel's build
+        assert!(!hardware_gathers(), "built without .cargo/config.toml's prefer-no-gather");
     }
 
     #[test]
     fn the_override_wins_and_is_checked() {
-        let p = choose(&X86, Some((6, 85)), Some("avx512")).unwrap();
+        let p = choose(&X86, Some((6, 85)), Some("avx512"), true).unwrap();
         assert_eq!((p.single, p.block, p.reason), (Simd::Avx2, Simd::Avx512, "FTSC_SIMD"));
-        let p = choose(&X86, None, Some(" baseline ")).unwrap();
+        let p = choose(&X86, None, Some(" baseline "), false).unwrap();
         assert_eq!((p.single, p.block), (Simd::Baseline, Simd::Baseline));
-        let e = choose(&X86, None, Some("avx3")).unwrap_err().to_string();
+        let e = choose(&X86, None, Some("avx3"), false).unwrap_err().to_string();
         assert!(e.contains("FTSC_SIMD = 'avx3'") && e.contains("auto, avx512, avx2, baseline"), "{e}");
-        let e = choose(&X86[1..], None, Some("avx512")).unwrap_err().to_string();
+        let e = choose(&X86[1..], None, Some("avx512"), false).unwrap_err().to_string();
         assert!(e.contains("this CPU runs only avx2, baseline"), "{e}");
     }
 }
