@@ -23,8 +23,8 @@ reported beside each side's median time:
 Both sides do the same work: the script first checks that the kernels' metrics
 agree with ftsc's (they follow docs/semantics.md independently). Then the scaling
 table: ftsc's time against duration, ``record_every``, N and threads; the runs/s
-of each N are timed between two batches of N = 100, so that "flat from N = 100
-on" compares neighbours.
+of each N are timed between batches of N = 100 (three before, three after), so
+that "flat from N = 100 on" compares neighbours.
 
 Prints Markdown (the tables of BENCHMARKS.md) and, with ``--json PATH``, the raw
 numbers.
@@ -218,6 +218,17 @@ def scaling(quick: bool, full: bool) -> dict[str, list[tuple]]:
     return rows
 
 
+def print_batches(n: int, pairs: dict[int, tuple[float, float, float]], columns: str) -> None:
+    """A Markdown table of batch pairs: per thread count, each side's median time
+    (and runs/s) and the paired ratio; `columns` names the last three columns."""
+    print(f"\n| {n} metrics-only runs, mass ±20 % | {columns} |\n|---|---|---|---|")
+    for threads, (a, b, ratio) in pairs.items():
+        print(
+            f"| {threads} thread{'s' if threads > 1 else ''} | {a:.2f} s ({n / a:.0f} runs/s) "
+            f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
+        )
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer rounds, N up to 1,000")
@@ -243,22 +254,10 @@ def main(argv: list[str] | None = None) -> None:
 
         n = args.batch_n
         batch = batch_pairs(n, 3 if args.quick else 7)
-        print(f"\n| {n} metrics-only runs, mass ±20 % | ftsc | numba `prange` | ftsc / numba runs/s (paired median) |")
-        print("|---|---|---|---|")
-        for threads, (a, b, ratio) in batch.items():
-            print(
-                f"| {threads} thread{'s' if threads > 1 else ''} | {a:.2f} s ({n / a:.0f} runs/s) "
-                f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
-            )
+        print_batches(n, batch, "ftsc | numba `prange` | ftsc / numba runs/s (paired median)")
         print(f"\n2 threads / 1 thread: ftsc {batch[1][0] / batch[2][0]:.2f}×, numba {batch[1][1] / batch[2][1]:.2f}×")
         rigid = rigid_pairs(n, 3 if args.quick else 5)
-        print(f"\n| {n} metrics-only runs, mass ±20 % | paper plant | rigid body + lag + wind | rigid / paper time |")
-        print("|---|---|---|---|")
-        for threads, (a, b, ratio) in rigid.items():
-            print(
-                f"| {threads} thread{'s' if threads > 1 else ''} | {a:.2f} s ({n / a:.0f} runs/s) "
-                f"| {b:.2f} s ({n / b:.0f} runs/s) | **{ratio:.2f}×** |"
-            )
+        print_batches(n, rigid, "paper plant | rigid body + lag + wind | rigid / paper time")
         print(f"\n2 threads / 1 thread, rigid body + wind: {rigid[1][1] / rigid[2][1]:.2f}×")
         result.update(single=single, batch=batch, rigid=rigid)
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import ast
 import concurrent.futures as cf
 import contextlib
+import dataclasses
 import difflib
 import math
 import os
@@ -34,7 +35,6 @@ from .montecarlo import (
     _executor_workers,
     _Inputs,
     _local_executor,
-    _Plan,
     _plan,
     _progress,
     _resolve_inputs,
@@ -707,7 +707,7 @@ def evaluate(
     plan = _plan(total, signals is None, record_every, signals, None, local, workers, max_memory)
     size = plan.chunk_size if chunk_size is None else count("chunk_size", chunk_size, 1)
     size = max(1, min(size, inputs.n))
-    per_set = _Plan(plan.keep, plan.every, plan.rows, size, plan.in_flight)
+    per_set = dataclasses.replace(plan, chunk_size=size)
 
     scenarios: list[Scenario | None] = []
     errors: list[str] = []

@@ -133,7 +133,7 @@ class _Plan:
     rows: int
     chunk_size: int
     in_flight: int
-    split_tail: bool = False
+    split_tail: bool
 
 
 def _signals(metrics_only: bool, record_every: Any, signals: Sequence[str] | None) -> tuple[list[str], int]:
@@ -503,9 +503,9 @@ def monte_carlo(
         Results are identical in every case.
     chunk_size : int, optional
         Runs per chunk (progress and Ctrl-C act between chunks). By default
-        whole blocks of eight runs (the vector path), sized
-        to the batch and the workers, and the runs past the last whole block
-        one per chunk, so that the workers share them.
+        whole blocks of eight runs (the vector path), sized to the batch and the
+        workers, and the runs past the last whole block one per chunk, so that
+        the workers share them.
     progress : bool
         Show a progress bar (tqdm: a widget in Jupyter with ipywidgets, else text;
         only on a terminal or in a notebook).
