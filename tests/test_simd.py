@@ -62,8 +62,8 @@ def test_the_choice_is_reported():
         assert paths["block"] == "avx512"
     assert paths["available"][-1] == "baseline"
     assert paths["single"] in paths["available"] and paths["block"] in paths["available"]
-    # a single run has no lanes across runs: never the 512-bit copy
-    assert paths["single"] != "avx512"
+    # single runs take the copy blocks take (their padded powers fill a 512-bit vector)
+    assert paths["single"] == paths["block"]
     assert paths["reason"] in {"auto", "cpu model", "FTSC_SIMD"}
 
 
@@ -71,7 +71,8 @@ def test_every_copy_gives_the_same_bits():
     available = _core.simd_paths()["available"]
     runs = {simd: _probe(simd) for simd in available}
     for simd, out in runs.items():
-        assert out["paths"]["block"] == simd and out["paths"]["reason"] == "FTSC_SIMD"
+        assert out["paths"]["block"] == out["paths"]["single"] == simd
+        assert out["paths"]["reason"] == "FTSC_SIMD"
         assert {k: v for k, v in out.items() if k != "paths"} == {
             k: v for k, v in runs["baseline"].items() if k != "paths"
         }, simd

@@ -12,11 +12,14 @@
 //! themselves (set-up code, sampling) are fdlibm's algorithms, also written out.
 //! All polynomials use explicit fused multiply-adds ([`fma`]: the vector loop is
 //! bound by its multiplies and adds, and a fused one is both fewer and more
-//! accurate). The trigonometric functions are the `libm` crate's for one lane and
+//! accurate). The trigonometric functions are the `libm` crate's for one lane
+//! (`sin`, `asin`, `atan2` as its code written out in
+//! [`crate::numerics::libm_inline`], so that they inline into the stage) and
 //! their branch-free ports in [`crate::numerics::math_lanes`] (the same bits) for several.
 //! `sqrt` is IEEE-754 correctly rounded in hardware and needs no replacement.
 
 use crate::numerics::lanes::{flat, flat_mut, F};
+use crate::numerics::libm_inline;
 use crate::numerics::math_lanes;
 use crate::numerics::pow_tables;
 
@@ -319,9 +322,11 @@ fn sig_flat(xs: &[f64], as_: &[f64], os: &mut [f64]) {
     }
 }
 
-// A single lane calls `libm` directly: the branchy scalar code is faster there
-// than the branch-free cores, and on the cores' ranges both give the same bits
-// (the `math_lanes` tests sweep this), so single runs and blocks still agree.
+// A single lane takes `libm`'s branchy scalar code: it is faster there than the
+// branch-free cores, and on the cores' ranges both give the same bits (the
+// `math_lanes` tests sweep this), so single runs and blocks still agree. `sin`,
+// `asin` and `atan2` are `libm`'s written out in `libm_inline`, which inline
+// into the stage instead of calling out of it (the same bits again).
 
 /// `(sin x, cos x)` per lane, bit-identical to [`sin_cos`] of each lane.
 #[inline(always)]
@@ -358,8 +363,8 @@ pub fn sin_cos_angles<const N: usize>(eta: &[F<N>; 3]) -> [(F<N>, F<N>); 3] {
 
 /// `sin` per lane. A sinusoid whose parameters every lane shares (a Monte Carlo
 /// that varies the vehicle, not the disturbance) has one argument in all lanes: it
-/// is evaluated once, by the same `libm` function the lanes port reproduces. A
-/// single lane is always that case.
+/// is evaluated once, by the same `libm` function the lanes port reproduces (its
+/// inlined copy). A single lane is always that case.
 #[inline(always)]
 pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
     let x0 = x.0[0].to_bits();
@@ -369,7 +374,7 @@ pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
     }
     if same {
         // `libm::sin` runs `sincos`'s reduction and sine kernel alone: the same bits
-        return F::splat(libm::sin(x.0[0]));
+        return F::splat(libm_inline::sin(x.0[0]));
     }
     sin_cos_f(x).0
 }
@@ -377,7 +382,7 @@ pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
 #[inline(always)]
 pub fn asin_f<const N: usize>(x: F<N>) -> F<N> {
     if N == 1 {
-        return F::splat(libm::asin(x.0[0]));
+        return F::splat(libm_inline::asin(x.0[0]));
     }
     F(math_lanes::asin_lanes(&x.0))
 }
@@ -385,7 +390,7 @@ pub fn asin_f<const N: usize>(x: F<N>) -> F<N> {
 #[inline(always)]
 pub fn atan2_f<const N: usize>(y: F<N>, x: F<N>) -> F<N> {
     if N == 1 {
-        return F::splat(libm::atan2(y.0[0], x.0[0]));
+        return F::splat(libm_inline::atan2(y.0[0], x.0[0]));
     }
     F(math_lanes::atan2_lanes(&y.0, &x.0))
 }

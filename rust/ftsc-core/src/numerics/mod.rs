@@ -4,6 +4,7 @@
 //! random numbers of batches and stochastic inputs, and the RK4 step.
 
 pub mod lanes;
+mod libm_inline;
 pub mod math;
 pub mod math_lanes;
 mod pow_tables;

@@ -70,18 +70,28 @@ impl<const N: usize> Signals<N> {
         [u[0], u[1], u[2], tq[0], tq[1], tq[2]]
     }
 
+    /// Appends lane `k`'s row at `t` (time, then the signals of `run::SIGNALS`), assembled
+    /// in place and copied once.
     fn write_row(&self, t: f64, k: usize, out: &mut Vec<f64>) {
-        out.push(t);
-        out.extend_from_slice(&of_lane(&self.output, k));
-        out.extend_from_slice(&of_lane(&self.position_ref, k));
-        out.extend_from_slice(&of_lane(&self.attitude_ref, k));
-        out.extend_from_slice(&of_lane(&self.virtual_control, k));
-        out.push(self.applied.thrust.0[k]);
-        out.extend_from_slice(&of_lane(&self.applied.torque, k));
-        out.extend_from_slice(&rotor_speed(&of_lane(&self.omega_sq, k)));
-        out.extend_from_slice(&of_lane(&self.disturbance, k));
-        out.extend_from_slice(&of_lane(&self.disturbance_estimate, k));
-        out.extend_from_slice(&of_lane(&self.sliding, k));
+        let mut row = [0.0; N_COLUMNS];
+        let mut at = 0;
+        let mut put = |xs: &[f64]| {
+            row[at..at + xs.len()].copy_from_slice(xs);
+            at += xs.len();
+        };
+        put(&[t]);
+        put(&of_lane(&self.output, k));
+        put(&of_lane(&self.position_ref, k));
+        put(&of_lane(&self.attitude_ref, k));
+        put(&of_lane(&self.virtual_control, k));
+        put(&[self.applied.thrust.0[k]]);
+        put(&of_lane(&self.applied.torque, k));
+        put(&rotor_speed(&of_lane(&self.omega_sq, k)));
+        put(&of_lane(&self.disturbance, k));
+        put(&of_lane(&self.disturbance_estimate, k));
+        put(&of_lane(&self.sliding, k));
+        debug_assert_eq!(at, N_COLUMNS);
+        out.extend_from_slice(&row);
     }
 }
 

@@ -33,7 +33,7 @@ pub enum Simd {
     Baseline,
     /// AVX2 with FMA.
     Avx2,
-    /// AVX-512 (F, DQ, VL) with AVX2 and FMA; blocks only.
+    /// AVX-512 (F, DQ, VL) with AVX2 and FMA.
     Avx512,
 }
 
@@ -108,8 +108,6 @@ pub fn hardware_gathers() -> bool {
 /// whether the copies use hardware gathers.
 fn choose(available: &[Simd], model: Option<(u32, u32)>, request: Option<&str>, gathers: bool) -> Result<SimdPaths> {
     let widest = available[0];
-    // a single run has no lanes across runs: its widest useful copy is AVX2
-    let single_of = |s: Simd| if s == Simd::Avx512 { Simd::Avx2 } else { s };
     match request.map(str::trim) {
         None | Some("") | Some("auto") => {}
         Some(name) => {
@@ -125,7 +123,7 @@ fn choose(available: &[Simd], model: Option<(u32, u32)>, request: Option<&str>, 
                     format!("this CPU runs only {} (or auto)", names.join(", ")),
                 ));
             }
-            return Ok(SimdPaths { single: single_of(want), block: want, reason: "FTSC_SIMD" });
+            return Ok(SimdPaths { single: want, block: want, reason: "FTSC_SIMD" });
         }
     }
     // Skylake-SP / Cascade Lake / Cooper Lake (Intel family 6 model 85): gathers
@@ -135,7 +133,11 @@ fn choose(available: &[Simd], model: Option<(u32, u32)>, request: Option<&str>, 
     if widest == Simd::Avx512 && model == Some((6, 85)) && gathers {
         return Ok(SimdPaths { single: Simd::Avx2, block: Simd::Avx2, reason: "cpu model" });
     }
-    Ok(SimdPaths { single: single_of(widest), block: widest, reason: "auto" })
+    // a single run has no lanes across runs, but its six channels are padded to
+    // eight for the powers: one 512-bit vector instead of two of 256 bits, and
+    // twice the vector registers (a run 2-3 % faster than in the AVX2 copy on
+    // Skylake-SP, BENCHMARKS.md)
+    Ok(SimdPaths { single: widest, block: widest, reason: "auto" })
 }
 
 /// The copies this process runs (decided once; `FTSC_SIMD` = `auto`, `avx512`,
@@ -156,19 +158,28 @@ pub(crate) fn dispatch_one(sc: &Scenario, opts: &RunOptions) -> Result<Run> {
     let path = simd_paths()?.single;
     #[cfg(all(target_arch = "x86_64", not(test)))]
     {
+        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+        fn avx512(scs: &[&Scenario; 1], opts: &RunOptions) -> [Result<Run>; 1] {
+            run_lanes(scs, opts)
+        }
         #[target_feature(enable = "avx2,fma")]
         fn avx2(scs: &[&Scenario; 1], opts: &RunOptions) -> [Result<Run>; 1] {
             run_lanes(scs, opts)
         }
-        if path == Simd::Avx2 {
-            // SAFETY: simd_paths chooses only copies whose features were detected
-            let [out] = unsafe { avx2(&[sc], opts) };
-            return out;
-        }
+        // SAFETY: simd_paths chooses only copies whose features were detected
+        let [out] = match path {
+            Simd::Avx512 => unsafe { avx512(&[sc], opts) },
+            Simd::Avx2 => unsafe { avx2(&[sc], opts) },
+            Simd::Baseline => run_lanes(&[sc], opts),
+        };
+        out
     }
-    let _ = path;
-    let [out] = run_lanes(&[sc], opts);
-    out
+    #[cfg(not(all(target_arch = "x86_64", not(test))))]
+    {
+        let _ = path;
+        let [out] = run_lanes(&[sc], opts);
+        out
+    }
 }
 
 /// [`dispatch_one`] for blocks of `N` lanes, metrics only.
@@ -216,10 +227,10 @@ mod tests {
     const X86: [Simd; 3] = [Simd::Avx512, Simd::Avx2, Simd::Baseline];
 
     #[test]
-    fn auto_takes_the_widest_copy_but_on_skylake_sp_with_gathers() {
+    fn auto_takes_the_widest_copy_for_both_but_on_skylake_sp_with_gathers() {
         for gathers in [false, true] {
             let p = choose(&X86, Some((6, 143)), None, gathers).unwrap();
-            assert_eq!((p.single, p.block, p.reason), (Simd::Avx2, Simd::Avx512, "auto"));
+            assert_eq!((p.single, p.block, p.reason), (Simd::Avx512, Simd::Avx512, "auto"));
             let p = choose(&X86[1..], None, None, gathers).unwrap();
             assert_eq!((p.single, p.block), (Simd::Avx2, Simd::Avx2));
             let p = choose(&X86[2..], None, None, gathers).unwrap();
@@ -228,7 +239,7 @@ mod tests {
         let p = choose(&X86, Some((6, 85)), Some("auto"), true).unwrap();
         assert_eq!((p.single, p.block, p.reason), (Simd::Avx2, Simd::Avx2, "cpu model"));
         let p = choose(&X86, Some((6, 85)), Some("auto"), false).unwrap();
-        assert_eq!((p.single, p.block, p.reason), (Simd::Avx2, Simd::Avx512, "auto"));
+        assert_eq!((p.single, p.block, p.reason), (Simd::Avx512, Simd::Avx512, "auto"));
     }
 
     #[test]
@@ -241,7 +252,7 @@ mod tests {
     #[test]
     fn the_override_wins_and_is_checked() {
         let p = choose(&X86, Some((6, 85)), Some("avx512"), true).unwrap();
-        assert_eq!((p.single, p.block, p.reason), (Simd::Avx2, Simd::Avx512, "FTSC_SIMD"));
+        assert_eq!((p.single, p.block, p.reason), (Simd::Avx512, Simd::Avx512, "FTSC_SIMD"));
         let p = choose(&X86, None, Some(" baseline "), false).unwrap();
         assert_eq!((p.single, p.block), (Simd::Baseline, Simd::Baseline));
         let e = choose(&X86, None, Some("avx3"), false).unwrap_err().to_string();
