@@ -13,31 +13,20 @@
 //! operation for operation: the same constants, the same non-fused operations in
 //! the same order and the same branches, so it returns the same bits as `libm`
 //! for every input (the tests compare them over dense sweeps and every branch's
-//! edges, and would catch a `libm` release that changed its algorithms). Rust
+//! edges, and would catch a `libm` release that changed its algorithms). The
+//! constants and the `asin` and `atan` polynomials are those of
+//! [`crate::numerics::math_lanes`], the branch-free port: one copy of fdlibm's. Rust
 //! never contracts a multiply and an add into an FMA on its own, so compiling
 //! them in a copy with FMA enabled changes nothing. The rare paths (huge or
 //! non-finite arguments of `sin`, `asin` outside `(-1, 1)`, `atan2`'s zero,
 //! infinite and extreme-ratio cases) call `libm` itself.
 
-// fdlibm's constants as its source writes them, also where one equals a `std`
-// constant (π/2, 2/π, π/4, π): a copy is easier to check against its source
-#![allow(clippy::approx_constant)]
+use crate::numerics::math_lanes::{
+    asin_r, atan_s, ATANHI, ATANLO, C1, C2, C3, C4, C5, C6, INV_PIO2, PI, PIO2_1, PIO2_1T, PIO2_2, PIO2_2T, PIO2_3,
+    PIO2_3T, PIO2_HI, PIO2_LO, PI_LO, ROUND_SHIFT, S1, S2, S3, S4, S5, S6,
+};
 
 // ---------------------------------------------------------------- sin
-
-// `__sin` and `__cos` kernels on [-π/4, π/4]
-const S1: f64 = -1.666_666_666_666_663_243_48e-01;
-const S2: f64 = 8.333_333_333_322_489_461_24e-03;
-const S3: f64 = -1.984_126_982_985_794_931_34e-04;
-const S4: f64 = 2.755_731_370_707_006_767_89e-06;
-const S5: f64 = -2.505_076_025_340_686_341_95e-08;
-const S6: f64 = 1.589_690_995_211_550_102_21e-10;
-const C1: f64 = 4.166_666_666_666_660_190_37e-02;
-const C2: f64 = -1.388_888_888_887_410_957_49e-03;
-const C3: f64 = 2.480_158_728_947_672_941_78e-05;
-const C4: f64 = -2.755_731_435_139_066_330_35e-07;
-const C5: f64 = 2.087_572_321_298_174_827_90e-09;
-const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 
 /// `__sin(x, y, iy)`: `sin(x + y)` for `|x + y| <= π/4`, `y` the tail of a reduced
 /// argument (`iy = 0`: no tail).
@@ -65,21 +54,13 @@ fn k_cos(x: f64, y: f64) -> f64 {
     w + (((1.0 - w) - hz) + (z * r - x * y))
 }
 
-const TO_INT: f64 = 1.5 / f64::EPSILON;
-const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-01;
-const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
-const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
-const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
-const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
-const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
-const PIO2_3T: f64 = 8.478_427_660_368_899_569_97e-32;
-
 /// `__rem_pio2`'s medium case: `x = n π/2 + y0 + y1` by Cody–Waite with up to
 /// three parts of π/2 (`ix` is the high word of `|x|`).
 #[inline(always)]
 fn rem_pio2_medium(x: f64, ix: u32) -> (i32, f64, f64) {
-    let tmp = x * INV_PIO2 + TO_INT;
-    let f_n = tmp - TO_INT;
+    // musl's TO_INT = 1.5/ε = 1.5·2^52
+    let tmp = x * INV_PIO2 + ROUND_SHIFT;
+    let f_n = tmp - ROUND_SHIFT;
     let n = f_n as i32;
     let mut r = x - f_n * PIO2_1;
     let mut w = f_n * PIO2_1T;
@@ -166,27 +147,6 @@ pub fn sin(x: f64) -> f64 {
 
 // ---------------------------------------------------------------- asin
 
-const PIO2_HI: f64 = 1.570_796_326_794_896_558_00e+00;
-const P_S0: f64 = 1.666_666_666_666_666_574_15e-01;
-const P_S1: f64 = -3.255_658_186_224_009_154_05e-01;
-const P_S2: f64 = 2.012_125_321_348_629_258_81e-01;
-const P_S3: f64 = -4.005_553_450_067_941_140_27e-02;
-const P_S4: f64 = 7.915_349_942_898_145_321_76e-04;
-const P_S5: f64 = 3.479_331_075_960_211_675_70e-05;
-const Q_S1: f64 = -2.403_394_911_734_414_218_78e+00;
-const Q_S2: f64 = 2.020_945_760_233_505_694_71e+00;
-const Q_S3: f64 = -6.882_839_716_054_532_930_30e-01;
-const Q_S4: f64 = 7.703_815_055_590_193_527_91e-02;
-const PIO2_LO: f64 = 6.123_233_995_736_766_035_87e-17;
-
-/// `(asin x − x)/x³` on `[0, 0.5]` as fdlibm's rational function of `z = x²`.
-#[inline(always)]
-fn asin_r(z: f64) -> f64 {
-    let p = z * (P_S0 + z * (P_S1 + z * (P_S2 + z * (P_S3 + z * (P_S4 + z * P_S5)))));
-    let q = 1.0 + z * (Q_S1 + z * (Q_S2 + z * (Q_S3 + z * Q_S4)));
-    p / q
-}
-
 /// `asin x`, the same bits as `libm::asin`.
 #[inline(always)]
 pub fn asin(x: f64) -> f64 {
@@ -223,32 +183,6 @@ pub fn asin(x: f64) -> f64 {
 
 // ---------------------------------------------------------------- atan, atan2
 
-const ATANHI: [f64; 4] = [
-    4.636_476_090_008_060_935_15e-01,
-    7.853_981_633_974_482_789_99e-01,
-    9.827_937_232_473_290_540_82e-01,
-    1.570_796_326_794_896_558_00e+00,
-];
-const ATANLO: [f64; 4] = [
-    2.269_877_745_296_168_709_24e-17,
-    3.061_616_997_868_383_017_93e-17,
-    1.390_331_103_123_099_845_16e-17,
-    6.123_233_995_736_766_035_87e-17,
-];
-const AT: [f64; 11] = [
-    3.333_333_333_333_293_180_27e-01,
-    -1.999_999_999_987_648_324_76e-01,
-    1.428_571_427_250_346_637_11e-01,
-    -1.111_111_040_546_235_578_80e-01,
-    9.090_887_133_436_506_561_96e-02,
-    -7.691_876_205_044_829_994_95e-02,
-    6.661_073_137_387_531_206_69e-02,
-    -5.833_570_133_790_573_486_45e-02,
-    4.976_877_994_615_932_360_17e-02,
-    -3.653_157_274_421_691_552_70e-02,
-    1.628_582_011_536_578_236_23e-02,
-];
-
 /// `atan x` for `|x| < 2^66` and not below 2^-27 (the caller, [`atan2`], sends
 /// the rest to `libm`).
 #[inline(always)]
@@ -281,25 +215,18 @@ fn atan(x: f64) -> f64 {
             3
         }
     };
-    let z = x * x;
-    let w = z * z;
-    // the sum of AT[i] z^(i+1) as an odd and an even polynomial
-    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
-    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+    let s = atan_s(x);
     if id < 0 {
-        return x - x * (s1 + s2);
+        return x - x * s;
     }
     let id = id as usize;
-    let z = ATANHI[id] - (x * (s1 + s2) - ATANLO[id] - x);
+    let z = ATANHI[id] - (x * s - ATANLO[id] - x);
     if hx >> 31 != 0 {
         -z
     } else {
         z
     }
 }
-
-const PI: f64 = 3.141_592_653_589_793_116_0e+00;
-const PI_LO: f64 = 1.224_646_799_147_353_177_2e-16;
 
 /// `atan2(y, x)`, the same bits as `libm::atan2`.
 #[inline(always)]
@@ -363,22 +290,9 @@ mod tests {
 
     #[test]
     fn sin_is_libms_sin() {
-        let edges = [
-            0.0,
-            1e-300,
-            1.4901161193847656e-8,
-            0.7853981633974483,
-            1.5707963267948966,
-            2.356194490192345,
-            3.141592653589793,
-            3.9269908169872414,
-            4.71238898038469,
-            5.497787143782138,
-            6.283185307179586,
-            7.0685834705770345,
-            1647099.3291652855,
-            1647099.3291652855 * 2.0,
-        ];
+        // 0, tiny, 2^-26, the multiples k π/4 of rem_pio2's cases, 2^20 π/2 (medium's end)
+        let mut edges = vec![0.0, 1e-300, 1.4901161193847656e-8, 1647099.3291652855, 1647099.3291652855 * 2.0];
+        edges.extend((1..=9).map(|k| k as f64 * std::f64::consts::FRAC_PI_4));
         for x in inputs(400_000, -9.0, 6.5, 7).chain(edges.iter().flat_map(|&e| around(e, 64))) {
             assert!(same(sin(x), libm::sin(x)), "sin({x:e}): {} against {}", sin(x), libm::sin(x));
         }

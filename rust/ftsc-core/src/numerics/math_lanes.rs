@@ -18,7 +18,7 @@
 //! [`crate::numerics::math::sig_channels`].
 
 /// 1.5·2^52: adding it rounds to an integer held in the low mantissa bits.
-const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
+pub(super) const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
 
 /// The double whose high 32 bits are `hi` and low bits zero: fdlibm tests
 /// `ix < hi` / `ix <= hi` on the high word are `|x| < from_hi(hi)` /
@@ -39,29 +39,29 @@ fn sel(c: bool, a: f64, b: f64) -> f64 {
 
 // ---------------------------------------------------------------- sin, cos
 
-// fdlibm's constants, by their bit patterns. π/2 = PIO2_1 + PIO2_1T
+// fdlibm's constants, by their bit patterns (`libm_inline` uses them too). π/2 = PIO2_1 + PIO2_1T
 // = PIO2_1 + PIO2_2 + PIO2_2T = PIO2_1 + PIO2_2 + PIO2_3 + PIO2_3T, where
 // PIO2_1..3 have at most 33 significant bits, so n·PIO2_i is exact for |n| < 2^20.
-const INV_PIO2: f64 = f64::from_bits(0x3fe4_5f30_6dc9_c883); // 6.36619772367581382e-01
-const PIO2_1: f64 = f64::from_bits(0x3ff9_21fb_5440_0000); // 1.57079632673412561e+00
-const PIO2_1T: f64 = f64::from_bits(0x3dd0_b461_1a62_6331); // 6.07710050650619225e-11
-const PIO2_2: f64 = f64::from_bits(0x3dd0_b461_1a60_0000); // 6.07710050630396598e-11
-const PIO2_2T: f64 = f64::from_bits(0x3ba3_198a_2e03_7073); // 2.02226624879595063e-21
-const PIO2_3: f64 = f64::from_bits(0x3ba3_198a_2e00_0000); // 2.02226624871116646e-21
-const PIO2_3T: f64 = f64::from_bits(0x397b_839a_2520_49c1); // 8.47842766036889957e-32
+pub(super) const INV_PIO2: f64 = f64::from_bits(0x3fe4_5f30_6dc9_c883); // 6.36619772367581382e-01
+pub(super) const PIO2_1: f64 = f64::from_bits(0x3ff9_21fb_5440_0000); // 1.57079632673412561e+00
+pub(super) const PIO2_1T: f64 = f64::from_bits(0x3dd0_b461_1a62_6331); // 6.07710050650619225e-11
+pub(super) const PIO2_2: f64 = f64::from_bits(0x3dd0_b461_1a60_0000); // 6.07710050630396598e-11
+pub(super) const PIO2_2T: f64 = f64::from_bits(0x3ba3_198a_2e03_7073); // 2.02226624879595063e-21
+pub(super) const PIO2_3: f64 = f64::from_bits(0x3ba3_198a_2e00_0000); // 2.02226624871116646e-21
+pub(super) const PIO2_3T: f64 = f64::from_bits(0x397b_839a_2520_49c1); // 8.47842766036889957e-32
 
-const S1: f64 = f64::from_bits(0xbfc5_5555_5555_5549); // -1.66666666666666324e-01
-const S2: f64 = f64::from_bits(0x3f81_1111_1110_f8a6); // 8.33333333332248946e-03
-const S3: f64 = f64::from_bits(0xbf2a_01a0_19c1_61d5); // -1.98412698298579493e-04
-const S4: f64 = f64::from_bits(0x3ec7_1de3_57b1_fe7d); // 2.75573137070700677e-06
-const S5: f64 = f64::from_bits(0xbe5a_e5e6_8a2b_9ceb); // -2.50507602534068634e-08
-const S6: f64 = f64::from_bits(0x3de5_d93a_5acf_d57c); // 1.58969099521155010e-10
-const C1: f64 = f64::from_bits(0x3fa5_5555_5555_554c); // 4.16666666666666019e-02
-const C2: f64 = f64::from_bits(0xbf56_c16c_16c1_5177); // -1.38888888888741096e-03
-const C3: f64 = f64::from_bits(0x3efa_01a0_19cb_1590); // 2.48015872894767294e-05
-const C4: f64 = f64::from_bits(0xbe92_7e4f_809c_52ad); // -2.75573143513906633e-07
-const C5: f64 = f64::from_bits(0x3e21_ee9e_bdb4_b1c4); // 2.08757232129817483e-09
-const C6: f64 = f64::from_bits(0xbda8_fae9_be88_38d4); // -1.13596475577881948e-11
+pub(super) const S1: f64 = f64::from_bits(0xbfc5_5555_5555_5549); // -1.66666666666666324e-01
+pub(super) const S2: f64 = f64::from_bits(0x3f81_1111_1110_f8a6); // 8.33333333332248946e-03
+pub(super) const S3: f64 = f64::from_bits(0xbf2a_01a0_19c1_61d5); // -1.98412698298579493e-04
+pub(super) const S4: f64 = f64::from_bits(0x3ec7_1de3_57b1_fe7d); // 2.75573137070700677e-06
+pub(super) const S5: f64 = f64::from_bits(0xbe5a_e5e6_8a2b_9ceb); // -2.50507602534068634e-08
+pub(super) const S6: f64 = f64::from_bits(0x3de5_d93a_5acf_d57c); // 1.58969099521155010e-10
+pub(super) const C1: f64 = f64::from_bits(0x3fa5_5555_5555_554c); // 4.16666666666666019e-02
+pub(super) const C2: f64 = f64::from_bits(0xbf56_c16c_16c1_5177); // -1.38888888888741096e-03
+pub(super) const C3: f64 = f64::from_bits(0x3efa_01a0_19cb_1590); // 2.48015872894767294e-05
+pub(super) const C4: f64 = f64::from_bits(0xbe92_7e4f_809c_52ad); // -2.75573143513906633e-07
+pub(super) const C5: f64 = f64::from_bits(0x3e21_ee9e_bdb4_b1c4); // 2.08757232129817483e-09
+pub(super) const C6: f64 = f64::from_bits(0xbda8_fae9_be88_38d4); // -1.13596475577881948e-11
 
 /// `true` where [`sin_cos_core`] applies: `|x| < 2^20·π/2` (≈ 1.65e6), fdlibm's
 /// "medium" reduction range; false for NaN and infinities.
@@ -217,18 +217,26 @@ pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
 
 // ---------------------------------------------------------------- asin
 
-const PIO2_HI: f64 = f64::from_bits(0x3ff9_21fb_5444_2d18); // 1.57079632679489656e+00
-const PIO2_LO: f64 = f64::from_bits(0x3c91_a626_3314_5c07); // 6.12323399573676604e-17
-const P_S0: f64 = f64::from_bits(0x3fc5_5555_5555_5555); // 1.66666666666666657e-01
-const P_S1: f64 = f64::from_bits(0xbfd4_d612_03eb_6f7d); // -3.25565818622400915e-01
-const P_S2: f64 = f64::from_bits(0x3fc9_c155_0e88_4455); // 2.01212532134862926e-01
-const P_S3: f64 = f64::from_bits(0xbfa4_8228_b568_8f3b); // -4.00555345006794114e-02
-const P_S4: f64 = f64::from_bits(0x3f49_efe0_7501_b288); // 7.91534994289814532e-04
-const P_S5: f64 = f64::from_bits(0x3f02_3de1_0dfd_f709); // 3.47933107596021168e-05
-const Q_S1: f64 = f64::from_bits(0xc003_3a27_1c8a_2d4b); // -2.40339491173441422e+00
-const Q_S2: f64 = f64::from_bits(0x4000_2ae5_9c59_8ac8); // 2.02094576023350569e+00
-const Q_S3: f64 = f64::from_bits(0xbfe6_066c_1b8d_0159); // -6.88283971605453293e-01
-const Q_S4: f64 = f64::from_bits(0x3fb3_b8c5_b12e_9282); // 7.70381505559019353e-02
+pub(super) const PIO2_HI: f64 = f64::from_bits(0x3ff9_21fb_5444_2d18); // 1.57079632679489656e+00
+pub(super) const PIO2_LO: f64 = f64::from_bits(0x3c91_a626_3314_5c07); // 6.12323399573676604e-17
+pub(super) const P_S0: f64 = f64::from_bits(0x3fc5_5555_5555_5555); // 1.66666666666666657e-01
+pub(super) const P_S1: f64 = f64::from_bits(0xbfd4_d612_03eb_6f7d); // -3.25565818622400915e-01
+pub(super) const P_S2: f64 = f64::from_bits(0x3fc9_c155_0e88_4455); // 2.01212532134862926e-01
+pub(super) const P_S3: f64 = f64::from_bits(0xbfa4_8228_b568_8f3b); // -4.00555345006794114e-02
+pub(super) const P_S4: f64 = f64::from_bits(0x3f49_efe0_7501_b288); // 7.91534994289814532e-04
+pub(super) const P_S5: f64 = f64::from_bits(0x3f02_3de1_0dfd_f709); // 3.47933107596021168e-05
+pub(super) const Q_S1: f64 = f64::from_bits(0xc003_3a27_1c8a_2d4b); // -2.40339491173441422e+00
+pub(super) const Q_S2: f64 = f64::from_bits(0x4000_2ae5_9c59_8ac8); // 2.02094576023350569e+00
+pub(super) const Q_S3: f64 = f64::from_bits(0xbfe6_066c_1b8d_0159); // -6.88283971605453293e-01
+pub(super) const Q_S4: f64 = f64::from_bits(0x3fb3_b8c5_b12e_9282); // 7.70381505559019353e-02
+
+/// fdlibm's rational `R(t)`, `(asin x − x)/x³` at `t = x²` on `[0, 0.5]`.
+#[inline(always)]
+pub(super) fn asin_r(t: f64) -> f64 {
+    let p = t * (P_S0 + t * (P_S1 + t * (P_S2 + t * (P_S3 + t * (P_S4 + t * P_S5)))));
+    let q = 1.0 + t * (Q_S1 + t * (Q_S2 + t * (Q_S3 + t * Q_S4)));
+    p / q
+}
 
 /// `true` where [`asin_core`] applies: `|x| ≤ 1` (false for NaN).
 #[inline(always)]
@@ -246,10 +254,7 @@ fn asin_core(x: f64) -> f64 {
     let ax = x.abs();
     let small = ax < 0.5;
     let z = (1.0 - ax) * 0.5;
-    let t = sel(small, x * x, z);
-    let p = t * (P_S0 + t * (P_S1 + t * (P_S2 + t * (P_S3 + t * (P_S4 + t * P_S5)))));
-    let q = 1.0 + t * (Q_S1 + t * (Q_S2 + t * (Q_S3 + t * Q_S4)));
-    let r = p / q;
+    let r = asin_r(sel(small, x * x, z));
     let near_one = x + x * r;
     // |x| ≥ 0.5: z is in [0, 0.25], so sqrt and the divisions stay finite except
     // c at |x| = 1 (0/0), which only the unselected branch uses
@@ -296,21 +301,21 @@ pub fn asin_lanes<const N: usize>(x: &[f64; N]) -> [f64; N] {
 
 // ---------------------------------------------------------------- atan2
 
-const PI: f64 = f64::from_bits(0x4009_21fb_5444_2d18); // 3.14159265358979312e+00
-const PI_LO: f64 = f64::from_bits(0x3ca1_a626_3314_5c07); // 1.22464679914735321e-16
-const ATANHI: [f64; 4] = [
+pub(super) const PI: f64 = f64::from_bits(0x4009_21fb_5444_2d18); // 3.14159265358979312e+00
+pub(super) const PI_LO: f64 = f64::from_bits(0x3ca1_a626_3314_5c07); // 1.22464679914735321e-16
+pub(super) const ATANHI: [f64; 4] = [
     f64::from_bits(0x3fdd_ac67_0561_bb4f), // atan(0.5)
     f64::from_bits(0x3fe9_21fb_5444_2d18), // atan(1)
     f64::from_bits(0x3fef_730b_d281_f69b), // atan(1.5)
     f64::from_bits(0x3ff9_21fb_5444_2d18), // atan(inf)
 ];
-const ATANLO: [f64; 4] = [
+pub(super) const ATANLO: [f64; 4] = [
     f64::from_bits(0x3c7a_2b7f_222f_65e2),
     f64::from_bits(0x3c81_a626_3314_5c07),
     f64::from_bits(0x3c70_0788_7af0_cbbd),
     f64::from_bits(0x3c91_a626_3314_5c07),
 ];
-const AT: [f64; 11] = [
+pub(super) const AT: [f64; 11] = [
     f64::from_bits(0x3fd5_5555_5555_550d),
     f64::from_bits(0xbfc9_9999_9998_ebc4),
     f64::from_bits(0x3fc2_4924_9200_83ff),
@@ -354,11 +359,17 @@ fn atan_nonneg(a: f64) -> f64 {
     let hi = sel(r0, 0.0, sel(r1, ATANHI[0], sel(r2, ATANHI[1], sel(r3, ATANHI[2], ATANHI[3]))));
     let lo = sel(r0, 0.0, sel(r1, ATANLO[0], sel(r2, ATANLO[1], sel(r3, ATANLO[2], ATANLO[3]))));
     let t = num / den;
+    hi - ((t * atan_s(t) - lo) - t)
+}
+
+/// fdlibm's `Σ AT[i] t^(2i+2)` (`atan t = t − t S`) as its odd and even halves.
+#[inline(always)]
+pub(super) fn atan_s(t: f64) -> f64 {
     let z = t * t;
     let w = z * z;
     let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
     let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
-    hi - ((t * (s1 + s2) - lo) - t)
+    s1 + s2
 }
 
 /// `atan2(y, x)` on [`atan2_in_range`]: fdlibm's, `z = atan|y/x|` then
