@@ -54,9 +54,12 @@ pub fn simulate_block_cancellable(scs: &[&Scenario; BLOCK], cancel: Option<&Atom
 }
 
 /// [`simulate_block`] in a given compiled copy, whatever [`dispatch::simd_paths`]
-/// chose: for measuring the copies against each other in one process. Errs when
-/// the CPU lacks the copy's features.
-pub fn simulate_block_on(path: dispatch::Simd, scs: &[&Scenario; BLOCK]) -> Result<[Result<Run>; BLOCK]> {
+/// chose, and of any number of lanes `N` (batches use [`BLOCK`]): for measuring
+/// the copies and the block widths against each other in one process (the
+/// `simd_speed` and `block_width` examples). Errs when the CPU lacks the copy's
+/// features.
+pub fn simulate_block_on<const N: usize>(path: dispatch::Simd, scs: &[&Scenario; N]) -> Result<[Result<Run>; N]> {
+    const { assert!(N > 0, "a block has at least one lane") };
     if !dispatch::simd_available().contains(&path) {
         return Err(crate::Error::config("simd", path.name(), "this CPU lacks the copy's features"));
     }
