@@ -1,7 +1,7 @@
 """ftsc against numba, like for like (issue #17), and how ftsc's cost grows.
 
-    pip install '.[bench]' && python benches/like_for_like.py            # ~15 min here
-    python benches/like_for_like.py --quick                               # ~4 min, fewer rounds
+    pip install '.[bench]' && python benches/like_for_like.py            # ~15 min on Skylake-SP, ~4 on Zen 3
+    python benches/like_for_like.py --quick                               # ~4 min on Skylake-SP, fewer rounds
     python benches/like_for_like.py --full                                # N up to 100,000 too
     python benches/like_for_like.py --skip-pairs                          # the scaling table alone
 
