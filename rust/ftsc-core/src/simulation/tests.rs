@@ -6,8 +6,9 @@ use crate::control::decoupling::decouple;
 use crate::error::Error;
 use crate::numerics::lanes::F;
 use crate::scenario::{ControllerSpec, FtscGains, PlantModel, Scenario};
-use crate::simulation::block::{compatible, simulate_block, BLOCK};
+use crate::simulation::block::{compatible, simulate_block, simulate_block_on, BLOCK};
 use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
+use crate::simulation::dispatch::Simd;
 use crate::simulation::run::{Run, N_COLUMNS};
 use crate::simulation::{simulate, simulate_with};
 
@@ -102,6 +103,16 @@ fn a_block_is_bit_identical_to_single_runs() {
         let one = simulate_with(&scs[k], false).unwrap();
         assert_eq!(format!("{:?}", block[k].as_ref().unwrap().metrics), format!("{:?}", one.metrics));
     }
+    // a block of another width (the `block_width` example's), lane by lane the same
+    let three: [&Scenario; 3] = std::array::from_fn(|k| &scs[k + 4]);
+    let block = simulate_block_on(Simd::Baseline, &three).unwrap();
+    for (k, out) in block.iter().enumerate() {
+        let one = simulate_with(&scs[k + 4], false).unwrap();
+        assert_eq!(format!("{:?}", out.as_ref().unwrap().metrics), format!("{:?}", one.metrics), "lane {k} of 3");
+    }
+    // a copy the CPU (here: the unit tests' build) lacks is an error, not a fault
+    let e = simulate_block_on(Simd::Avx2, &three).map(|_| ()).expect_err("the test build has only the baseline copy");
+    assert!(e.to_string().contains("lacks the copy's features"), "{e}");
 }
 
 // ---- beyond the paper (issue #5) ----
