@@ -4,19 +4,16 @@
 //! wind with moderate Dryden turbulence (issue #5: at most 1.5× the paper plant's
 //! cost per step): `cargo bench -p ftsc-bench --bench closed_loop`.
 use criterion::{criterion_group, criterion_main, Criterion};
+use ftsc_bench::mass_runs;
 use ftsc_core::{simulate_block, BLOCK};
 use ftsc_core::{simulate_with, Scenario};
-use ftsc_core::{Distribution, Sampler, Variation};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let sc = Scenario::paper("case2-do").unwrap();
     c.bench_function("case2-do recorded", |b| b.iter(|| simulate_with(black_box(&sc), true).unwrap()));
     c.bench_function("case2-do metrics only", |b| b.iter(|| simulate_with(black_box(&sc), false).unwrap()));
-    let s =
-        Sampler::new(&sc, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }])
-            .unwrap();
-    let scs: Vec<Scenario> = (0..BLOCK as u64).map(|i| s.sample(0, i).1.unwrap()).collect();
+    let scs = mass_runs(&sc, BLOCK);
     let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| &scs[k]);
     c.bench_function("case2-do block of 8, metrics only", |b| b.iter(|| simulate_block(black_box(&refs))));
 

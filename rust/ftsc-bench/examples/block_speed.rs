@@ -1,9 +1,9 @@
 //! Runs per second of metrics-only `case2-do` runs (mass ±20 %), one at a time
 //! against blocks of eight: `cargo run --release -p ftsc-bench --example block_speed`.
 //! `FTSC_SIMD=avx512|avx2|baseline` picks the compiled copy (docs: BENCHMARKS.md).
+use ftsc_bench::mass_sampler;
 use ftsc_core::Scenario;
 use ftsc_core::{simulate_block, simulate_with, BLOCK};
-use ftsc_core::{Distribution, Sampler, Variation};
 use std::time::Instant;
 
 fn main() {
@@ -16,9 +16,7 @@ fn main() {
         ftsc_core::simd_available()
     );
     let base = Scenario::paper("case2-do").unwrap();
-    let s =
-        Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }])
-            .unwrap();
+    let s = mass_sampler(&base);
     let scs: Vec<Scenario> = (0..64).map(|i| s.sample(0, i).1.unwrap()).collect();
     let t0 = Instant::now();
     for sc in &scs {

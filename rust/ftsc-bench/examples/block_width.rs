@@ -4,16 +4,12 @@
 //! median runs/s and the median per-round ratio to `BLOCK`'s runs/s. Every width
 //! gives the same bits, and the example asserts it.
 //! `cargo run --release -p ftsc-bench --example block_width [rounds]`.
-use ftsc_core::{simd_paths, simulate_block_on, Distribution, Sampler, Scenario, Simd, Variation, BLOCK};
+use ftsc_bench::{mass_runs, median};
+use ftsc_core::{simd_paths, simulate_block_on, Scenario, Simd, BLOCK};
 use std::time::Instant;
 
 const RUNS: usize = 16;
 const WIDTHS: [usize; 4] = [2, 4, 8, 16];
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 /// The IAE of x (as bits) of every run, in blocks of `N`.
 fn in_blocks<const N: usize>(path: Simd, scs: &[Scenario]) -> Vec<u64> {
@@ -29,10 +25,7 @@ fn in_blocks<const N: usize>(path: Simd, scs: &[Scenario]) -> Vec<u64> {
 fn main() {
     let rounds: usize = std::env::args().nth(1).map_or(15, |s| s.parse().expect("rounds"));
     let base = Scenario::paper("case2-do").unwrap();
-    let s =
-        Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }])
-            .unwrap();
-    let scs: Vec<Scenario> = (0..RUNS).map(|i| s.sample(0, i as u64).1.unwrap()).collect();
+    let scs = mass_runs(&base, RUNS);
     let path = simd_paths().unwrap().block;
     let mut times = vec![Vec::new(); WIDTHS.len()];
     let mut check = None;

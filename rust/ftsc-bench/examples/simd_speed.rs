@@ -3,22 +3,14 @@
 //! metrics-only `case2-do` blocks of eight (mass ±20 %), per copy the median
 //! runs/s and the median per-round ratio to the copy the dispatch chose.
 //! `cargo run --release -p ftsc-bench --example simd_speed [rounds]`.
+use ftsc_bench::{mass_runs, median};
 use ftsc_core::{simd_available, simd_paths, simulate_block_on, Scenario, BLOCK};
-use ftsc_core::{Distribution, Sampler, Variation};
 use std::time::Instant;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 fn main() {
     let rounds: usize = std::env::args().nth(1).map_or(15, |s| s.parse().expect("rounds"));
     let base = Scenario::paper("case2-do").unwrap();
-    let s =
-        Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }])
-            .unwrap();
-    let scs: Vec<Scenario> = (0..BLOCK).map(|i| s.sample(0, i as u64).1.unwrap()).collect();
+    let scs = mass_runs(&base, BLOCK);
     let refs: [&Scenario; BLOCK] = std::array::from_fn(|k| &scs[k]);
     let chosen = simd_paths().unwrap();
     let paths = simd_available();

@@ -1,6 +1,7 @@
 //! Metrics-only `case2-do` batches (mass ±20 %) on 1 and 2 threads, alternated in
 //! one process: `cargo run --release -p ftsc-bench --example thread_scaling [runs] [rounds]`.
-use ftsc_core::{run_range, Distribution, Sampler, Scenario, Variation};
+use ftsc_bench::mass_sampler;
+use ftsc_core::{run_range, Scenario};
 use std::time::Instant;
 
 fn main() {
@@ -8,9 +9,7 @@ fn main() {
     let runs: u64 = args.next().map_or(256, |s| s.parse().expect("runs"));
     let rounds: usize = args.next().map_or(5, |s| s.parse().expect("rounds"));
     let base = Scenario::paper("case2-do").unwrap();
-    let s =
-        Sampler::new(&base, vec![Variation { path: "plant.m".into(), dist: Distribution::Relative { fraction: 0.2 } }])
-            .unwrap();
+    let s = mass_sampler(&base);
     let mut best = [f64::INFINITY; 2];
     for r in 0..rounds {
         for threads in if r % 2 == 0 { [1, 2] } else { [2, 1] } {
