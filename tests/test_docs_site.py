@@ -6,6 +6,7 @@ say which page is missing."""
 
 from __future__ import annotations
 
+import ast
 import importlib.util
 import re
 from pathlib import Path
@@ -104,15 +105,22 @@ def test_api_reference_covers_the_public_modules():
     assert not missing, f"public modules without an API page (docs/api/*.md): {missing}"
 
 
+def _extension_rendered() -> set[str]:
+    """``RENDERED`` of docs/_griffe/sphinx_roles.py, read from its source: importing
+    the extension needs griffe (the docs extra's), which the test command does not
+    install, and a skipped check would never run in CI."""
+    tree = ast.parse((DOCS / "_griffe" / "sphinx_roles.py").read_text(encoding="utf-8"))
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "RENDERED" for t in node.targets):
+            return set(ast.literal_eval(node.value))
+    raise AssertionError("docs/_griffe/sphinx_roles.py defines no RENDERED")
+
+
 def test_rendered_modules_are_known_to_the_cross_reference_extension():
     # docs/_griffe/sphinx_roles.py links a role only to modules a page renders
-    pytest.importorskip("griffe")  # the docs extra's
-    spec = importlib.util.spec_from_file_location("_sphinx_roles", DOCS / "_griffe" / "sphinx_roles.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
     rendered = set(_directives()) - {"ftsc"}
-    assert rendered <= module.RENDERED, sorted(rendered - module.RENDERED)
+    known = _extension_rendered()
+    assert rendered <= known, sorted(rendered - known)
 
 
 def test_ci_builds_the_site_strictly():
