@@ -80,3 +80,19 @@ def test_missing_program_is_a_clear_error(tmp_path):
     r = subprocess.run([sys.executable, str(TOOL), str(tmp_path / "nothing")], capture_output=True, text=True)
     assert r.returncode == 2
     assert "no program at" in r.stderr
+
+
+def test_two_builds_side_by_side():
+    from collections import Counter
+
+    t = _tool()
+    first = Counter({"sig_channels": 2000, "stage": 400, "atan2_f": 300})
+    second = Counter({"sig_channels": 1800, "stage": 400, "asin_f": 500})
+    lines = t.table(first, 2700, 100.0, 10, against=(second, 2700))
+    # largest of the two counts first; a row only one build has counts 0 in the other
+    assert [line.split()[-1] for line in lines[1:]] == ["sig_channels", "asin_f", "stage", "atan2_f"]
+    assert lines[1].split()[:3] == ["20.0", "18.0", "-2.0"]
+    assert lines[2].split()[:3] == ["0.0", "5.0", "+5.0"]
+    assert lines[4].split()[:3] == ["3.0", "0.0", "-3.0"]
+    alone = t.table(first, 2700, 1.0, 2)
+    assert len(alone) == 3 and alone[1].split() == ["2000.0", "74.1%", "sig_channels"]

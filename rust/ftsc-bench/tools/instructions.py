@@ -17,7 +17,9 @@ apart. It needs a build with line tables::
 
 (`profile_single 1 1` is one 1 s run of 1,000 steps, so `--per 1000` gives
 instructions per RK4 step.) `--inner` lists the innermost inlined functions
-instead of the parts, `--mnemonics` the instruction mix (by `objdump`).
+instead of the parts, `--mnemonics` the instruction mix (by `objdump`), and
+`--against OTHER` runs a second build with the same arguments and prints both
+counts and their difference row by row: a change's cost, free of noise.
 BENCHMARKS.md ("Where a single run's instructions go") has what it found.
 Needs `valgrind`, `addr2line` and `objdump` (binutils) on the PATH.
 """
@@ -176,12 +178,76 @@ def mnemonics(binary: Path, costs: collections.Counter[int]) -> collections.Coun
     return mix
 
 
+class ToolError(Exception):
+    """A failure with a message for the user, and the exit status."""
+
+    def __init__(self, message: str, status: int = 1):
+        super().__init__(message)
+        self.status = status
+
+
+def count(binary: Path, args: list[str], by: str) -> tuple[collections.Counter[str], int, str]:
+    """`(instructions by row, total, the program's output)` of one run of `binary`.
+
+    `by` is ``"part"``, ``"inner"`` (innermost inlined function) or ``"mnemonic"``.
+    """
+    if not binary.is_file():
+        raise ToolError(f"no program at {binary}", 2)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "callgrind.out"
+        run = subprocess.run(
+            ["valgrind", "--tool=callgrind", "--dump-instr=yes", f"--callgrind-out-file={out}", str(binary), *args],
+            capture_output=True,
+            text=True,
+        )
+        if run.returncode != 0 or not out.exists():
+            raise ToolError(f"{run.stderr[-2000:]}\nvalgrind exited with {run.returncode} on {binary}")
+        costs = callgrind_costs(out, binary)
+    total = sum(costs.values())
+    if total == 0:
+        raise ToolError(f"callgrind counted no instruction in {binary}")
+    if by == "mnemonic":
+        return mnemonics(binary, costs), total, run.stdout.strip()
+    chains = inline_chains(binary, sorted(costs))
+    located = sum(n for ad, n in costs.items() if has_line(chains.get(ad, [("??", "??:0")])[0][1]))
+    if located < 0.5 * total:
+        raise ToolError(f"{binary} has no line tables; build it with CARGO_PROFILE_RELEASE_DEBUG=line-tables-only")
+    rows: collections.Counter[str] = collections.Counter()
+    for address, n in costs.items():
+        frames = [short(f) for f, _ in chains.get(address, [("??", "??:0")])]
+        if by == "inner":
+            rows[frames[0]] += n
+        else:
+            rows[next((f for f in frames if f in PARTS), "(outside the parts)")] += n
+    return rows, total, run.stdout.strip()
+
+
+def table(rows: collections.Counter[str], total: int, per: float, top: int, against=None) -> list[str]:
+    """The printed rows: per unit and share, and with `against = (rows, total)` of
+    a second program its count per unit and the difference, largest first."""
+    if against is None:
+        lines = [f"{'per unit':>10}  {'share':>6}  row"]
+        for name, n in rows.most_common(top):
+            lines.append(f"{n / per:10.1f}  {100 * n / total:5.1f}%  {name}")
+        return lines
+    other, _ = against
+    names = sorted(set(rows) | set(other), key=lambda k: (-max(rows[k], other[k]), k))[:top]
+    lines = [f"{'first':>10}  {'second':>10}  {'second - first':>14}  row"]
+    for name in names:
+        a, b = rows[name] / per, other[name] / per
+        lines.append(f"{a:10.1f}  {b:10.1f}  {b - a:+14.1f}  {name}")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--per", type=float, default=1.0, help="divide the counts by this (e.g. the steps run)")
     ap.add_argument("--inner", action="store_true", help="by innermost inlined function, not by part")
     ap.add_argument("--mnemonics", action="store_true", help="the instruction mix")
     ap.add_argument("--top", type=int, default=40, help="rows to print")
+    ap.add_argument(
+        "--against", type=Path, metavar="BINARY", help="a second build, run with the same arguments: both side by side"
+    )
     ap.add_argument("binary", type=Path)
     ap.add_argument("args", nargs=argparse.REMAINDER, help="the program's arguments")
     a = ap.parse_args(argv)
@@ -189,45 +255,22 @@ def main(argv: list[str] | None = None) -> int:
         if shutil.which(tool) is None:
             print(f"error: `{tool}` is not on the PATH (Debian: apt install valgrind binutils)", file=sys.stderr)
             return 2
-    if not a.binary.is_file():
-        print(f"error: no program at {a.binary}", file=sys.stderr)
-        return 2
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "callgrind.out"
-        run = subprocess.run(
-            ["valgrind", "--tool=callgrind", "--dump-instr=yes", f"--callgrind-out-file={out}", str(a.binary), *a.args],
-            capture_output=True,
-            text=True,
-        )
-        if run.returncode != 0 or not out.exists():
-            print(run.stderr[-2000:], file=sys.stderr)
-            print(f"error: valgrind exited with {run.returncode}", file=sys.stderr)
-            return 1
-        print(run.stdout.strip())
-        costs = callgrind_costs(out, a.binary)
-    total = sum(costs.values())
-    if total == 0:
-        print(f"error: callgrind counted no instruction in {a.binary}", file=sys.stderr)
-        return 1
-    if a.mnemonics:
-        rows = mnemonics(a.binary, costs)
-    else:
-        chains = inline_chains(a.binary, sorted(costs))
-        located = sum(n for ad, n in costs.items() if has_line(chains.get(ad, [("??", "??:0")])[0][1]))
-        if located < 0.5 * total:
-            print("error: no line tables; build with CARGO_PROFILE_RELEASE_DEBUG=line-tables-only", file=sys.stderr)
-            return 1
-        rows = collections.Counter()
-        for address, n in costs.items():
-            frames = [short(f) for f, _ in chains.get(address, [("??", "??:0")])]
-            if a.inner:
-                rows[frames[0]] += n
-            else:
-                rows[next((f for f in frames if f in PARTS), "(outside the parts)")] += n
-    print(f"{total:,} instructions, {total / a.per:,.1f} per unit (--per {a.per:g})")
-    print(f"{'per unit':>10}  {'share':>6}  {'mnemonic' if a.mnemonics else 'function' if a.inner else 'part'}")
-    for name, n in rows.most_common(a.top):
-        print(f"{n / a.per:10.1f}  {100 * n / total:5.1f}%  {name}")
+    by = "mnemonic" if a.mnemonics else "inner" if a.inner else "part"
+    try:
+        rows, total, output = count(a.binary, a.args, by)
+        print(output)
+        against = None
+        if a.against is not None:
+            other_rows, other_total, other_output = count(a.against, a.args, by)
+            print(other_output)
+            against = (other_rows, other_total)
+    except ToolError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return e.status
+    print(f"{a.binary}: {total:,} instructions, {total / a.per:,.1f} per unit (--per {a.per:g})")
+    if against is not None:
+        print(f"{a.against}: {against[1]:,} instructions, {against[1] / a.per:,.1f} per unit")
+    print("\n".join(table(rows, total, a.per, a.top, against)))
     return 0
 
 
