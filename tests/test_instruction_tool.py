@@ -5,7 +5,6 @@ inclusive cost of a call left out, other objects' instructions left out."""
 from __future__ import annotations
 
 import importlib.util
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -75,11 +74,19 @@ def test_names_and_line_tables():
 
 
 def test_missing_program_is_a_clear_error(tmp_path):
-    if any(shutil.which(x) is None for x in ("valgrind", "addr2line", "objdump")):
-        pytest.skip("needs valgrind and binutils")
-    r = subprocess.run([sys.executable, str(TOOL), str(tmp_path / "nothing")], capture_output=True, text=True)
-    assert r.returncode == 2
-    assert "no program at" in r.stderr
+    # checked before valgrind is looked for: this runs without it too
+    for argv in ([str(tmp_path / "nothing")], ["--against", str(tmp_path / "other"), sys.executable]):
+        r = subprocess.run([sys.executable, str(TOOL), *argv], capture_output=True, text=True)
+        assert r.returncode == 2, r.stderr
+        assert "no program at" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_output_without_instruction_addresses_is_a_clear_error(tmp_path):
+    out = tmp_path / "callgrind.out"
+    out.write_text("positions: line\nevents: Ir\nfn=(1) main\n10 5\n")
+    tool = _tool()
+    with pytest.raises(tool.ToolError, match="dump-instr"):
+        tool.callgrind_costs(out, tmp_path / "prog")
 
 
 def test_two_builds_side_by_side():
@@ -88,7 +95,7 @@ def test_two_builds_side_by_side():
     t = _tool()
     first = Counter({"sig_channels": 2000, "stage": 400, "atan2_f": 300})
     second = Counter({"sig_channels": 1800, "stage": 400, "asin_f": 500})
-    lines = t.table(first, 2700, 100.0, 10, against=(second, 2700))
+    lines = t.table(first, 2700, 100.0, 10, against=second)
     # largest of the two counts first; a row only one build has counts 0 in the other
     assert [line.split()[-1] for line in lines[1:]] == ["sig_channels", "asin_f", "stage", "atan2_f"]
     assert lines[1].split()[:3] == ["20.0", "18.0", "-2.0"]

@@ -63,6 +63,14 @@ PARTS = (
 )
 
 
+class ToolError(Exception):
+    """A failure with a message for the user, and the exit status."""
+
+    def __init__(self, message: str, status: int = 1):
+        super().__init__(message)
+        self.status = status
+
+
 def short(name: str) -> str:
     """`ftsc_core::x::Y<N, P>::name` → `name` (generic arguments dropped)."""
     while True:
@@ -88,8 +96,9 @@ def callgrind_costs(out: Path, binary: Path) -> collections.Counter[int]:
     costs: collections.Counter[int] = collections.Counter()
     names: dict[str, str] = {}
     positions = ["instr"]
+    instr = 0
     ours = False
-    previous = [0, 0]
+    previous = [0]
     skip_next = False
     target = binary.resolve()
     for raw in out.read_text().splitlines():
@@ -98,6 +107,9 @@ def callgrind_costs(out: Path, binary: Path) -> collections.Counter[int]:
             continue
         if line.startswith("positions:"):
             positions = line.split(":", 1)[1].split()
+            if "instr" not in positions:
+                raise ToolError(f"{out} has no instruction addresses (callgrind needs --dump-instr=yes)")
+            instr = positions.index("instr")
             previous = [0] * len(positions)
             continue
         key, sep, value = line.partition("=")
@@ -125,7 +137,7 @@ def callgrind_costs(out: Path, binary: Path) -> collections.Counter[int]:
             skip_next = False
             continue
         if ours:
-            costs[previous[positions.index("instr")]] += int(fields[len(positions)])
+            costs[previous[instr]] += int(fields[len(positions)])
     return costs
 
 
@@ -153,6 +165,10 @@ def inline_chains(binary: Path, addresses: list[int]) -> dict[int, list[tuple[st
     return chains
 
 
+# what addr2line prints for an address it knows nothing of
+UNKNOWN = [("??", "??:0")]
+
+
 def has_line(location: str) -> bool:
     """`file.rs:42` (or `file.rs:42 (discriminator 3)`), not `??:0` or `unit.cgu.0:?`."""
     m = re.search(r":(\d+)", location)
@@ -178,21 +194,11 @@ def mnemonics(binary: Path, costs: collections.Counter[int]) -> collections.Coun
     return mix
 
 
-class ToolError(Exception):
-    """A failure with a message for the user, and the exit status."""
-
-    def __init__(self, message: str, status: int = 1):
-        super().__init__(message)
-        self.status = status
-
-
 def count(binary: Path, args: list[str], by: str) -> tuple[collections.Counter[str], int, str]:
     """`(instructions by row, total, the program's output)` of one run of `binary`.
 
     `by` is ``"part"``, ``"inner"`` (innermost inlined function) or ``"mnemonic"``.
     """
-    if not binary.is_file():
-        raise ToolError(f"no program at {binary}", 2)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "callgrind.out"
         run = subprocess.run(
@@ -209,12 +215,12 @@ def count(binary: Path, args: list[str], by: str) -> tuple[collections.Counter[s
     if by == "mnemonic":
         return mnemonics(binary, costs), total, run.stdout.strip()
     chains = inline_chains(binary, sorted(costs))
-    located = sum(n for ad, n in costs.items() if has_line(chains.get(ad, [("??", "??:0")])[0][1]))
+    located = sum(n for ad, n in costs.items() if has_line(chains.get(ad, UNKNOWN)[0][1]))
     if located < 0.5 * total:
         raise ToolError(f"{binary} has no line tables; build it with CARGO_PROFILE_RELEASE_DEBUG=line-tables-only")
     rows: collections.Counter[str] = collections.Counter()
     for address, n in costs.items():
-        frames = [short(f) for f, _ in chains.get(address, [("??", "??:0")])]
+        frames = [short(f) for f, _ in chains.get(address, UNKNOWN)]
         if by == "inner":
             rows[frames[0]] += n
         else:
@@ -222,15 +228,17 @@ def count(binary: Path, args: list[str], by: str) -> tuple[collections.Counter[s
     return rows, total, run.stdout.strip()
 
 
-def table(rows: collections.Counter[str], total: int, per: float, top: int, against=None) -> list[str]:
-    """The printed rows: per unit and share, and with `against = (rows, total)` of
-    a second program its count per unit and the difference, largest first."""
+def table(
+    rows: collections.Counter[str], total: int, per: float, top: int, against: collections.Counter[str] | None = None
+) -> list[str]:
+    """The printed rows: per unit and share, and with `against` (a second
+    program's rows) both counts per unit and their difference, largest first."""
     if against is None:
         lines = [f"{'per unit':>10}  {'share':>6}  row"]
         for name, n in rows.most_common(top):
             lines.append(f"{n / per:10.1f}  {100 * n / total:5.1f}%  {name}")
         return lines
-    other, _ = against
+    other = against
     names = sorted(set(rows) | set(other), key=lambda k: (-max(rows[k], other[k]), k))[:top]
     lines = [f"{'first':>10}  {'second':>10}  {'second - first':>14}  row"]
     for name in names:
@@ -251,6 +259,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("binary", type=Path)
     ap.add_argument("args", nargs=argparse.REMAINDER, help="the program's arguments")
     a = ap.parse_args(argv)
+    for program in (a.binary, a.against):
+        if program is not None and not program.is_file():
+            print(f"error: no program at {program}", file=sys.stderr)
+            return 2
     for tool in ("valgrind", "addr2line", "objdump"):
         if shutil.which(tool) is None:
             print(f"error: `{tool}` is not on the PATH (Debian: apt install valgrind binutils)", file=sys.stderr)
@@ -259,17 +271,16 @@ def main(argv: list[str] | None = None) -> int:
     try:
         rows, total, output = count(a.binary, a.args, by)
         print(output)
-        against = None
+        against, against_total = None, 0
         if a.against is not None:
-            other_rows, other_total, other_output = count(a.against, a.args, by)
+            against, against_total, other_output = count(a.against, a.args, by)
             print(other_output)
-            against = (other_rows, other_total)
     except ToolError as e:
         print(f"error: {e}", file=sys.stderr)
         return e.status
     print(f"{a.binary}: {total:,} instructions, {total / a.per:,.1f} per unit (--per {a.per:g})")
     if against is not None:
-        print(f"{a.against}: {against[1]:,} instructions, {against[1] / a.per:,.1f} per unit")
+        print(f"{a.against}: {against_total:,} instructions, {against_total / a.per:,.1f} per unit")
     print("\n".join(table(rows, total, a.per, a.top, against)))
     return 0
 
