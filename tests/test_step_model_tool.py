@@ -162,6 +162,8 @@ def test_the_longest_chain_goes_through_memory_too():
     assert growth == 3 + 1 + 8 + 3
     assert [i for i, _ in path] == [0, 1, 2, 3]
     assert path[-1][1] - start == growth
+    # one round trip through memory: the store (1) and the reload (8)
+    assert _tool().round_trips(path, start, memory) == (1, 9.0)
     # without the memory (llvm-mca's view) nothing carries from a step into the next
     growth, _, _ = _tool().critical_path(lines, latencies, [[], [], [], [], []], iterations=4)
     assert growth == 0

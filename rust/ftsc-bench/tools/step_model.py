@@ -257,6 +257,22 @@ def critical_path(
     return growth, done[node] if node is not None else 0.0, path
 
 
+def round_trips(
+    path: list[tuple[int, float]], start: float, accesses: list[list[tuple[str, int, int]]]
+) -> tuple[int, float]:
+    """`(how many, cycles)` of the chain's round trips through memory: a store
+    followed on the chain by a load of what it stored, the cycles from the
+    store's input to the load's result (what keeping the value in a register
+    could save, but for a move)."""
+    count, cycles = 0, 0.0
+    for k in range(1, len(path)):
+        (j, _), (i, t) = path[k - 1], path[k]
+        if any(kind in "SM" for kind, _, _ in accesses[j]) and any(kind in "LM" for kind, _, _ in accesses[i]):
+            count += 1
+            cycles += t - (path[k - 2][1] if k >= 2 else start)
+    return count, cycles
+
+
 def latencies(report: str, count: int) -> list[int]:
     """Each instruction's latency from llvm-mca's instruction info view."""
     m = re.search(r"^\[1\]\s+\[2\].*Instructions:\n", report, re.M)
@@ -383,7 +399,9 @@ def model(binary: Path, args: list[str], steps: int, mcpu: str, iterations: int,
         result["busiest"] = busiest(mca("-iterations=1", "-resource-pressure=true"))
         body = lines[1:]
         info = mca("-iterations=1", "-resource-pressure=false", "-instruction-info=true")
-        growth, previous, path = critical_path(body, latencies(info, len(body)), [accesses[k] for k in kept])
+        memory = [accesses[k] for k in kept]
+        growth, previous, path = critical_path(body, latencies(info, len(body)), memory)
+        result["round trips"] = round_trips(path, previous, memory)
         parts = instructions.inline_chains(binary, sorted({pcs[k] for k in kept}))
         along: collections.Counter[str] = collections.Counter()
         for i, t in path:
@@ -413,6 +431,8 @@ def report(binary: Path, r: dict, top: int) -> list[str]:
     )
     for name, n in along.most_common(top):
         lines.append(f"    {n:8.0f}  {name}")
+    trips, cycles = r["round trips"]
+    lines.append(f"  on it, {trips} round trips through memory (a store, then a load of it): {cycles:,.0f} cycles")
     return lines
 
 
