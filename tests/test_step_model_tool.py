@@ -127,23 +127,30 @@ def test_an_address_outside_the_disassembly_is_an_error():
 
 
 @pytest.mark.parametrize(
-    ("ins", "reads", "writes"),
+    ("ins", "reads", "writes", "address"),
     [
-        ("vaddpd ymm1,ymm2,YMMWORD PTR [rsp+0x40]", ["v2", "sp"], ["v1"]),
-        ("vfmadd231pd ymm3,ymm13,ymm4", ["v3", "v13", "v4"], ["v3"]),
-        ("vmovsd QWORD PTR [rsp+0x70],xmm0", ["sp", "v0"], []),
-        ("vmovsd xmm7,QWORD PTR [r11+r9*1]", ["r11", "r9"], ["v7"]),
-        ("shl r9d,0x3", ["r9"], ["r9", "flags"]),
-        ("mov rdi,QWORD PTR [rip+0xb7cad]", [], ["di"]),
-        ("vpextrd ecx,xmm2,0x2", ["v2"], ["c"]),
-        ("vucomisd xmm1,xmm4", ["v1", "v4"], ["flags"]),
-        ("cmovne rax,rcx", ["a", "c", "flags"], ["a"]),
-        ("vxorpd xmm7,xmm7,xmm7", [], ["v7"]),
-        ("vblendvpd xmm5,xmm5,XMMWORD PTR [rsp+0xd60],xmm4", ["v5", "sp", "v4"], ["v5"]),
+        ("vaddpd ymm1,ymm2,YMMWORD PTR [rsp+0x40]", ["v2"], ["v1"], ["sp"]),
+        ("vfmadd231pd ymm3,ymm13,ymm4", ["v3", "v13", "v4"], ["v3"], []),
+        ("vmovsd QWORD PTR [rsp+0x70],xmm0", ["v0"], [], ["sp"]),
+        ("vmovsd xmm7,QWORD PTR [r11+r9*1]", [], ["v7"], ["r11", "r9"]),
+        ("shl r9d,0x3", ["r9"], ["r9", "flags"], []),
+        ("mov rdi,QWORD PTR [rip+0xb7cad]", [], ["di"], []),
+        ("vpextrd ecx,xmm2,0x2", ["v2"], ["c"], []),
+        ("vucomisd xmm1,xmm4", ["v1", "v4"], ["flags"], []),
+        ("cmovne rax,rcx", ["a", "c", "flags"], ["a"], []),
+        ("vxorpd xmm7,xmm7,xmm7", [], ["v7"], []),
+        ("vblendvpd xmm5,xmm5,XMMWORD PTR [rsp+0xd60],xmm4", ["v5", "v4"], ["v5"], ["sp"]),
     ],
 )
-def test_operands(ins, reads, writes):
-    assert _tool().operands(ins) == (reads, writes)
+def test_operands(ins, reads, writes, address):
+    assert _tool().operands(ins) == (reads, writes, address)
+
+
+def test_an_operand_loaded_from_memory_does_not_delay_the_register_one():
+    # x0 += a constant in memory, step after step: llvm-mca's latency of 10
+    # includes the load's 7, which does not wait for x0
+    growth, _, _ = _tool().critical_path(["vaddsd xmm0,xmm0,QWORD PTR [rsp+0x10]"], [10], [[("L", 16, 8)]])
+    assert growth == 3
 
 
 def test_the_longest_chain_goes_through_memory_too():

@@ -182,17 +182,18 @@ def _register(token: str) -> str | None:
     return f"v{m.group(1)}" if m else _GPR.get(token)
 
 
-def operands(ins: str) -> tuple[list[str], list[str]]:
-    """`(registers read, registers written)` of an Intel-syntax instruction, the
-    registers of its addresses among those read; "flags" stands for the flags."""
+def operands(ins: str) -> tuple[list[str], list[str], list[str]]:
+    """`(registers read, registers written, registers of an address)` of an
+    Intel-syntax instruction; "flags" stands for the flags register."""
     op, _, rest = ins.partition(" ")
     ops = [o.strip() for o in re.split(r",(?![^\[]*\])", rest)] if rest else []
     reads: list[str] = []
     writes: list[str] = []
+    address: list[str] = []
     for k, o in enumerate(ops):
         if "[" in o:
             inner = re.search(r"\[(.*)\]", o).group(1)
-            reads += [r for r in map(_register, re.findall(r"[a-z][a-z0-9]*", inner)) if r]
+            address += [r for r in map(_register, re.findall(r"[a-z][a-z0-9]*", inner)) if r]
             continue
         r = _register(o)
         if r is None:
@@ -213,7 +214,13 @@ def operands(ins: str) -> tuple[list[str], list[str]]:
     registers = [o for o in ops if "[" not in o]
     if op in _ZERO_IDIOMS and len(registers) >= 2 and len(set(registers[-2:])) == 1 and len(registers) == len(ops):
         reads = []  # x ^ x, x - x, x == x: no input
-    return reads, writes
+    return reads, writes, address
+
+
+# load-to-use cycles that llvm-mca's latency of an operation with a memory
+# operand includes (Zen 3: 7 into vector registers, 4 into general ones); the
+# operation's register inputs need not wait for the load
+_LOAD_USE = {"vector": 7, "general": 4}
 
 
 def critical_path(
@@ -225,22 +232,30 @@ def critical_path(
     last step's last result)`. Every instruction waits for its inputs only
     (unlimited resources) and takes its modelled latency; a load waits for the
     latest stores to the bytes it reads (`accesses`, from the trace), which
-    llvm-mca leaves out."""
+    llvm-mca leaves out. An operation that loads one of its operands counts the
+    load's part of its latency from the address and the stored bytes only: its
+    register operands join it after the load."""
     ready: dict[object, float] = {}
     by: dict[object, tuple[int, int]] = {}
     done: dict[tuple[int, int], float] = {}
     before: dict[tuple[int, int], tuple[int, int] | None] = {}
     parsed = [operands(ins) for ins in lines]
     for it in range(iterations):
-        for i, ((reads, writes), latency) in enumerate(zip(parsed, latencies)):
+        for i, ((reads, writes, address), latency) in enumerate(zip(parsed, latencies)):
             loaded = [b for kind, a, n in accesses[i] if kind in "LM" for b in range(a, a + n)]
             stored = [b for kind, a, n in accesses[i] if kind in "SM" for b in range(a, a + n)]
-            start, source = 0.0, None
-            for name in (*reads, *loaded):
-                if ready.get(name, 0.0) > start:
-                    start, source = ready[name], by[name]
+            # the register operands' latency: all of it, or what follows the load
+            after_load = latency
+            if loaded and reads:
+                kind = "vector" if any(r.startswith("v") for r in (*reads, *writes)) else "general"
+                after_load = max(1, latency - _LOAD_USE[kind])
+            finish, source = 0.0, None
+            for names, cost in ((address, latency), (loaded, latency), (reads, after_load)):
+                for name in names:
+                    if name in ready and ready[name] + cost > finish:
+                        finish, source = ready[name] + cost, by[name]
             me = (it, i)
-            done[me] = start + latency
+            done[me] = max(finish, float(latency))
             before[me] = source
             for name in (*writes, *stored):
                 ready[name], by[name] = done[me], me
@@ -404,15 +419,18 @@ def model(binary: Path, args: list[str], steps: int, mcpu: str, iterations: int,
         result["round trips"] = round_trips(path, previous, memory)
         parts = instructions.inline_chains(binary, sorted({pcs[k] for k in kept}))
         along: collections.Counter[str] = collections.Counter()
+        result["path"] = []
         for i, t in path:
             frames = [instructions.short(f) for f, _ in parts.get(pcs[kept[i]], instructions.UNKNOWN)]
-            along[next((f for f in frames if f in instructions.PARTS), "(outside the parts)")] += t - previous
+            part = next((f for f in frames if f in instructions.PARTS), "(outside the parts)")
+            along[part] += t - previous
             previous = t
+            result["path"].append((t, body[i], frames[0], part))
         result["chain"] = (growth, along)
     return result
 
 
-def report(binary: Path, r: dict, top: int) -> list[str]:
+def report(binary: Path, r: dict, top: int, path: bool = False) -> list[str]:
     resource, cycles, by_mnemonic = r["busiest"]
     lines = [
         f"{binary}: {r['executed']:,} instructions a step ({r['instructions']:,.0f} modelled, branches left out)",
@@ -433,6 +451,9 @@ def report(binary: Path, r: dict, top: int) -> list[str]:
         lines.append(f"    {n:8.0f}  {name}")
     trips, cycles = r["round trips"]
     lines.append(f"  on it, {trips} round trips through memory (a store, then a load of it): {cycles:,.0f} cycles")
+    if path:
+        lines.append("  the chain, instruction by instruction (cycle it is done, innermost function, part):")
+        lines += [f"    {t:8.0f}  {ins:56s} {inner} ({part})" for t, ins, inner, part in r["path"]]
     return lines
 
 
@@ -443,6 +464,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--iterations", type=int, default=20, help="steps llvm-mca runs back to back")
     ap.add_argument("--warmup", type=int, default=50, help="steps to let pass before the one recorded")
     ap.add_argument("--top", type=int, default=12, help="instructions to list for the busiest resource")
+    ap.add_argument("--path", action="store_true", help="print the longest chain instruction by instruction")
     ap.add_argument("--against", type=Path, metavar="BINARY", help="a second build, modelled beside the first")
     ap.add_argument("binary", type=Path)
     ap.add_argument("args", nargs=argparse.REMAINDER, help="the program's arguments (default: 1 1)")
@@ -459,7 +481,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for program in filter(None, (a.binary, a.against)):
             r = model(program, args, a.steps, a.mcpu, a.iterations, a.warmup)
-            print("\n".join(report(program, r, a.top)))
+            print("\n".join(report(program, r, a.top, a.path)))
     except ToolError as e:
         print(f"error: {e}", file=sys.stderr)
         return e.status
