@@ -360,7 +360,8 @@ def busiest(report: str) -> tuple[str, float, collections.Counter[str]]:
 
 
 def model(binary: Path, args: list[str], steps: int, mcpu: str, iterations: int, warmup: int) -> dict:
-    """Trace one step of `binary` and model it: the summary, the busiest resource."""
+    """Trace one step of `binary` and model it: llvm-mca's summary and busiest
+    resource, and the longest dependency chain by part."""
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         out = tmp / "callgrind.out"
