@@ -4,22 +4,19 @@ inclusive cost of a call left out, other objects' instructions left out."""
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+import script_module
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "rust" / "ftsc-bench" / "tools" / "instructions.py"
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("instructions", TOOL)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return script_module.load(TOOL)
 
 
 def test_callgrind_output_is_read_address_by_address(tmp_path):

@@ -4,10 +4,11 @@ any libm (``rust/ftsc-core/tools/gen_pow_tables.py``)."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from fractions import Fraction
 from pathlib import Path
+
+import script_module
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "rust" / "ftsc-core" / "tools" / "gen_pow_tables.py"
@@ -15,10 +16,7 @@ TABLES = ROOT / "rust" / "ftsc-core" / "src" / "numerics" / "pow_tables.rs"
 
 
 def _generator():
-    spec = importlib.util.spec_from_file_location("gen_pow_tables", TOOL)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return script_module.load(TOOL)
 
 
 def test_committed_tables_are_the_generated_ones():

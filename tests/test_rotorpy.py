@@ -17,7 +17,6 @@
 from __future__ import annotations
 
 import ast
-import importlib.util
 import math
 import subprocess
 import sys
@@ -25,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import script_module
 
 import ftsc
 from ftsc.integrations import rotorpy as frp
@@ -46,11 +46,7 @@ TIGHT = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-12}
 
 
 def _example(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    return script_module.load(ROOT / "examples" / f"{name}.py")
 
 
 @pytest.fixture(scope="module")

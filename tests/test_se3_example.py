@@ -6,13 +6,12 @@ the example), and the script writes its figure."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+import script_module
 
 import ftsc
 
@@ -21,11 +20,7 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 @pytest.fixture(scope="module")
 def se3():
-    spec = importlib.util.spec_from_file_location("se3_controller", EXAMPLES / "se3_controller.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["se3_controller"] = module
-    spec.loader.exec_module(module)
-    return module
+    return script_module.load(EXAMPLES / "se3_controller.py")
 
 
 @pytest.fixture(scope="module")

@@ -7,22 +7,19 @@ hand-checkable cases."""
 from __future__ import annotations
 
 import collections
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+import script_module
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "rust" / "ftsc-bench" / "tools" / "step_model.py"
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("step_model", TOOL)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return script_module.load(TOOL)
 
 
 # llvm-mca -mcpu=znver3 -iterations=100 -timeline=false -instruction-info=false

@@ -175,30 +175,34 @@ def has_line(location: str) -> bool:
     return bool(m) and m.group(1) != "0"
 
 
-def mnemonics(binary: Path, costs: collections.Counter[int]) -> collections.Counter[str]:
-    """Executed instructions by mnemonic."""
+def disassembly(binary: Path) -> dict[int, str]:
+    """Each address's instruction, Intel syntax (objdump)."""
     listing = subprocess.run(
         ["objdump", "-d", "--no-show-raw-insn", "-M", "intel", str(binary)],
         capture_output=True,
         text=True,
         check=True,
     ).stdout
-    by_address = {}
+    text = {}
     for line in listing.splitlines():
-        m = re.match(r"\s*([0-9a-f]+):\s+(\S+)", line)
+        m = re.match(r"\s*([0-9a-f]+):\s+(\S.*)", line)
         if m:
-            by_address[int(m.group(1), 16)] = m.group(2)
+            text[int(m.group(1), 16)] = m.group(2)
+    return text
+
+
+def mnemonics(binary: Path, costs: collections.Counter[int]) -> collections.Counter[str]:
+    """Executed instructions by mnemonic."""
+    text = disassembly(binary)
     mix: collections.Counter[str] = collections.Counter()
     for address, n in costs.items():
-        mix[by_address.get(address, "?")] += n
+        mix[text[address].split(maxsplit=1)[0] if address in text else "?"] += n
     return mix
 
 
-def count(binary: Path, args: list[str], by: str) -> tuple[collections.Counter[str], int, str]:
-    """`(instructions by row, total, the program's output)` of one run of `binary`.
-
-    `by` is ``"part"``, ``"inner"`` (innermost inlined function) or ``"mnemonic"``.
-    """
+def run_callgrind(binary: Path, args: list[str]) -> tuple[collections.Counter[int], str]:
+    """`(instructions executed at each address of binary, the program's output)`
+    of one run under callgrind."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "callgrind.out"
         run = subprocess.run(
@@ -208,12 +212,20 @@ def count(binary: Path, args: list[str], by: str) -> tuple[collections.Counter[s
         )
         if run.returncode != 0 or not out.exists():
             raise ToolError(f"{run.stderr[-2000:]}\nvalgrind exited with {run.returncode} on {binary}")
-        costs = callgrind_costs(out, binary)
+        return callgrind_costs(out, binary), run.stdout.strip()
+
+
+def count(binary: Path, args: list[str], by: str) -> tuple[collections.Counter[str], int, str]:
+    """`(instructions by row, total, the program's output)` of one run of `binary`.
+
+    `by` is ``"part"``, ``"inner"`` (innermost inlined function) or ``"mnemonic"``.
+    """
+    costs, output = run_callgrind(binary, args)
     total = sum(costs.values())
     if total == 0:
         raise ToolError(f"callgrind counted no instruction in {binary}")
     if by == "mnemonic":
-        return mnemonics(binary, costs), total, run.stdout.strip()
+        return mnemonics(binary, costs), total, output
     chains = inline_chains(binary, sorted(costs))
     located = sum(n for ad, n in costs.items() if has_line(chains.get(ad, UNKNOWN)[0][1]))
     if located < 0.5 * total:
@@ -225,7 +237,7 @@ def count(binary: Path, args: list[str], by: str) -> tuple[collections.Counter[s
             rows[frames[0]] += n
         else:
             rows[next((f for f in frames if f in PARTS), "(outside the parts)")] += n
-    return rows, total, run.stdout.strip()
+    return rows, total, output
 
 
 def table(

@@ -119,22 +119,6 @@ def lackey_step(
     raise ToolError(f"the trace ended before {warmup + 2} passes of the step's first instruction")
 
 
-def disassembly(binary: Path) -> dict[int, str]:
-    """Each address's instruction, Intel syntax (objdump)."""
-    listing = subprocess.run(
-        ["objdump", "-d", "--no-show-raw-insn", "-M", "intel", str(binary)],
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout
-    text = {}
-    for line in listing.splitlines():
-        m = re.match(r"\s*([0-9a-f]+):\s+(\S.*)", line)
-        if m:
-            text[int(m.group(1), 16)] = m.group(2)
-    return text
-
-
 def step_assembly(pcs: list[int], text: dict[int, str]) -> tuple[list[str], list[int]]:
     """The executed sequence as llvm-mca input, and where in `pcs` each of its
     instructions is: objdump's comments dropped, and branches, calls and no-ops left
@@ -364,21 +348,13 @@ def model(binary: Path, args: list[str], steps: int, mcpu: str, iterations: int,
     resource, and the longest dependency chain by part."""
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        out = tmp / "callgrind.out"
-        run = subprocess.run(
-            ["valgrind", "--tool=callgrind", "--dump-instr=yes", f"--callgrind-out-file={out}", str(binary), *args],
-            capture_output=True,
-            text=True,
-        )
-        if run.returncode != 0 or not out.exists():
-            raise ToolError(f"{run.stderr[-2000:]}\nvalgrind exited with {run.returncode} on {binary}")
-        costs = instructions.callgrind_costs(out, binary)
+        costs, _ = instructions.run_callgrind(binary, args)
         candidates = sorted(a for a, n in costs.items() if n == steps)
         chains = instructions.inline_chains(binary, candidates) if candidates else {}
         if candidates and not any(instructions.has_line(c[0][1]) for c in chains.values() if c):
             raise ToolError(f"{binary} has no line tables; build it with CARGO_PROFILE_RELEASE_DEBUG=line-tables-only")
         mark = once_per_step(costs, chains, steps)
-        text = disassembly(binary)
+        text = instructions.disassembly(binary)
         # lackey writes every instruction and memory access: read its log from
         # a pipe and stop the program once the step is in hand
         read_end, write_end = os.pipe()
