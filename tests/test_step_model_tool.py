@@ -1,8 +1,8 @@
 """The step-model tool of the benchmarks (``rust/ftsc-bench/tools/step_model.py``):
 it picks an address that runs once a step, cuts one step out of lackey's log,
 turns it into llvm-mca input, reads llvm-mca's reports (the format of llvm-mca
-14, as printed for znver3), and finds the longest dependency chain of a step by
-hand-checkable cases."""
+14, as printed for znver3), and finds the longest dependency chain of a step and
+the loads the store buffer cannot forward, by hand-checkable cases."""
 
 from __future__ import annotations
 
@@ -171,6 +171,49 @@ def test_the_longest_chain_goes_through_memory_too():
     # without the memory (llvm-mca's view) nothing carries from a step into the next
     growth, _, _ = _tool().critical_path(lines, latencies, [[], [], [], [], []], iterations=4)
     assert growth == 0
+
+
+def test_loads_that_span_stores_are_found():
+    # a 16-byte and an 8-byte store, then loads over them; the last two
+    # instructions store what the first one loads in the next step
+    memory = [
+        [("L", 2000, 16)],  # 0: the previous step's two stores: not forwarded
+        [("S", 1000, 16)],  # 1
+        [("S", 1016, 8)],  # 2
+        [("L", 1000, 32)],  # 3: two stores and memory never stored: not forwarded
+        [("L", 1008, 8)],  # 4: inside the 16-byte store: forwarded
+        [("L", 1008, 16)],  # 5: half of each store: not forwarded
+        [("M", 1016, 8)],  # 6: the 8-byte store itself: forwarded
+        [("L", 5000, 8)],  # 7: nothing stored there
+        [("S", 2000, 8)],  # 8
+        [("S", 2008, 8)],  # 9
+    ]
+    tool = _tool()
+    spans = tool.unforwarded_loads(memory)
+    assert spans == {0: [(-2, 8), (-1, 8)], 3: [(1, 16), (2, 8)], 5: [(1, 16), (2, 8)]}
+    # stores further back than the window have left the store buffer
+    assert set(tool.unforwarded_loads(memory, window=2)) == {0, 3}
+    assert tool.unforwarded_loads([[("S", 0, 8)], [("L", 0, 8)]]) == {}
+
+
+def test_an_unforwarded_load_waits_for_every_older_instruction():
+    # x0 is stored as two halves and loaded as one vector (8), then x0 = x1 + x2
+    # (3): 12 cycles a step. The division beside it (13) feeds nothing, but the
+    # load cannot be forwarded and waits until the stores retire, after it
+    lines = [
+        "vdivsd xmm4,xmm0,xmm0",
+        "vmovsd QWORD PTR [rsp+0x8],xmm0",
+        "vmovsd QWORD PTR [rsp+0x10],xmm0",
+        "vmovupd xmm1,XMMWORD PTR [rsp+0x8]",
+        "vaddsd xmm0,xmm1,xmm2",
+    ]
+    latencies = [13, 1, 1, 8, 3]
+    memory = [[], [("S", 1000, 8)], [("S", 1008, 8)], [("L", 1000, 16)], []]
+    tool = _tool()
+    spans = tool.unforwarded_loads(memory)
+    assert set(spans) == {3}
+    assert tool.critical_path(lines, latencies, memory)[0] == 1 + 8 + 3
+    assert tool.critical_path(lines, latencies, memory, unforwarded=spans)[0] == 13 + 8 + 3
 
 
 def test_latencies_come_from_the_instruction_info():

@@ -17,7 +17,12 @@ address that runs once a step to the next), and prints:
   registers and through memory (a load waits for the stores to its bytes, which
   llvm-mca does not model), each instruction taking llvm-mca's latency for it,
   with unlimited resources: no schedule can run a step in fewer cycles. Its
-  cycles are split by the part of the loop each instruction was inlined from.
+  cycles are split by the part of the loop each instruction was inlined from;
+- the loads that read bytes of more than one recent store (or of a store and
+  memory the store did not write), which the store buffer cannot forward: such
+  a load waits until those stores have retired, so until every instruction
+  before them is done. The chain is given again with that wait; `--forwarding`
+  lists the loads.
 
 A build with line tables (as for `instructions.py`) is needed to find the
 address::
@@ -47,7 +52,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Collection, Iterable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -208,7 +213,11 @@ _LOAD_USE = {"vector": 7, "general": 4}
 
 
 def critical_path(
-    lines: list[str], latencies: list[int], accesses: list[list[tuple[str, int, int]]], iterations: int = 4
+    lines: list[str],
+    latencies: list[int],
+    accesses: list[list[tuple[str, int, int]]],
+    iterations: int = 4,
+    unforwarded: Collection[int] = (),
 ) -> tuple[float, float, list[tuple[int, float]]]:
     """The longest chain of dependencies through a step run back to back with
     itself: `(cycles it grows by a step, when one step's stretch of it starts,
@@ -218,8 +227,13 @@ def critical_path(
     latest stores to the bytes it reads (`accesses`, from the trace), which
     llvm-mca leaves out. An operation that loads one of its operands counts the
     load's part of its latency from the address and the stored bytes only: its
-    register operands join it after the load."""
+    register operands join it after the load. A load in `unforwarded` takes its
+    bytes when the stores of them have retired: when every instruction up to
+    each of those stores is done."""
     ready: dict[object, float] = {}
+    # when every instruction up to this one is done (retirement is in order)
+    retired: dict[tuple[int, int], float] = {}
+    latest = 0.0
     by: dict[object, tuple[int, int]] = {}
     done: dict[tuple[int, int], float] = {}
     before: dict[tuple[int, int], tuple[int, int] | None] = {}
@@ -238,9 +252,15 @@ def critical_path(
                 for name in names:
                     if name in ready and ready[name] + cost > finish:
                         finish, source = ready[name] + cost, by[name]
+            if i in unforwarded:
+                for b in loaded:
+                    if b in by and retired[by[b]] + latency > finish:
+                        finish, source = retired[by[b]] + latency, by[b]
             me = (it, i)
             done[me] = max(finish, float(latency))
             before[me] = source
+            latest = max(latest, done[me])
+            retired[me] = latest
             for name in (*writes, *stored):
                 ready[name], by[name] = done[me], me
     ends = [max(t for (k, _), t in done.items() if k == it) for it in range(iterations)]
@@ -254,6 +274,41 @@ def critical_path(
         node = before[node]
     path.reverse()
     return growth, done[node] if node is not None else 0.0, path
+
+
+# instructions back that a store may still be in the store buffer: a store
+# leaves it soon after it retires, and Zen 3's reorder buffer holds 256
+# operations (its store queue 64 stores; a single run's step stores once in
+# about nine instructions)
+FORWARD_WINDOW = 200
+
+
+def unforwarded_loads(
+    accesses: list[list[tuple[str, int, int]]], window: int = FORWARD_WINDOW
+) -> dict[int, list[tuple[int, int]]]:
+    """The loads of a step, run back to back with itself, whose bytes the store
+    buffer cannot forward: bytes of a store at most `window` instructions back,
+    but not all of the load's bytes from that one store (two stores, or a store
+    and older memory). By position in the step: the stores it reads, `(position,
+    size)`, a position below 0 being one in the step before."""
+    n = len(accesses)
+    last: dict[int, tuple[int, int, int]] = {}  # byte -> (instruction, store number, size)
+    found: dict[int, list[tuple[int, int]]] = {}
+    stores = 0
+    for g in range(2 * n):
+        i = g % n
+        for kind, a, size in accesses[i]:
+            if kind in "LM" and g >= n:
+                recent = [last.get(b) for b in range(a, a + size)]
+                recent = [r if r is not None and g - r[0] <= window else None for r in recent]
+                sources = {r for r in recent if r is not None}
+                if sources and (len(sources) > 1 or None in recent):
+                    found[i] = sorted((r[0] - n, r[2]) for r in sources)
+            if kind in "SM":
+                stores += 1
+                for b in range(a, a + size):
+                    last[b] = (g, stores, size)
+    return found
 
 
 def round_trips(
@@ -392,22 +447,31 @@ def model(binary: Path, args: list[str], steps: int, mcpu: str, iterations: int,
         body = lines[1:]
         info = mca("-iterations=1", "-resource-pressure=false", "-instruction-info=true")
         memory = [accesses[k] for k in kept]
-        growth, previous, path = critical_path(body, latencies(info, len(body)), memory)
+        lat = latencies(info, len(body))
+        growth, previous, path = critical_path(body, lat, memory)
         result["round trips"] = round_trips(path, previous, memory)
+        spans = unforwarded_loads(memory)
+        result["chain unforwarded"] = critical_path(body, lat, memory, unforwarded=spans)[0]
         parts = instructions.inline_chains(binary, sorted({pcs[k] for k in kept}))
+
+        def where(i: int) -> tuple[str, str]:
+            """The innermost function and the part of instruction `i` of `body`."""
+            frames = [instructions.short(f) for f, _ in parts.get(pcs[kept[i]], instructions.UNKNOWN)]
+            return frames[0], next((f for f in frames if f in instructions.PARTS), "(outside the parts)")
+
         along: collections.Counter[str] = collections.Counter()
         result["path"] = []
         for i, t in path:
-            frames = [instructions.short(f) for f, _ in parts.get(pcs[kept[i]], instructions.UNKNOWN)]
-            part = next((f for f in frames if f in instructions.PARTS), "(outside the parts)")
+            inner, part = where(i)
             along[part] += t - previous
             previous = t
-            result["path"].append((t, body[i], frames[0], part))
+            result["path"].append((t, body[i], inner, part))
         result["chain"] = (growth, along)
+        result["unforwarded"] = [(body[i], *where(i), sources) for i, sources in sorted(spans.items())]
     return result
 
 
-def report(binary: Path, r: dict, top: int, path: bool = False) -> list[str]:
+def report(binary: Path, r: dict, top: int, path: bool = False, forwarding: bool = False) -> list[str]:
     resource, cycles, by_mnemonic = r["busiest"]
     lines = [
         f"{binary}: {r['executed']:,} instructions a step ({r['instructions']:,.0f} modelled, branches left out)",
@@ -428,6 +492,22 @@ def report(binary: Path, r: dict, top: int, path: bool = False) -> list[str]:
         lines.append(f"    {n:8.0f}  {name}")
     trips, cycles = r["round trips"]
     lines.append(f"  on it, {trips} round trips through memory (a store, then a load of it): {cycles:,.0f} cycles")
+    spans = r["unforwarded"]
+    lines.append(
+        f"  {len(spans)} loads a step read bytes of more than one recent store, which the store buffer cannot"
+        " forward; by part:"
+    )
+    for name, n in collections.Counter(part for _, _, part, _ in spans).most_common(top):
+        lines.append(f"    {n:8d}  {name}")
+    lines.append(
+        f"  the longest chain with each of them waiting until its stores retire: {r['chain unforwarded']:,.0f}"
+        " cycles a step"
+    )
+    if forwarding:
+        lines.append("  those loads (innermost function, part; the stores read: position in the step, bytes):")
+        for ins, inner, part, sources in spans:
+            stores = ", ".join(f"{k} ({size})" for k, size in sources)
+            lines.append(f"    {ins:56s} {inner} ({part}); {stores}")
     if path:
         lines.append("  the chain, instruction by instruction (cycle it is done, innermost function, part):")
         lines += [f"    {t:8.0f}  {ins:56s} {inner} ({part})" for t, ins, inner, part in r["path"]]
@@ -442,6 +522,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--warmup", type=int, default=50, help="steps to let pass before the one recorded")
     ap.add_argument("--top", type=int, default=12, help="instructions to list for the busiest resource")
     ap.add_argument("--path", action="store_true", help="print the longest chain instruction by instruction")
+    ap.add_argument("--forwarding", action="store_true", help="list the loads the store buffer cannot forward")
     ap.add_argument("--against", type=Path, metavar="BINARY", help="a second build, modelled beside the first")
     ap.add_argument("binary", type=Path)
     ap.add_argument("args", nargs=argparse.REMAINDER, help="the program's arguments (default: 1 1)")
@@ -458,7 +539,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for program in filter(None, (a.binary, a.against)):
             r = model(program, args, a.steps, a.mcpu, a.iterations, a.warmup)
-            print("\n".join(report(program, r, a.top, a.path)))
+            print("\n".join(report(program, r, a.top, a.path, a.forwarding)))
     except ToolError as e:
         print(f"error: {e}", file=sys.stderr)
         return e.status
