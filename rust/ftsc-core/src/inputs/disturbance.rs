@@ -99,7 +99,15 @@ impl<const N: usize> Disturbance<N> {
                 DisturbanceKind::Sine => term.amplitude * math::sin_f(term.frequency * t + term.phase),
             };
             let ch = term.channel.index();
-            d[ch] = on.select(d[ch] + value, d[ch]);
+            // each channel by a constant index, so that `d` stays in registers:
+            // stored at an index known at run time, a single run's channels were
+            // read back as vectors spanning those stores, which the store buffer
+            // cannot forward (BENCHMARKS.md, Zen 3: about 2 % of a single run)
+            for (c, dc) in d.iter_mut().enumerate() {
+                if c == ch {
+                    *dc = on.select(*dc + value, *dc);
+                }
+            }
         }
         d
     }

@@ -200,17 +200,24 @@ pub fn gather<T, const N: usize>(items: &[T; N], f: impl Fn(&T) -> f64) -> F<N> 
     F::from_fn(|k| f(&items[k]))
 }
 
-/// A 4×4 matrix of each of `N` lanes as lanes of its entries, `[row][column]`.
+/// A 4×4 matrix of each of `N` lanes as lanes of its entries, by columns,
+/// `[column][row]`, for [`mul4`].
 pub fn matrix4_lanes<const N: usize>(mats: [nalgebra::Matrix4<f64>; N]) -> [[F<N>; 4]; 4] {
-    std::array::from_fn(|i| std::array::from_fn(|j| gather(&mats, |m| m[(i, j)])))
+    std::array::from_fn(|j| std::array::from_fn(|i| gather(&mats, |m| m[(i, j)])))
 }
 
-/// `m u` per lane, each row summed left to right (the same bits on every lane).
+/// `m u` per lane (`m` by columns, from [`matrix4_lanes`]), each row summed left
+/// to right (the same bits on every lane). It goes column by column, so that
+/// the four rows of one lane are one vector; LLVM compiled the four rows' dot
+/// products separately (BENCHMARKS.md, Zen 3: 61 fewer instructions a step of a
+/// single run, 54 fewer a run and step of a block, and a block 0.97× the time).
 #[inline(always)]
 pub fn mul4<const N: usize>(m: &[[F<N>; 4]; 4], u: &[F<N>; 4]) -> [F<N>; 4] {
-    let mut out = [F([0.0; N]); 4];
-    for i in 0..4 {
-        out[i] = m[i][0] * u[0] + m[i][1] * u[1] + m[i][2] * u[2] + m[i][3] * u[3];
+    let mut out = m[0].map(|x| x * u[0]);
+    for j in 1..4 {
+        for i in 0..4 {
+            out[i] += m[j][i] * u[j];
+        }
     }
     out
 }
