@@ -4,6 +4,7 @@
     python benches/like_for_like.py --quick                               # ~4 min on Skylake-SP, fewer rounds
     python benches/like_for_like.py --full                                # N up to 100,000 too
     python benches/like_for_like.py --skip-pairs                          # the scaling table alone
+    python benches/like_for_like.py --full --peak-memory                  # every figure of the issue
 
 Pairs, each timed alternately in this one process (the order swapped every round,
 so both see the machine in the same state), the median of the per-round ratios
@@ -26,17 +27,22 @@ table: ftsc's time against duration, ``record_every``, N and threads; the runs/s
 of each N are timed between batches of N = 100 (three before, three after), so
 that "flat from N = 100 on" compares neighbours.
 
-Prints Markdown (the tables of BENCHMARKS.md) and, with ``--json PATH``, the raw
-numbers.
+Prints Markdown (the tables of BENCHMARKS.md), then the verdict against issue
+#17's figures for this CPU's class (``targets.py``; ``--peak-memory`` runs
+``peak_memory.py`` for 100,000 runs in a process of its own for the memory
+figure), and, with ``--json PATH``, the raw numbers and the verdict.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import platform
+import re
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -50,6 +56,7 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import numba
 import numba_metrics as nm
+import targets
 
 import ftsc
 from ftsc import _core
@@ -58,17 +65,51 @@ BASE = ftsc.Scenario.builtin("case2-do")
 VARY = {"vehicle.m": ftsc.relative(0.2)}  # plant and controller, as the kernel's batch
 
 
-def cpu() -> str:
+def cpu_fields() -> dict[str, str]:
+    """The first processor's fields of /proc/cpuinfo (empty where there is none)."""
     fields: dict[str, str] = {}
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             k, _, v = line.partition(":")
             fields.setdefault(k.strip(), v.strip())
     except OSError:
+        pass
+    return fields
+
+
+def cpu() -> str:
+    fields = cpu_fields()
+    if not fields:
         return platform.processor()
     flags = fields.get("flags", "").split()
     simd = "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "SSE2"
     return f"{fields.get('model name', '?')} (family {fields.get('cpu family')} model {fields.get('model')}, {simd})"
+
+
+def cpu_class() -> str:
+    """This CPU's class for issue #17's batch figure (targets.cpu_class)."""
+    fields = cpu_fields()
+    try:
+        family, model = int(fields["cpu family"]), int(fields["model"])
+    except (KeyError, ValueError):
+        return "other"
+    return targets.cpu_class(fields.get("vendor_id", ""), family, model)
+
+
+def peak_memory(n: int = 100_000) -> float:
+    """Peak RSS in MB of `n` metrics-only runs, by peak_memory.py in a process of
+    its own (this one's peak holds the numba kernels and every batch before)."""
+    out = subprocess.run(
+        [sys.executable, str(Path(__file__).with_name("peak_memory.py")), str(n), "1.0"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    print(out.strip())
+    found = re.search(r"peak RSS (\d+) MB", out)
+    if found is None:
+        raise SystemExit(f"peak_memory.py printed no peak RSS: {out!r}")
+    return float(found.group(1))
 
 
 def paired(a, b, rounds: int) -> tuple[float, float, float]:
@@ -237,6 +278,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--json", type=Path, help="also write the numbers here")
     ap.add_argument("--skip-scaling", action="store_true")
     ap.add_argument("--skip-pairs", action="store_true", help="only the scaling table")
+    ap.add_argument("--peak-memory", action="store_true", help="measure the peak memory of 100,000 runs too")
     args = ap.parse_args(argv)
     nm.warmup()
     _core.simulate(BASE.to_json(), False)
@@ -276,7 +318,13 @@ def main(argv: list[str] | None = None) -> None:
         print("\n| threads (1,000 runs) | time | runs/s |\n|---|---|---|")
         for th, t, rate in rows["threads"]:
             print(f"| {th} | {t:.2f} s | {rate:.0f} |")
+    peak = peak_memory() if args.peak_memory else None
+    klass = cpu_class()
+    figures = targets.verdict(result, klass, peak)
+    print()
+    print(targets.markdown(figures, klass))
     if args.json:
+        result.update(cpu_class=klass, peak_mb=peak, verdict=[dataclasses.asdict(r) for r in figures])
         args.json.write_text(json.dumps(result, indent=1, default=str))
 
 
