@@ -96,19 +96,21 @@ def cpu_class() -> str:
     return targets.cpu_class(fields.get("vendor_id", ""), family, model)
 
 
-def peak_memory(n: int = 100_000) -> float:
+def peak_memory(n: int = 100_000) -> float | None:
     """Peak RSS in MB of `n` metrics-only runs, by peak_memory.py in a process of
-    its own (this one's peak holds the numba kernels and every batch before)."""
-    out = subprocess.run(
+    its own (this one's peak holds the numba kernels and every batch before);
+    None, with the reason on stderr, if that process fails, so that the numbers
+    measured before it are still printed and written."""
+    proc = subprocess.run(
         [sys.executable, str(Path(__file__).with_name("peak_memory.py")), str(n), "1.0"],
         capture_output=True,
         text=True,
-        check=True,
-    ).stdout
-    print(out.strip())
-    found = re.search(r"peak RSS (\d+) MB", out)
-    if found is None:
-        raise SystemExit(f"peak_memory.py printed no peak RSS: {out!r}")
+    )
+    print(proc.stdout.strip())
+    found = re.search(r"peak RSS (\d+) MB", proc.stdout)
+    if proc.returncode != 0 or found is None:
+        print(f"peak_memory.py failed (exit {proc.returncode}): {proc.stderr.strip()[-500:]}", file=sys.stderr)
+        return None
     return float(found.group(1))
 
 
