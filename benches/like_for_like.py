@@ -17,6 +17,7 @@ reported beside each side's median time:
 - **metrics-only batches** (``--batch-n``, 400 runs by default) with the mass ±20 %:
   ``ftsc.monte_carlo`` against ``numba_metrics.batch_metrics`` (``prange``), on 1
   and 2 threads each (``numba.set_num_threads``);
+- **two threads against one**: the same ftsc batch on 1 thread and on 2;
 - **the rigid body in wind against the paper plant**: the same batches on issue
   #5's rigid body (drag, rotor inertia, motor lag, Dryden wind), ftsc against
   ftsc, 1 and 2 threads.
@@ -193,6 +194,18 @@ RIGID_WIND = {
 }
 
 
+def thread_pair(n: int, rounds: int) -> tuple[float, float, float]:
+    """ftsc's metrics-only batch on 1 thread against 2, alternated: median seconds
+    of each and the median per-round speed-up. Taken from the batch pairs'
+    medians instead, the two thread counts would be timed minutes apart, and
+    this box's speed drifts by more than the figure's margin in that time."""
+    return paired(
+        lambda: ftsc.monte_carlo(BASE, n, seed=0, vary=VARY, threads=1, progress=False),
+        lambda: ftsc.monte_carlo(BASE, n, seed=0, vary=VARY, threads=2, progress=False),
+        rounds,
+    )
+
+
 def rigid_pairs(n: int, rounds: int) -> dict[int, tuple[float, float, float]]:
     """Metrics-only batches on the paper plant against the rigid body in wind, the
     same samples, alternated: median seconds of each and of rigid/paper per round."""
@@ -207,12 +220,14 @@ def rigid_pairs(n: int, rounds: int) -> dict[int, tuple[float, float, float]]:
     }
 
 
-def flatness(sizes: tuple[int, ...], rounds: int) -> list[tuple[int, float, float]]:
+def flatness(sizes: tuple[int, ...], rounds: int) -> list[tuple[int, float, float, float, float]]:
     """Runs/s of N = 100 against each larger N, timed next to each other: three
     batches of 100 before and three after every larger batch, so both see the same
     machine state (a batch of 100 takes half a second here, and this box's speed
-    drifts within seconds). Rows (N, median runs/s at N, median runs/s at 100
-    around it)."""
+    drifts within seconds). Rows (N, median runs/s at N, median, slowest and
+    fastest runs/s at 100 around it): the spread of the batches of 100 says how
+    much the machine's speed moved while the larger batch ran (minutes at
+    N = 100,000), which no pairing can take out."""
 
     def rate(n: int) -> float:
         t0 = time.perf_counter()
@@ -226,7 +241,7 @@ def flatness(sizes: tuple[int, ...], rounds: int) -> list[tuple[int, float, floa
             small += [rate(100) for _ in range(3)]
             big.append(rate(n))
             small += [rate(100) for _ in range(3)]
-        rows.append((n, statistics.median(big), statistics.median(small)))
+        rows.append((n, statistics.median(big), statistics.median(small), min(small), max(small)))
     return rows
 
 
@@ -299,11 +314,15 @@ def main(argv: list[str] | None = None) -> None:
         n = args.batch_n
         batch = batch_pairs(n, 3 if args.quick else 7)
         print_batches(n, batch, "ftsc | numba `prange` | ftsc / numba runs/s (paired median)")
-        print(f"\n2 threads / 1 thread: ftsc {batch[1][0] / batch[2][0]:.2f}×, numba {batch[1][1] / batch[2][1]:.2f}×")
+        threads = thread_pair(n, 3 if args.quick else 7)
+        print(
+            f"\n2 threads / 1 thread: ftsc {1 / threads[2]:.2f}× (alternated: {threads[0]:.2f} s against "
+            f"{threads[1]:.2f} s), numba {batch[1][1] / batch[2][1]:.2f}× (the batch pairs' medians)"
+        )
         rigid = rigid_pairs(n, 3 if args.quick else 5)
         print_batches(n, rigid, "paper plant | rigid body + lag + wind | rigid / paper time")
         print(f"\n2 threads / 1 thread, rigid body + wind: {rigid[1][1] / rigid[2][1]:.2f}×")
-        result.update(single=single, batch=batch, rigid=rigid)
+        result.update(single=single, batch=batch, threads=threads, rigid=rigid)
 
     if not args.skip_scaling:
         rows = scaling(args.quick, args.full)
@@ -314,9 +333,12 @@ def main(argv: list[str] | None = None) -> None:
         print("\n| record_every (10 s run) | recording |\n|---|---|")
         for every, a in rows["record_every"]:
             print(f"| {every} | {a * 1e3:.1f} ms |")
-        print("\n| N (metrics only, all cores) | runs/s | N = 100 next to it | N = 100 / N |\n|---|---|---|---|")
-        for n_, rate, small in rows["n"]:
-            print(f"| {n_:,} | {rate:.0f} | {small:.0f} | **{small / rate:.2f}** |")
+        print(
+            "\n| N (metrics only, all cores) | runs/s | N = 100 next to it (slowest–fastest) | N = 100 / N |"
+            "\n|---|---|---|---|"
+        )
+        for n_, rate, small, lo, hi in rows["n"]:
+            print(f"| {n_:,} | {rate:.0f} | {small:.0f} ({lo:.0f}–{hi:.0f}) | **{small / rate:.2f}** |")
         print("\n| threads (1,000 runs) | time | runs/s |\n|---|---|---|")
         for th, t, rate in rows["threads"]:
             print(f"| {th} | {t:.2f} s | {rate:.0f} |")

@@ -53,9 +53,12 @@ class Row:
 def verdict(result: dict, klass: str, peak_mb: float | None = None) -> list[Row]:
     """The issue's figures against `result`, the dictionary `like_for_like.main`
     builds (`single`: name → (ftsc s, numba s, numba/ftsc per round);
-    `batch`: threads → (ftsc s, numba s, ftsc/numba runs/s per round); `scaling`
-    with `n` rows (N, runs/s, runs/s at N = 100 next to it)). Parts the run
-    skipped give rows that are not met and not failed (`met` None)."""
+    `batch`: threads → (ftsc s, numba s, ftsc/numba runs/s per round);
+    `threads`: (1 thread s, 2 threads s, 2/1 time per round), alternated;
+    `scaling` with `n` rows (N, runs/s, runs/s at N = 100 next to it, and
+    optionally the slowest and fastest of those batches of 100)). Parts the run
+    skipped, and flatness measured while the machine's speed moved by more than
+    the tolerance, give rows that are not met and not failed (`met` None)."""
     rows: list[Row] = []
     single = result.get("single")
     for name in ("metrics only", "recording"):
@@ -85,8 +88,10 @@ def verdict(result: dict, klass: str, peak_mb: float | None = None) -> list[Row]
         rows.append(Row(label, "not measured", f"≥ {target}× ({klass})" if target else "none for this CPU class", None))
 
     label = "batch: 2 threads / 1 thread, ftsc runs/s"
-    if batch and 1 in batch and 2 in batch:
-        speedup = batch[1][0] / batch[2][0]
+    threads = result.get("threads")
+    if threads or (batch and 1 in batch and 2 in batch):
+        # the alternated pair where the run has it, else the batch pairs' medians
+        speedup = 1.0 / threads[2] if threads else batch[1][0] / batch[2][0]
         rows.append(Row(label, f"{speedup:.2f}×", f"≥ {THREADS_TARGET}×", speedup >= THREADS_TARGET))
     else:
         rows.append(Row(label, "not measured", f"≥ {THREADS_TARGET}×", None))
@@ -95,13 +100,22 @@ def verdict(result: dict, klass: str, peak_mb: float | None = None) -> list[Row]
     label = f"runs/s flat from N = 100 to N = {FLAT_UP_TO:,}"
     flat_target = f"N = 100 within {FLAT_TOLERANCE:.0%} of every N"
     if n_rows:
-        ratios = [(n, small / rate) for n, rate, small in n_rows]
+        ratios = [(row[0], row[2] / row[1]) for row in n_rows]
         worst_n, worst = max(ratios, key=lambda r: abs(r[1] - 1.0))
         largest = max(n for n, _ in ratios)
         measured = f"N = 100 / N = {worst_n:,}: {worst:.2f} (the farthest from 1, N up to {largest:,})"
         ok = abs(worst - 1.0) <= FLAT_TOLERANCE
         # within the tolerance short of 100,000 runs is not yet the issue's figure
-        rows.append(Row(label, measured, flat_target, False if not ok else (True if largest >= FLAT_UP_TO else None)))
+        met = False if not ok else (True if largest >= FLAT_UP_TO else None)
+        # batches of 100 around a larger one that differ by more than the
+        # tolerance: the machine's speed moved by more than the figure measures
+        drift = max(((row[4] - row[3]) / row[2] for row in n_rows if len(row) == 5), default=0.0)
+        if drift > FLAT_TOLERANCE:
+            measured += (
+                f"; the batches of 100 around it differ by {drift * 100:.0f} %: the machine's drift, not a verdict"
+            )
+            met = None
+        rows.append(Row(label, measured, flat_target, met))
     else:
         rows.append(Row(label, "not measured", flat_target, None))
 

@@ -76,9 +76,18 @@ def test_batch_target_by_class(klass, ratio, met):
 
 @pytest.mark.parametrize(("one", "two", "met"), [(2.0, 1.0, True), (1.9, 1.0, True), (1.8, 1.0, False)])
 def test_two_threads_against_one(one, two, met):
+    # from the batch pairs' medians when the run has no alternated pair
     row = _by_figure(targets.verdict(_result(one_thread_s=one, two_threads_s=two), "other"))["batch"]
     assert row.met is met
     assert row.measured == f"{one / two:.2f}×"
+
+
+def test_two_threads_against_one_alternated_pair_wins():
+    # medians 2.0 s and 1.0 s, but per round 2 threads took 0.55 of 1 thread's
+    # time: 1/0.55 = 1.82×, not met, whatever the medians say
+    result = _result(one_thread_s=2.0, two_threads_s=1.0) | {"threads": (2.0, 1.0, 0.55)}
+    row = _by_figure(targets.verdict(result, "other"))["batch"]
+    assert row.met is False and row.measured == "1.82×"
 
 
 def test_flat_runs_per_second():
@@ -93,6 +102,24 @@ def test_flat_runs_per_second():
     # a larger N slower than N = 100 counts the same way: 436 / 400 = 1.09, within
     high = [(100_000, 400.0, 436.0)]
     assert _by_figure(targets.verdict(_result(n_rows=high), "other"))["runs/s flat from N = 100 to N = 100,000"].met
+
+
+def test_flatness_while_the_machine_drifts_is_no_verdict():
+    flat = "runs/s flat from N = 100 to N = 100,000"
+    # N = 100,000 at 0.76 of N = 100, but the six batches of 100 around it ran
+    # at 274-363 runs/s (median 330): 27 % apart, more than the 10 % measured
+    drifting = [(1_000, 400.0, 390.0, 380.0, 400.0), (100_000, 434.0, 330.0, 274.0, 363.0)]
+    row = _by_figure(targets.verdict(_result(n_rows=drifting), "other"))[flat]
+    assert row.met is None
+    assert "N = 100,000: 0.76" in row.measured and "differ by 27 %" in row.measured
+    # the same drift around a flat result is no verdict either
+    row = _by_figure(targets.verdict(_result(n_rows=[(100_000, 330.0, 330.0, 274.0, 363.0)]), "other"))[flat]
+    assert row.met is None
+    # batches of 100 within 10 % of each other: the ratio decides, both ways
+    steady = [(100_000, 400.0, 350.0, 340.0, 370.0)]  # 30 / 350 = 8.6 % apart
+    assert _by_figure(targets.verdict(_result(n_rows=steady), "other"))[flat].met is False
+    steady = [(100_000, 360.0, 350.0, 340.0, 370.0)]
+    assert _by_figure(targets.verdict(_result(n_rows=steady), "other"))[flat].met is True
 
 
 def test_peak_memory_and_skipped_parts():
