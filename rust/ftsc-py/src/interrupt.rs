@@ -1,13 +1,21 @@
-//! Long work that Ctrl-C can stop: the work runs on its own thread with the GIL
+//! Long work that Ctrl-C can stop: the work runs on another thread with the GIL
 //! released while the calling thread waits for it, looking at Python's signals
 //! every few tens of milliseconds. On `KeyboardInterrupt` (or any exception a
 //! signal handler raises) a cancel flag tells the core to stop, the work ends
 //! within a few thousand RK4 steps, and the exception propagates. A panic in the
 //! work becomes an `ftsc.errors.FtscError`, never an abort.
+//!
+//! Single runs go to threads kept between calls ([`interruptible_kept`]): a
+//! thread of its own per call cost about 90 µs (its creation, and its stack's
+//! pages faulted in and zeroed again, which glibc hands back at its exit),
+//! about 60 % of a 0.01 s run's time and 2 % of a 10 s run's (BENCHMARKS.md,
+//! "What a call costs besides its steps"). Batches build their own pool of
+//! `threads` workers, which a kept thread would only wait for, so they keep a
+//! thread per call ([`interruptible`]).
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Condvar, Mutex};
+use std::sync::{mpsc, Arc, Condvar, Mutex, OnceLock};
 use std::time::Duration;
 
 use pyo3::prelude::*;
@@ -58,38 +66,159 @@ pub(crate) fn panic_text(panic: Box<dyn std::any::Any + Send>) -> String {
     format!("internal error (please report): {what}")
 }
 
-/// Runs `work(cancel)` off the GIL, interruptible by Python signals.
+/// Waits for `done` off the GIL, looking at Python's signals every [`POLL`]: the
+/// exception a signal handler raised, or a `KeyboardInterrupt` if
+/// [`cancel_running`] was called since `generation`; None once the work is done.
+fn watch(py: Python<'_>, done: &Done, generation: u64) -> Option<PyErr> {
+    loop {
+        if py.detach(|| done.wait()) {
+            return None;
+        }
+        match py.check_signals() {
+            Err(signal) => return Some(signal),
+            Ok(()) if GENERATION.load(Ordering::SeqCst) != generation => {
+                return Some(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+                    "stopped: the batch it belongs to was interrupted",
+                ))
+            }
+            Ok(()) => {}
+        }
+    }
+}
+
+/// The work's value, or the exception that stopped it, or its panic as an
+/// `FtscError`.
+fn outcome<T>(stopped: Option<PyErr>, out: Option<std::thread::Result<T>>) -> PyResult<T> {
+    if let Some(err) = stopped {
+        return Err(err);
+    }
+    match out {
+        Some(Ok(out)) => Ok(out),
+        Some(Err(panic)) => Err(FtscError::new_err(panic_text(panic))),
+        None => Err(FtscError::new_err("internal error (please report): the work ended without a result")),
+    }
+}
+
+/// Runs `work(cancel)` off the GIL on a thread of its own, interruptible by
+/// Python signals.
 pub(crate) fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Send) -> PyResult<T> {
     let cancel = AtomicBool::new(false);
     let generation = GENERATION.load(Ordering::SeqCst);
     let done = Done { flag: Mutex::new(false), changed: Condvar::new() };
     std::thread::scope(|scope| {
-        let worker = scope.spawn(|| {
-            let out = catch_unwind(AssertUnwindSafe(|| work(&cancel)));
-            done.set();
-            out
-        });
-        loop {
-            if py.detach(|| done.wait()) {
-                break;
-            }
-            let stop = match py.check_signals() {
-                Err(signal) => Some(signal),
-                Ok(()) if GENERATION.load(Ordering::SeqCst) != generation => Some(
-                    pyo3::exceptions::PyKeyboardInterrupt::new_err("stopped: the batch it belongs to was interrupted"),
-                ),
-                Ok(()) => None,
-            };
-            if let Some(err) = stop {
-                cancel.store(true, Ordering::Relaxed);
-                // the core stops within a few thousand steps; wait for it off the GIL
-                let _ = py.detach(|| worker.join());
-                return Err(err);
-            }
+        let worker = std::thread::Builder::new()
+            .name("ftsc-batch".into())
+            .spawn_scoped(scope, || {
+                let out = catch_unwind(AssertUnwindSafe(|| work(&cancel)));
+                done.set();
+                out
+            })
+            .map_err(|e| FtscError::new_err(format!("cannot start a thread for the batch: {e}")))?;
+        let stopped = watch(py, &done, generation);
+        if stopped.is_some() {
+            cancel.store(true, Ordering::Relaxed);
         }
-        match worker.join() {
-            Ok(Ok(out)) => Ok(out),
-            Ok(Err(panic)) | Err(panic) => Err(FtscError::new_err(panic_text(panic))),
-        }
+        // the core stops within a few thousand steps; wait for it off the GIL
+        let out = py.detach(|| worker.join());
+        outcome(stopped, Some(out.unwrap_or_else(Err)))
     })
+}
+
+/// A job for a kept thread, and what it sets once it has finished and is back
+/// among the idle threads.
+type Job = (Box<dyn FnOnce() + Send>, Arc<Done>);
+
+/// The idle kept threads (the sending ends of their queues), and the process
+/// they were started in: a process forked from this one has none of them.
+static IDLE: Mutex<(u32, Vec<mpsc::Sender<Job>>)> = Mutex::new((0, Vec::new()));
+
+/// Idle threads kept at most: one per core. A thread that finishes a job when
+/// as many are idle ends.
+fn max_idle() -> usize {
+    static CORES: OnceLock<usize> = OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
+}
+
+/// An idle kept thread of this process, if there is one.
+fn idle_thread() -> Option<mpsc::Sender<Job>> {
+    let mut idle = IDLE.lock().unwrap_or_else(|e| e.into_inner());
+    let pid = std::process::id();
+    if idle.0 != pid {
+        // none started yet, or a forked parent's, whose threads are not in
+        // this process: forgotten, as dropping them would take locks they held
+        std::mem::forget(std::mem::take(&mut idle.1));
+        idle.0 = pid;
+    }
+    idle.1.pop()
+}
+
+/// A kept thread: runs the jobs it is sent, and offers itself again after each.
+fn kept_thread(jobs: mpsc::Receiver<Job>, me: mpsc::Sender<Job>) {
+    let pid = std::process::id();
+    while let Ok((job, done)) = jobs.recv() {
+        job();
+        let wanted = {
+            let mut idle = IDLE.lock().unwrap_or_else(|e| e.into_inner());
+            let wanted = idle.0 == pid && idle.1.len() < max_idle();
+            if wanted {
+                idle.1.push(me.clone());
+            }
+            wanted
+        };
+        // back among the idle before the caller returns, so that a run that
+        // follows finds it
+        done.set();
+        if !wanted {
+            return;
+        }
+    }
+}
+
+/// Hands `job` to an idle kept thread, or to a new one.
+fn submit(job: Job) -> PyResult<()> {
+    let job = match idle_thread() {
+        Some(thread) => match thread.send(job) {
+            Ok(()) => return Ok(()),
+            Err(mpsc::SendError(job)) => job,
+        },
+        None => job,
+    };
+    let (send, jobs) = mpsc::channel();
+    let me = send.clone();
+    std::thread::Builder::new()
+        .name("ftsc-run".into())
+        .spawn(move || kept_thread(jobs, me))
+        .map_err(|e| FtscError::new_err(format!("cannot start a thread for the run: {e}")))?;
+    // the new thread holds its queue's receiving end until its first job
+    send.send(job).map_err(|_| FtscError::new_err("internal error (please report): a new thread took no job"))
+}
+
+/// [`interruptible`] on a thread kept between calls (the module's docs say
+/// why): a thread of its own where none is idle, so no call waits for another.
+/// The work owns what it uses, since a kept thread outlives the call.
+pub(crate) fn interruptible_kept<T: Send + 'static>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> T + Send + 'static,
+) -> PyResult<T> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let generation = GENERATION.load(Ordering::SeqCst);
+    let done = Arc::new(Done { flag: Mutex::new(false), changed: Condvar::new() });
+    let slot = Arc::new(Mutex::new(None));
+    let job = {
+        let (cancel, slot) = (cancel.clone(), slot.clone());
+        Box::new(move || {
+            let out = catch_unwind(AssertUnwindSafe(|| work(&cancel)));
+            *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(out);
+        })
+    };
+    submit((job, done.clone()))?;
+    let stopped = watch(py, &done, generation);
+    if stopped.is_some() {
+        cancel.store(true, Ordering::Relaxed);
+        // the core stops within a few thousand steps; wait for it off the GIL,
+        // so that no run goes on after the exception
+        py.detach(|| while !done.wait() {});
+    }
+    let out = slot.lock().unwrap_or_else(|e| e.into_inner()).take();
+    outcome(stopped, out)
 }

@@ -65,7 +65,7 @@ pub(crate) fn parse(scenario_json: &str) -> PyResult<Scenario> {
 #[pyo3(signature = (scenario_json, record = true))]
 fn simulate<'py>(py: Python<'py>, scenario_json: &str, record: bool) -> PyResult<Bound<'py, PyDict>> {
     let sc = parse(scenario_json)?;
-    let run = interrupt::interruptible(py, |cancel| {
+    let run = interrupt::interruptible_kept(py, move |cancel| {
         ftsc_core::simulate_opts(&sc, &ftsc_core::RunOptions { record, thin: 1, cancel: Some(cancel) })
     })?;
     match run {
