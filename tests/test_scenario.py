@@ -368,3 +368,44 @@ def test_simulate_overrides_change_kinds_the_same_way():
     pid = ftsc.simulate(TUNED, controller__kind="pid")
     _same_table(pid.scenario["controller.filter"], FILTER)
     assert pid.scenario["controller.kind"] == "pid"
+
+
+def test_copies_out_of_a_scenario_are_its_own():
+    # to_dict, [] and montecarlo hand out copies (a tree copy since 2026-12-22,
+    # no longer copy.deepcopy): changing them changes nothing of the scenario
+    data = Scenario.builtin("case2-do").to_dict() | {"montecarlo": {"n": 4, "vary": {"plant.m": "uniform(1, 3)"}}}
+    sc = Scenario(data)
+    before = json.loads(sc.to_json()), sc.montecarlo
+    d = sc.to_dict()
+    d["disturbance"][0]["amplitude"] = [9.0] * 6
+    d["controller"]["position"]["alpha"] = 99.0
+    d["montecarlo"]["n"] = 7
+    sc["disturbance"].clear()
+    sc.montecarlo["vary"].clear()
+    assert sc.montecarlo["vary"]
+    assert (json.loads(sc.to_json()), sc.montecarlo) == before
+    assert sc == Scenario(sc.to_dict())
+
+
+@pytest.mark.parametrize(
+    ("value", "kept"),
+    [(3, 3), (3.0, 3), (np.int64(3), 3), (np.float64(3.0), 3)],
+)
+def test_an_integer_field_keeps_the_integer(value, kept):
+    got = Scenario().replace({"simulation.record_every": value})["simulation.record_every"]
+    assert got == kept and type(got) is int
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        (True, "must be a number"),
+        (math.nan, "must be a finite number"),
+        (math.inf, "must be a finite number"),
+        (10**400, "is too large"),
+        ("1", "must be a number"),
+    ],
+)
+def test_a_number_field_refuses(value, message):
+    with pytest.raises(ConfigError, match=rf"^controller\.position\.alpha = .*{message}"):
+        Scenario().replace({"controller.position.alpha": value})

@@ -98,6 +98,23 @@ def _is_ndarray(value: Any) -> bool:
     return type(value).__module__ == "numpy" and type(value).__name__ == "ndarray"
 
 
+_ATOMS = (str, int, float, bool, type(None))
+
+
+def _tree_copy(node: Any) -> Any:
+    """A deep copy of a scenario's tree (dicts, lists, numbers, strings), a few
+    times faster than `copy.deepcopy`, which a `replace` ran five times; any
+    other object is deep-copied as before."""
+    t = type(node)
+    if t is dict:
+        return {k: _tree_copy(v) for k, v in node.items()}
+    if t is list:
+        return [_tree_copy(v) for v in node]
+    if t in _ATOMS:
+        return node
+    return copy.deepcopy(node)
+
+
 def _items(value: Any) -> list[Any]:
     return value.tolist() if _is_ndarray(value) else list(value)
 
@@ -117,7 +134,7 @@ def _coerce(path: str, default: Any, value: Any) -> Any:
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise _fail(path, value, f"must be one of {', '.join(map(repr, allowed))}{hint}")
         return value
-    if isinstance(default, numbers.Real):
+    if type(default) in (float, int) or isinstance(default, numbers.Real):
         return _number(path, value, integer=isinstance(default, int))
     if isinstance(default, list) and path in _FREE_LENGTH:
         return _free_list(path, default, value)
@@ -170,6 +187,11 @@ def _number(path: str, value: Any, integer: bool = False) -> float | int:
     """`value` checked as a finite number (an integer if `integer`): an int stays an
     int, exactly; other reals become floats. Bools, strings, NaN, infinities and
     integers too large for a float are refused, naming `path`."""
+    t = type(value)
+    if t is float and not integer and math.isfinite(value):
+        return value  # the usual cases, at no cost (as `_numbers`)
+    if t is int and value.bit_length() < 1000:
+        return value
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise _fail(path, value, "must be a number")
     if isinstance(value, numbers.Integral):
@@ -224,7 +246,7 @@ def _table_list(path: str, value: Any) -> list[dict[str, Any]]:
         raise _fail(path, value, f"must be an array of tables ([[{path}]] in TOML)")
     out = []
     for k, term in enumerate(value):
-        item = copy.deepcopy(_TABLE_LISTS[path])
+        item = _tree_copy(_TABLE_LISTS[path])
         _merge(f"{path}.{k}", item, term)
         out.append(item)
     return out
@@ -254,7 +276,7 @@ def _switch_kind(data: dict[str, Any], table: str, kind: Any) -> None:
     caller then applies the other fields it was given."""
     new = _canonical_kind(table, kind)
     if new != _canonical_kind(table, data[table]["kind"]):
-        data[table] = copy.deepcopy(_DEFAULTS[table][new])
+        data[table] = _tree_copy(_DEFAULTS[table][new])
 
 
 def resolve(user: Mapping[str, Any]) -> dict[str, Any]:
@@ -279,7 +301,7 @@ def resolve(user: Mapping[str, Any]) -> dict[str, Any]:
     """
     if not isinstance(user, Mapping):
         raise _fail("scenario", user, "must be a table (dict)")
-    base = copy.deepcopy(_DEFAULTS["scenario"])
+    base = _tree_copy(_DEFAULTS["scenario"])
     for table in _KINDED:
         given = user.get(table)
         if isinstance(given, Mapping) and "kind" in given:
@@ -475,15 +497,15 @@ class Scenario:
         dict
             A deep copy, with its ``montecarlo`` table if it has one.
         """
-        out = copy.deepcopy(self._data)
+        out = _tree_copy(self._data)
         if self._montecarlo:
-            out["montecarlo"] = copy.deepcopy(self._montecarlo)
+            out["montecarlo"] = _tree_copy(self._montecarlo)
         return out
 
     @property
     def montecarlo(self) -> dict[str, Any]:
         """The ``[montecarlo]`` table (``n``, ``seed``, ``vary``), empty if none."""
-        return copy.deepcopy(self._montecarlo)
+        return _tree_copy(self._montecarlo)
 
     def to_json(self) -> str:
         """The resolved scenario as the core reads it.
@@ -529,7 +551,7 @@ class Scenario:
                 node = node[part]
             else:
                 raise KeyError(path)
-        return copy.deepcopy(node)
+        return _tree_copy(node)
 
     def replace(self, overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> Scenario:
         """A copy with fields changed by path.
