@@ -10,6 +10,13 @@ the order swapped every round; it prints the median time a call of each and
 the median of NEW/OLD per round. Before timing, it checks that both builds give
 the same bits (every metric, and a recorded run's data): a change that is only
 about speed must keep them.
+
+    python benches/compare_builds.py OLD.so NEW.so --numba [--rounds R]
+
+adds issue #17's single-run figure for each build: a 10 s metrics-only run of
+each build and of the metrics-only numba kernel (`numba_metrics.run_metrics`)
+in every round, the order rotated each round, and the median per round of each
+build's time over numba's.
 """
 
 from __future__ import annotations
@@ -60,6 +67,32 @@ def alternate(a, b, text: str, rounds: int, reps: int) -> tuple[float, float, fl
     return statistics.median(ta), statistics.median(tb), statistics.median(ratio)
 
 
+def against_numba(builds: dict, text: str, rounds: int) -> dict[str, tuple[float, float]]:
+    """Each build's median seconds for one run and median time over the numba
+    kernel's in the same round, the three (or more) rotated every round."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import numba_metrics as nm
+
+    nm.warmup()
+    p = nm.params()
+    calls = {"numba": lambda: nm.run_metrics(p)} | {
+        label: (lambda m=m: m.simulate(text, False)) for label, m in builds.items()
+    }
+    names = list(calls)
+    times: dict[str, list[float]] = {k: [] for k in names}
+    ratios: dict[str, list[float]] = {k: [] for k in builds}
+    for k in range(rounds):
+        for label in names[k % len(names) :] + names[: k % len(names)]:
+            t0 = time.perf_counter()
+            calls[label]()
+            times[label].append(time.perf_counter() - t0)
+        for label in builds:
+            ratios[label].append(times[label][-1] / times["numba"][-1])
+    return {"numba": (statistics.median(times["numba"]), 1.0)} | {
+        label: (statistics.median(times[label]), statistics.median(ratios[label])) for label in builds
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("old", type=Path)
@@ -67,6 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rounds", type=int, default=30)
     ap.add_argument("--reps", type=int, default=0, help="calls a round (default: about 50 ms of calls)")
     ap.add_argument("--durations", default="0.01,1,10", help="run durations in seconds, comma-separated")
+    ap.add_argument("--numba", action="store_true", help="each build's 10 s run against the numba kernel instead")
     args = ap.parse_args(argv)
     for path in (args.old, args.new):
         if not path.is_file():
@@ -74,6 +108,16 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     old, new = load(args.old), load(args.new)
     base = ftsc.Scenario.builtin("case2-do")
+    if args.numba:
+        text = base.to_json()
+        if not same_bits(old, new, text):
+            print("the two builds give different results", file=sys.stderr)
+            return 1
+        rows = against_numba({"old": old, "new": new}, text, args.rounds)
+        print("| 10 s metrics-only run | median | time / numba's (paired median) |\n|---|---|---|")
+        for label, (t, ratio) in rows.items():
+            print(f"| {label} | {t * 1e3:.2f} ms | **{ratio:.3f}×** |")
+        return 0
     print("| run | old | new | new / old (paired median) |\n|---|---|---|---|")
     for dur in (float(d) for d in args.durations.split(",")):
         text = base.replace({"simulation.duration": dur}).to_json()

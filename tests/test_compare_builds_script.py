@@ -54,3 +54,32 @@ def test_builds_that_differ_are_refused():
         return out
 
     assert not script.same_bits(real, SimpleNamespace(simulate=off_by_an_ulp), text)
+
+
+def test_against_numba_rotates_and_pairs_by_round(monkeypatch):
+    # a fake clock that each call advances: numba takes 10, build a 4 then 6,
+    # build b always 5; per round a/numba is 0.4 or 0.6 (median of four: 0.5)
+    script = script_module.load(SCRIPT)
+    clock = [0.0]
+    order = []
+    a_times = iter([4.0, 6.0, 4.0, 6.0])
+
+    def call(label, dt):
+        def f(*_):
+            order.append(label)
+            clock[0] += dt() if callable(dt) else dt
+            return {}
+
+        return f
+
+    fake_nm = SimpleNamespace(warmup=lambda: None, params=lambda: None, run_metrics=call("numba", 10.0))
+    monkeypatch.setitem(sys.modules, "numba_metrics", fake_nm)
+    monkeypatch.setattr(script.time, "perf_counter", lambda: clock[0])
+    builds = {
+        "a": SimpleNamespace(simulate=call("a", lambda: next(a_times))),
+        "b": SimpleNamespace(simulate=call("b", 5.0)),
+    }
+    rows = script.against_numba(builds, "{}", 4)
+    assert order == ["numba", "a", "b", "a", "b", "numba", "b", "numba", "a", "numba", "a", "b"]
+    assert rows["numba"] == (10.0, 1.0)
+    assert rows["a"] == (5.0, 0.5) and rows["b"] == (5.0, 0.5)
