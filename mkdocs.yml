@@ -85,6 +85,7 @@ nav:
       - Rigid body: rigid-body.md
       - Monte Carlo: montecarlo.md
       - Tuning: tuning.md
+      - Speed and cost: performance.md
       - Beyond the paper: extensions.md
   - The paper:
       - Reproduction: reproduce.md
