@@ -37,6 +37,7 @@ figure), and, with ``--json PATH``, the raw numbers and the verdict.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import os
@@ -155,6 +156,27 @@ def check_agreement() -> float:
     if worst > 1e-6:
         raise SystemExit(f"the numba kernels disagree with ftsc: relative difference {worst:.2e}")
     return worst
+
+
+@contextlib.contextmanager
+def one_core():
+    """This thread pinned to one CPU while the single pairs run, so that both
+    sides of a pair run on the same core. ftsc runs a single run on a thread it
+    keeps between calls, started at the first call with its creator's CPUs; on
+    two vCPUs whose speeds differ for seconds at a time (this box), that thread
+    and this one ran on different vCPUs for whole series of rounds, and pairs
+    read up to 0.92x where, pinned, the same build gave 0.56-0.58x. Yields the
+    CPU, or None where the OS cannot pin (then nothing changes)."""
+    if not hasattr(os, "sched_setaffinity"):
+        yield None
+        return
+    before = os.sched_getaffinity(0)
+    cpu = min(before)
+    os.sched_setaffinity(0, {cpu})
+    try:
+        yield cpu
+    finally:
+        os.sched_setaffinity(0, before)
 
 
 def single_pairs(rounds: int) -> dict[str, tuple[float, float, float]]:
@@ -297,16 +319,20 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--skip-pairs", action="store_true", help="only the scaling table")
     ap.add_argument("--peak-memory", action="store_true", help="measure the peak memory of 100,000 runs too")
     args = ap.parse_args(argv)
+    # numba's worker threads start unpinned (warmup runs its prange kernel);
+    # ftsc's kept thread starts in one_core, pinned with this thread
     nm.warmup()
-    _core.simulate(BASE.to_json(), False)
-    worst = check_agreement()
+    with one_core() as core:
+        _core.simulate(BASE.to_json(), False)
+        worst = check_agreement()
+        single = None if args.skip_pairs else single_pairs(9 if args.quick else 25)
     print(f"CPU: {cpu()}; {os.cpu_count()} cores; numba {numba.__version__}; ftsc {ftsc.__version__}")
     print(f"kernels agree with ftsc to {worst:.1e} (relative, metrics and recorded rows)\n")
 
     result: dict = {"cpu": cpu(), "agreement": worst}
-    if not args.skip_pairs:
-        single = single_pairs(9 if args.quick else 25)
-        print("| one 10 s `case2-do` run | ftsc | numba | ftsc / numba (paired median) |")
+    if single is not None:
+        where = f"both sides on CPU {core}" if core is not None else "not pinned"
+        print(f"| one 10 s `case2-do` run ({where}) | ftsc | numba | ftsc / numba (paired median) |")
         print("|---|---|---|---|")
         for name, (a, b, ratio) in single.items():
             print(f"| {name} | {a * 1e3:.2f} ms | {b * 1e3:.2f} ms | **{1 / ratio:.2f}×** the time |")
