@@ -6,10 +6,10 @@
 `target/release/lib_core.so`) built from two versions of the code. Both are
 loaded side by side, so both are timed in the same machine state: for each
 duration of a metrics-only `case2-do` run, `R` rounds of `K` calls of each build,
-the order swapped every round; it prints the median time a call of each and
-the median of NEW/OLD per round. Before timing, it checks that both builds give
-the same bits (every metric, and a recorded run's data): a change that is only
-about speed must keep them.
+the order swapped every round, all on one CPU; it prints the median time a
+call of each and the median of NEW/OLD per round. Before timing, it checks that
+both builds give the same bits (every metric, and a recorded run's data): a
+change that is only about speed must keep them.
 
     python benches/compare_builds.py OLD.so NEW.so --numba [--rounds R]
 
@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import statistics
 import sys
 import time
@@ -106,6 +107,11 @@ def main(argv: list[str] | None = None) -> int:
         if not path.is_file():
             print(f"{path}: no such file", file=sys.stderr)
             return 2
+    # every side on one core: each build keeps its own thread for single runs,
+    # started at its first call with this thread's CPUs, and two vCPUs can
+    # differ in speed for seconds (BENCHMARKS.md, "Single pairs on one core")
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     old, new = load(args.old), load(args.new)
     base = ftsc.Scenario.builtin("case2-do")
     if args.numba:
