@@ -87,7 +87,13 @@ def test_identical_on_a_dask_local_cluster(local):
     distributed = pytest.importorskip("distributed")
     with (
         distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None, silence_logs=40
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=40,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # 8787 may be taken
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
@@ -318,6 +324,36 @@ def test_cli_montecarlo_writes_table_and_figure(tmp_path, capsys):
     assert png.stat().st_size > 10_000
     assert main(["montecarlo", "case1", "--n", "2", "--vary", "plant.mass=relative(0.1)", "--no-progress"]) == 2
     assert "plant.mass: unknown key" in capsys.readouterr().err
+
+
+def test_cli_montecarlo_on_a_local_dask_cluster(tmp_path, capsys):
+    # `--dask local`: a real LocalCluster on 127.0.0.1, the same bits as the
+    # same batch run here; with port 8787 taken (a notebook's cluster, say) its
+    # scheduler's HTTP server takes a free port without a warning
+    pytest.importorskip("distributed")
+    import socket
+    import warnings
+
+    from ftsc.cli import main
+
+    args = ["montecarlo", "case1", "--n", "6", "--seed", "4", "--vary", "plant.m=relative(0.1)"]
+    args += ["--vary", "simulation.duration=choice([0.2])", "--no-progress"]
+    here, there = tmp_path / "here.csv", tmp_path / "there.csv"
+    assert main([*args, "--out", str(here)]) == 0
+    with socket.socket() as busy, warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        busy.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            busy.bind(("127.0.0.1", 8787))
+            busy.listen()
+        except OSError:
+            pass  # taken already: the case this is about
+        assert main([*args, "--dask", "local", "--out", str(there)]) == 0
+    assert not [w for w in caught if "8787" in str(w.message)], [str(w.message) for w in caught]
+    assert "6/6 runs" in capsys.readouterr().out
+    a, b = ftsc.load_montecarlo(here), ftsc.load_montecarlo(there)
+    for c in ("plant.m", "IAE.x", "ISE.z", "status"):
+        assert np.array_equal(a.table[c], b.table[c]), c
 
 
 def test_robustness_figure(local):

@@ -111,7 +111,13 @@ def test_identical_on_a_dask_local_cluster(res):
     distributed = pytest.importorskip("distributed")
     with (
         distributed.LocalCluster(
-            n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None, silence_logs=40
+            n_workers=1,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=40,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # 8787 may be taken
         ) as cluster,
         distributed.Client(cluster) as client,
     ):

@@ -551,8 +551,16 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
                 raise ConfigError("--dask needs dask.distributed: pip install 'ftsc[dask]'") from None
             try:
                 if args.dask == "local":
+                    # no dashboard; the scheduler's HTTP server (health, metrics)
+                    # still starts, on a free port rather than 8787, which another
+                    # cluster (a notebook's) often holds
                     cluster = stack.enter_context(
-                        distributed.LocalCluster(host="127.0.0.1", dashboard_address=None, processes=True)
+                        distributed.LocalCluster(
+                            host="127.0.0.1",
+                            dashboard_address=None,
+                            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                            processes=True,
+                        )
                     )
                     client = stack.enter_context(distributed.Client(cluster))
                 else:
