@@ -23,15 +23,17 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import os
 import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 import ftsc
+
+# the bench scripts' folder, for timing.py and the numba kernels
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timing import one_core, paired, rotated
 
 
 def load(path: Path):
@@ -56,22 +58,18 @@ def same_bits(a, b, text: str) -> bool:
 
 def alternate(a, b, text: str, rounds: int, reps: int) -> tuple[float, float, float]:
     """Median seconds a call of `a`, of `b`, and the median of b/a per round."""
-    ta, tb, ratio = [], [], []
-    for k in range(rounds):
-        order = [(a, ta), (b, tb)] if k % 2 == 0 else [(b, tb), (a, ta)]
-        for module, out in order:
-            t0 = time.perf_counter()
-            for _ in range(reps):
-                module.simulate(text, False)
-            out.append((time.perf_counter() - t0) / reps)
-        ratio.append(tb[-1] / ta[-1])
-    return statistics.median(ta), statistics.median(tb), statistics.median(ratio)
+    ta, tb, ratio = paired(lambda: _calls(a, text, reps), lambda: _calls(b, text, reps), rounds)
+    return ta / reps, tb / reps, ratio
+
+
+def _calls(module, text: str, reps: int) -> None:
+    for _ in range(reps):
+        module.simulate(text, False)
 
 
 def against_numba(builds: dict, text: str, rounds: int) -> dict[str, tuple[float, float]]:
     """Each build's median seconds for one run and median time over the numba
     kernel's in the same round, the three (or more) rotated every round."""
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
     import numba_metrics as nm
 
     nm.warmup()
@@ -79,19 +77,12 @@ def against_numba(builds: dict, text: str, rounds: int) -> dict[str, tuple[float
     calls = {"numba": lambda: nm.run_metrics(p)} | {
         label: (lambda m=m: m.simulate(text, False)) for label, m in builds.items()
     }
-    names = list(calls)
-    times: dict[str, list[float]] = {k: [] for k in names}
-    ratios: dict[str, list[float]] = {k: [] for k in builds}
-    for k in range(rounds):
-        for label in names[k % len(names) :] + names[: k % len(names)]:
-            t0 = time.perf_counter()
-            calls[label]()
-            times[label].append(time.perf_counter() - t0)
-        for label in builds:
-            ratios[label].append(times[label][-1] / times["numba"][-1])
-    return {"numba": (statistics.median(times["numba"]), 1.0)} | {
-        label: (statistics.median(times[label]), statistics.median(ratios[label])) for label in builds
-    }
+    times = rotated(calls, rounds)
+    out = {"numba": (statistics.median(times["numba"]), 1.0)}
+    for label in builds:
+        ratios = [t / n for t, n in zip(times[label], times["numba"], strict=True)]
+        out[label] = (statistics.median(times[label]), statistics.median(ratios))
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -107,11 +98,11 @@ def main(argv: list[str] | None = None) -> int:
         if not path.is_file():
             print(f"{path}: no such file", file=sys.stderr)
             return 2
-    # every side on one core: each build keeps its own thread for single runs,
-    # started at its first call with this thread's CPUs, and two vCPUs can
-    # differ in speed for seconds (BENCHMARKS.md, "Single pairs on one core")
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    with one_core():  # each build's kept thread starts inside, pinned too
+        return compare(args)
+
+
+def compare(args: argparse.Namespace) -> int:
     old, new = load(args.old), load(args.new)
     base = ftsc.Scenario.builtin("case2-do")
     if args.numba:

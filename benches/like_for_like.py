@@ -37,7 +37,6 @@ figure), and, with ``--json PATH``, the raw numbers and the verdict.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
 import json
 import os
@@ -59,6 +58,7 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 import numba
 import numba_metrics as nm
 import targets
+from timing import one_core, paired
 
 import ftsc
 from ftsc import _core
@@ -116,20 +116,6 @@ def peak_memory(n: int = 100_000) -> float | None:
     return float(found.group(1))
 
 
-def paired(a, b, rounds: int) -> tuple[float, float, float]:
-    """Median seconds of `a` and of `b`, and the median of b/a per round (a first in
-    even rounds, b first in odd ones)."""
-    ta, tb, ratio = [], [], []
-    for k in range(rounds):
-        order = [(a, ta), (b, tb)] if k % 2 == 0 else [(b, tb), (a, ta)]
-        for f, out in order:
-            t0 = time.perf_counter()
-            f()
-            out.append(time.perf_counter() - t0)
-        ratio.append(tb[-1] / ta[-1])
-    return statistics.median(ta), statistics.median(tb), statistics.median(ratio)
-
-
 def check_agreement() -> float:
     """The kernels compute what ftsc computes: largest relative difference of the
     metrics (single run, recorded and not, and a small batch)."""
@@ -156,27 +142,6 @@ def check_agreement() -> float:
     if worst > 1e-6:
         raise SystemExit(f"the numba kernels disagree with ftsc: relative difference {worst:.2e}")
     return worst
-
-
-@contextlib.contextmanager
-def one_core():
-    """This thread pinned to one CPU while the single pairs run, so that both
-    sides of a pair run on the same core. ftsc runs a single run on a thread it
-    keeps between calls, started at the first call with its creator's CPUs; on
-    two vCPUs whose speeds differ for seconds at a time (this box), that thread
-    and this one ran on different vCPUs for whole series of rounds, and pairs
-    read up to 0.92x where, pinned, the same build gave 0.56-0.58x. Yields the
-    CPU, or None where the OS cannot pin (then nothing changes)."""
-    if not hasattr(os, "sched_setaffinity"):
-        yield None
-        return
-    before = os.sched_getaffinity(0)
-    cpu = min(before)
-    os.sched_setaffinity(0, {cpu})
-    try:
-        yield cpu
-    finally:
-        os.sched_setaffinity(0, before)
 
 
 def single_pairs(rounds: int) -> dict[str, tuple[float, float, float]]:

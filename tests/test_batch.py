@@ -83,24 +83,9 @@ def test_identical_with_thread_and_process_executors(local):
         _same(local, ftsc.monte_carlo(SHORT, 24, seed=5, vary=VARY, executor=ex, chunk_size=4, progress=False))
 
 
-def test_identical_on_a_dask_local_cluster(local):
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            silence_logs=40,
-            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # 8787 may be taken
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
-        ex = client.get_executor()
-        _same(
-            local, ftsc.monte_carlo(SHORT, 24, seed=5, vary=VARY, executor=ex, chunk_size=6, threads=1, progress=False)
-        )
+def test_identical_on_a_dask_local_cluster(local, dask_executor):
+    ex = dask_executor(2)
+    _same(local, ftsc.monte_carlo(SHORT, 24, seed=5, vary=VARY, executor=ex, chunk_size=6, threads=1, progress=False))
 
 
 def test_other_seed_other_samples(local):

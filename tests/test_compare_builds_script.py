@@ -7,6 +7,7 @@ import re
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -74,7 +75,7 @@ def test_against_numba_rotates_and_pairs_by_round(monkeypatch):
 
     fake_nm = SimpleNamespace(warmup=lambda: None, params=lambda: None, run_metrics=call("numba", 10.0))
     monkeypatch.setitem(sys.modules, "numba_metrics", fake_nm)
-    monkeypatch.setattr(script.time, "perf_counter", lambda: clock[0])
+    monkeypatch.setattr(time, "perf_counter", lambda: clock[0])
     builds = {
         "a": SimpleNamespace(simulate=call("a", lambda: next(a_times))),
         "b": SimpleNamespace(simulate=call("b", 5.0)),

@@ -107,23 +107,8 @@ def test_threads_and_executors_do_not_change_the_bits(res):
             assert np.array_equal(other.table[c], res.table[c])
 
 
-def test_identical_on_a_dask_local_cluster(res):
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=1,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            silence_logs=40,
-            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # 8787 may be taken
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
-        on_dask = evaluate(
-            BASE, PARAMS, vary=VARY, n=5, seed=11, executor=client.get_executor(), threads=1, progress=False
-        )
+def test_identical_on_a_dask_local_cluster(res, dask_executor):
+    on_dask = evaluate(BASE, PARAMS, vary=VARY, n=5, seed=11, executor=dask_executor(1), threads=1, progress=False)
     for c in ("IAE.x", "chattering.tau_z", "disturbance.1.phase"):
         assert np.array_equal(on_dask.table[c], res.table[c])
 

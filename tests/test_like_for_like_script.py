@@ -4,10 +4,8 @@ own, whose failure loses none of the numbers measured before it."""
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
-import threading
 import types
 from pathlib import Path
 
@@ -52,18 +50,3 @@ def test_peak_memory_failure_is_reported_not_raised(lfl, monkeypatch, capsys):
     assert lfl.peak_memory(200) is None
     err = capsys.readouterr().err
     assert "peak_memory.py failed (exit 1)" in err and "MemoryError" in err
-
-
-@pytest.mark.skipif(not hasattr(os, "sched_setaffinity"), reason="pins by sched_setaffinity")
-def test_single_pairs_run_on_one_core(lfl):
-    # this thread, and a thread started while pinned (as ftsc's kept thread is
-    # at the first call), on one CPU; all of them again afterwards
-    before = os.sched_getaffinity(0)
-    seen = []
-    with lfl.one_core() as cpu:
-        assert os.sched_getaffinity(0) == {cpu} and cpu in before
-        t = threading.Thread(target=lambda: seen.append(os.sched_getaffinity(0)))
-        t.start()
-        t.join()
-    assert seen == [{cpu}]
-    assert os.sched_getaffinity(0) == before
