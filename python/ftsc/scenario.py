@@ -310,6 +310,50 @@ def resolve(user: Mapping[str, Any]) -> dict[str, Any]:
     return base
 
 
+def _leaf(data: dict[str, Any], path: Any) -> tuple[Any, Any, Any] | None:
+    """``(node, key, default)``: where the value at `path` of the resolved `data`
+    is held, and the default that :func:`resolve` checks a value there against.
+    None unless `path` names a value (not a table, not an array of tables) that
+    :func:`resolve` checks by its default alone: not a kind, a ``[plant]``
+    override or a ``montecarlo`` key."""
+    if type(path) is not str:
+        return None
+    parts = path.split(".")
+    if parts[0] == "plant" and len(parts) == 2 and parts[1] in PLANT_OVERRIDES:
+        return None
+    node: Any = data
+    default: Any = _DEFAULTS["scenario"]
+    where = ""
+    for depth, part in enumerate(parts):
+        last = depth == len(parts) - 1
+        if type(node) is list:  # an element of an array of tables: `default` is the element's
+            k = index(part)
+            if k is None or k >= len(node) or last:
+                return None
+            node = node[k]
+            continue
+        if not (type(node) is dict and part in node and type(default) is dict and part in default):
+            return None
+        where = f"{where}.{part}" if where else part
+        sub = default[part]
+        if where in _KINDED:
+            if last or parts[depth + 1] == "kind":
+                return None
+            # as resolve() does: the table of another kind has that kind's defaults
+            kind = _canonical_kind(where, node[part]["kind"])
+            if kind != _canonical_kind(where, sub["kind"]):
+                sub = _DEFAULTS[where][kind]
+        if where in _TABLE_LISTS:
+            if last or type(node[part]) is not list:
+                return None
+            node, default = node[part], _TABLE_LISTS[where]
+            continue
+        if last:
+            return None if type(sub) is dict else (node, part, sub)
+        node, default = node[part], sub
+    return None
+
+
 def _set_path(data: dict[str, Any], path: Any, value: Any) -> None:
     """Sets the field at `path` (dots; list elements by index) of the resolved
     `data`; every step of the path must exist (the last may be a new ``[plant]``
@@ -586,6 +630,13 @@ class Scenario:
             raise _fail("overrides", overrides, "must be a mapping of field path → value")
         changes = dict(overrides)
         changes.update({k.replace("__", "."): v for k, v in kwargs.items()})
+        quick = self._replace_leaves(changes)
+        return quick if quick is not None else self._replace_resolved(changes)
+
+    def _replace_resolved(self, changes: dict[str, Any]) -> Scenario:
+        """:meth:`replace` the full way: the changes set on a copy of the resolved
+        tree, which is then resolved again as a user's input (every key and type
+        checked, every kind's defaults applied)."""
         data = self.to_dict()
         kinds = {f"{t}.kind": t for t in _KINDED}
         with _named_errors():
@@ -597,6 +648,34 @@ class Scenario:
                 if path not in kinds:
                     _set_path(data, path, value)
         return Scenario(data)
+
+    def _replace_leaves(self, changes: dict[str, Any]) -> Scenario | None:
+        """:meth:`replace` where every change sets one value (a number, a string,
+        an array of numbers) that this scenario has: the resolved tree copied,
+        each new value checked against its default as :func:`resolve` checks it,
+        and the core's checks. Resolving the whole tree again would check every
+        other value once more and change none of them (they passed those checks),
+        which cost three quarters of a ``replace``. None where the full way must
+        decide: a kind, a ``[montecarlo]`` key, a ``[plant]`` override, a whole
+        table or array of tables, a path this scenario lacks, or a value refused,
+        so that every message is the full way's."""
+        try:
+            data = _tree_copy(self._data)
+            for path, value in changes.items():
+                found = _leaf(data, path)
+                if found is None:
+                    return None
+                node, key, default = found
+                node[key] = _coerce(path, default, value)
+            text = json.dumps(data)
+            _core.validate(text)
+            out = Scenario.__new__(Scenario)
+            out._data, out._json, out._montecarlo = data, text, {}
+            if self._montecarlo:
+                out._montecarlo = _montecarlo_table(out, _tree_copy(self._montecarlo))
+        except Exception:
+            return None  # the full way says what is wrong, as it would have
+        return out
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Scenario) and self._data == other._data and self._montecarlo == other._montecarlo
