@@ -78,3 +78,28 @@ def test_numba_recording_like_for_like(benchmark, like_for_like):
     ref = _core.simulate(SCENARIO.to_json())["data"]
     assert data.shape == ref.shape
     np.testing.assert_allclose(data, ref, rtol=1e-7, atol=1e-9)
+
+
+# The Python front's share of a call: a changed scenario (`Scenario.replace`)
+# and `simulate` with a field given, on a 0.01 s run whose ten steps cost next
+# to nothing, beside the core's call alone (BENCHMARKS.md, "What a call costs
+# besides its steps").
+SHORT = SCENARIO.replace({"simulation.duration": 0.01})
+
+
+def test_replace_one_field(benchmark):
+    benchmark.group = "the Python front, a 0.01 s run"
+    sc = benchmark(SCENARIO.replace, {"controller.position.alpha": 1.7})
+    assert sc["controller.position.alpha"] == 1.7
+
+
+def test_simulate_with_a_field(benchmark):
+    benchmark.group = "the Python front, a 0.01 s run"
+    res = benchmark(ftsc.simulate, "case2-do", simulation__duration=0.01)
+    assert res.t[-1] == pytest.approx(0.01)
+
+
+def test_core_only_short(benchmark):
+    benchmark.group = "the Python front, a 0.01 s run"
+    out = benchmark(_core.simulate, SHORT.to_json())
+    assert out["data"].shape == (11, 48)
