@@ -1,9 +1,10 @@
 """Shared fixtures: the paper's runs, simulated once per test session, and a
-real Dask cluster on this machine."""
+real Dask cluster on this machine. Ctrl-C reaches the suite as in a terminal."""
 
 from __future__ import annotations
 
 import contextlib
+import signal
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor
 
@@ -14,6 +15,13 @@ matplotlib.use("Agg")
 import pytest
 
 import ftsc
+
+# A shell script that starts pytest in the background (`pytest &`, nohup)
+# starts it with SIGINT ignored, and every process it starts inherits that; the
+# Ctrl-C tests would then fail for the shell's sake. Python's own handler, as in
+# a run from a terminal (a background job gets no Ctrl-C from the terminal).
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")
