@@ -1,7 +1,7 @@
-"""The threads single runs go to: kept between calls (a new thread per call cost
-about 90 µs, most of a short run), one per call where none is idle, so that
-concurrent calls never wait for each other, and none inherited by a forked
-process, which starts its own."""
+"""The threads single runs and batch chunks go to: kept between calls (a new
+thread per call cost about 90 µs, most of a short run), one per call where none
+is idle, so that concurrent calls never wait for each other, and none inherited
+by a forked process, which starts its own."""
 
 from __future__ import annotations
 
@@ -112,3 +112,27 @@ AFTER_CTRL_C = textwrap.dedent(
 def test_runs_after_an_interrupted_one():
     done = subprocess.run([sys.executable, "-c", AFTER_CTRL_C], capture_output=True, text=True, timeout=120)
     assert done.stdout.split() == ["INTERRUPTED", "SAME"], (done.stdout, done.stderr)
+
+
+# a batch's chunks go to the kept threads too: a process that only runs
+# batches, one chunk at a time, keeps one such thread, and the batches keep
+# their bits
+BATCHES = textwrap.dedent(
+    """
+    from pathlib import Path
+    import numpy as np
+    import ftsc
+    def kept():
+        return sum(p.read_text().strip() == "ftsc-run" for p in Path("/proc/self/task").glob("*/comm"))
+    sc = ftsc.Scenario.builtin("case2-do").replace({"simulation.duration": 0.2})
+    batches = [ftsc.monte_carlo(sc, n=3, vary={"plant.m": "relative(0.2)"}, threads=1, progress=False) for _ in range(5)]
+    iae = [np.asarray(b.table["IAE.x"]) for b in batches]
+    same = all(np.array_equal(a, iae[0]) for a in iae) and len(iae[0]) == 3
+    print("KEPT", kept(), "SAME" if same else "DIFFERENT")
+    """
+)
+
+
+def test_batch_chunks_run_on_the_kept_threads():
+    done = subprocess.run([sys.executable, "-c", BATCHES], capture_output=True, text=True, timeout=120)
+    assert done.stdout.split() == ["KEPT", "1", "SAME"], (done.stdout, done.stderr)

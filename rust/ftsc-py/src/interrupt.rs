@@ -5,13 +5,13 @@
 //! within a few thousand RK4 steps, and the exception propagates. A panic in the
 //! work becomes an `ftsc.errors.FtscError`, never an abort.
 //!
-//! Single runs go to threads kept between calls ([`interruptible_kept`]): a
+//! The work goes to threads kept between calls ([`interruptible_kept`]): a
 //! thread of its own per call cost about 90 µs (its creation, and its stack's
 //! pages faulted in and zeroed again, which glibc hands back at its exit),
 //! about 60 % of a 0.01 s run's time and 2 % of a 10 s run's (BENCHMARKS.md,
-//! "What a call costs besides its steps"). Batches build their own pool of
-//! `threads` workers, which a kept thread would only wait for, so they keep a
-//! thread per call ([`interruptible`]).
+//! "What a call costs besides its steps"). A batch's chunk runs there too: on
+//! that thread itself when it has one thread (a local batch's chunks do), on a
+//! pool of its `threads` workers otherwise.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -99,31 +99,6 @@ fn outcome<T>(stopped: Option<PyErr>, out: Option<std::thread::Result<T>>) -> Py
     }
 }
 
-/// Runs `work(cancel)` off the GIL on a thread of its own, interruptible by
-/// Python signals.
-pub(crate) fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Send) -> PyResult<T> {
-    let cancel = AtomicBool::new(false);
-    let generation = GENERATION.load(Ordering::SeqCst);
-    let done = Done { flag: Mutex::new(false), changed: Condvar::new() };
-    std::thread::scope(|scope| {
-        let worker = std::thread::Builder::new()
-            .name("ftsc-batch".into())
-            .spawn_scoped(scope, || {
-                let out = catch_unwind(AssertUnwindSafe(|| work(&cancel)));
-                done.set();
-                out
-            })
-            .map_err(|e| FtscError::new_err(format!("cannot start a thread for the batch: {e}")))?;
-        let stopped = watch(py, &done, generation);
-        if stopped.is_some() {
-            cancel.store(true, Ordering::Relaxed);
-        }
-        // the core stops within a few thousand steps; wait for it off the GIL
-        let out = py.detach(|| worker.join());
-        outcome(stopped, Some(out.unwrap_or_else(Err)))
-    })
-}
-
 /// A job for a kept thread, and what it sets once it has finished and is back
 /// among the idle threads.
 type Job = (Box<dyn FnOnce() + Send>, Arc<Done>);
@@ -193,8 +168,9 @@ fn submit(job: Job) -> PyResult<()> {
     send.send(job).map_err(|_| FtscError::new_err("internal error (please report): a new thread took no job"))
 }
 
-/// [`interruptible`] on a thread kept between calls (the module's docs say
-/// why): a thread of its own where none is idle, so no call waits for another.
+/// Runs `work(cancel)` off the GIL on a thread kept between calls (the
+/// module's docs say why), interruptible by Python signals: a thread of its
+/// own where none is idle, so no call waits for another.
 /// The work owns what it uses, since a kept thread outlives the call.
 pub(crate) fn interruptible_kept<T: Send + 'static>(
     py: Python<'_>,

@@ -161,12 +161,12 @@ fn monte_carlo_chunk<'py>(
     }
     let s = sampler(scenario_json, vary_json)?;
     let traj = (trajectory_every > 0).then_some(TrajectorySpec { every: trajectory_every });
-    let outcomes = interrupt::interruptible(py, |cancel| {
+    let nv = s.len();
+    let outcomes = interrupt::interruptible_kept(py, move |cancel| {
         run_range_cancellable(&s, seed, start, stop, threads, traj, Some(cancel))
     })?
     .map_err(|e| to_py_err(py, e))?;
     let m = outcomes.len();
-    let nv = s.len();
     let mut values = Vec::with_capacity(m * nv);
     let mut status = Vec::with_capacity(m);
     let mut messages = Vec::with_capacity(m);

@@ -171,31 +171,43 @@ pub fn run_range_cancellable(
     out.try_reserve_exact(count).map_err(|_| {
         Error::config("runs", count, "the outcomes of that many runs do not fit in memory; run fewer per chunk")
     })?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::config("threads", threads, format!("could not start the thread pool: {e}")))?;
     let stopped = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    if traj.is_some() {
-        pool.install(|| {
-            out.par_extend((start..stop).into_par_iter().map(|i| {
-                if stopped() {
-                    return failed(vec![], Status::Failed, String::new());
-                }
-                run_one_cancellable(sampler, seed, i, traj, cancel)
-            }))
-        });
+    let recorded = |i: u64| {
+        if stopped() {
+            return failed(vec![], Status::Failed, String::new());
+        }
+        run_one_cancellable(sampler, seed, i, traj, cancel)
+    };
+    let block = |b: u64| {
+        if stopped() {
+            return vec![failed(vec![], Status::Failed, String::new()); BLOCK];
+        }
+        run_block(sampler, seed, start + b * BLOCK as u64, cancel)
+    };
+    let alone = |i: u64| run_one_cancellable(sampler, seed, i, None, cancel);
+    let blocks = (stop - start) / BLOCK as u64;
+    let tail = start + blocks * BLOCK as u64;
+    if threads == 1 {
+        // this thread, in run order: a pool of one would only start a thread
+        // and hand it the same work (about 0.1 ms a chunk)
+        if traj.is_some() {
+            out.extend((start..stop).map(recorded));
+        } else {
+            out.extend((0..blocks).flat_map(block));
+            out.extend((tail..stop).map(alone));
+        }
     } else {
-        let blocks = (stop - start) / BLOCK as u64;
-        let tail = start + blocks * BLOCK as u64;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error::config("threads", threads, format!("could not start the thread pool: {e}")))?;
         pool.install(|| {
-            out.par_extend((0..blocks).into_par_iter().flat_map_iter(|b| {
-                if stopped() {
-                    return vec![failed(vec![], Status::Failed, String::new()); BLOCK];
-                }
-                run_block(sampler, seed, start + b * BLOCK as u64, cancel)
-            }));
-            out.par_extend((tail..stop).into_par_iter().map(|i| run_one_cancellable(sampler, seed, i, None, cancel)));
+            if traj.is_some() {
+                out.par_extend((start..stop).into_par_iter().map(recorded));
+            } else {
+                out.par_extend((0..blocks).into_par_iter().flat_map_iter(block));
+                out.par_extend((tail..stop).into_par_iter().map(alone));
+            }
         });
     }
     if stopped() {
@@ -303,5 +315,14 @@ mod tests {
         let traj = run_range(&s, 0, 0, 2, 1, Some(TrajectorySpec { every: 3 })).unwrap();
         let rows = traj[0].trajectory.as_ref().unwrap().len() / crate::simulation::run::N_COLUMNS;
         assert_eq!(rows, 200 / 3 + 1);
+        // on one thread the range runs on the caller's, on more on a pool: the
+        // same recorded bits, and a cancel stops either
+        let pooled = run_range(&s, 0, 0, 2, 2, Some(TrajectorySpec { every: 3 })).unwrap();
+        for (a, b) in traj.iter().zip(&pooled) {
+            let bits = |o: &RunOutcome| o.trajectory.as_ref().unwrap().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(a), bits(b));
+        }
+        let out = run_range_cancellable(&s, 0, 0, 64, 2, None, Some(&cancel));
+        assert!(matches!(out, Err(Error::Cancelled { .. })), "{out:?}");
     }
 }
