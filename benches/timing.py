@@ -47,29 +47,16 @@ def one_core() -> Iterator[int | None]:
     differ for seconds at a time (the Zen 3 box of BENCHMARKS.md), that thread
     and this one ran on different vCPUs for whole series of rounds, and pairs
     read up to 0.92x where, pinned, the same build gave 0.56-0.58x. Threads
-    started meanwhile keep the pin until the end, when they get this thread's
-    CPUs back: ftsc's batch chunks go to the same kept threads, and a batch
-    timed afterwards must have every core. Yields the CPU, or None where the OS
-    cannot pin (then nothing changes)."""
+    started meanwhile keep the pin (ftsc's kept threads take on their caller's
+    CPUs at each call). Yields the CPU, or None where the OS cannot pin (then
+    nothing changes)."""
     if not hasattr(os, "sched_setaffinity"):
         yield None
         return
     before = os.sched_getaffinity(0)
-    earlier = _threads()
     cpu = min(before)
     os.sched_setaffinity(0, {cpu})
     try:
         yield cpu
     finally:
         os.sched_setaffinity(0, before)
-        for tid in _threads() - earlier:
-            with contextlib.suppress(OSError):  # it ended meanwhile
-                os.sched_setaffinity(tid, before)
-
-
-def _threads() -> set[int]:
-    """The ids of this process's threads (Linux: /proc/self/task; elsewhere none)."""
-    try:
-        return {int(t) for t in os.listdir("/proc/self/task")}
-    except OSError:
-        return set()

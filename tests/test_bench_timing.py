@@ -52,24 +52,13 @@ def test_paired_medians_and_ratio_per_round(monkeypatch):
 @pytest.mark.skipif(not hasattr(os, "sched_setaffinity"), reason="pins by sched_setaffinity")
 def test_one_core_pins_this_thread_and_those_it_starts():
     # this thread, and a thread started while pinned (as ftsc's kept thread is
-    # at the first call), on one CPU; all of them again afterwards, the thread
-    # that outlives the pin too (ftsc keeps its threads for batches)
+    # at the first call), on one CPU; all of them again afterwards
     before = os.sched_getaffinity(0)
     seen = []
-    go_on, asked = threading.Event(), threading.Event()
-
-    def kept():
-        seen.append(os.sched_getaffinity(0))
-        asked.set()
-        go_on.wait(timeout=30)
-        seen.append(os.sched_getaffinity(0))
-
     with timing.one_core() as cpu:
         assert os.sched_getaffinity(0) == {cpu} and cpu in before
-        t = threading.Thread(target=kept)
+        t = threading.Thread(target=lambda: seen.append(os.sched_getaffinity(0)))
         t.start()
-        assert asked.wait(timeout=30)
-    go_on.set()
-    t.join()
-    assert seen == [{cpu}, before]
+        t.join()
+    assert seen == [{cpu}]
     assert os.sched_getaffinity(0) == before

@@ -136,3 +136,33 @@ BATCHES = textwrap.dedent(
 def test_batch_chunks_run_on_the_kept_threads():
     done = subprocess.run([sys.executable, "-c", BATCHES], capture_output=True, text=True, timeout=120)
     assert done.stdout.split() == ["KEPT", "1", "SAME"], (done.stdout, done.stderr)
+
+
+# a call's work runs on its caller's CPUs, as on a thread the caller started:
+# a kept thread takes them on for each call, a pin and its end alike
+PINNED = textwrap.dedent(
+    """
+    import os
+    from pathlib import Path
+    import ftsc
+    def kept():
+        tids = [int(p.parent.name) for p in Path("/proc/self/task").glob("*/comm") if p.read_text().strip() == "ftsc-run"]
+        return [sorted(os.sched_getaffinity(t)) for t in tids]
+    sc = ftsc.Scenario.builtin("case2-do").replace({"simulation.duration": 0.2})
+    every = sorted(os.sched_getaffinity(0))
+    ftsc.simulate(sc)
+    print("UNPINNED", kept() == [every])
+    os.sched_setaffinity(0, {every[-1]})
+    ftsc.simulate(sc)
+    print("PINNED", kept() == [[every[-1]]])
+    os.sched_setaffinity(0, set(every))
+    ftsc.monte_carlo(sc, n=2, threads=1, progress=False)
+    print("BATCH", kept() == [every])
+    """
+)
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity") or len(os.sched_getaffinity(0)) < 2, reason="needs 2 CPUs")
+def test_a_call_runs_on_its_callers_cpus():
+    done = subprocess.run([sys.executable, "-c", PINNED], capture_output=True, text=True, timeout=120)
+    assert done.stdout.split() == ["UNPINNED", "True", "PINNED", "True", "BATCH", "True"], (done.stdout, done.stderr)

@@ -11,7 +11,9 @@
 //! about 60 % of a 0.01 s run's time and 2 % of a 10 s run's (BENCHMARKS.md,
 //! "What a call costs besides its steps"). A batch's chunk runs there too: on
 //! that thread itself when it has one thread (a local batch's chunks do), on a
-//! pool of its `threads` workers otherwise.
+//! pool of its `threads` workers otherwise. A kept thread takes on its
+//! caller's CPUs for each call, as a thread started by the caller would have
+//! inherited them (Linux; `taskset` and `os.sched_setaffinity` pin a thread).
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -180,9 +182,11 @@ pub(crate) fn interruptible_kept<T: Send + 'static>(
     let generation = GENERATION.load(Ordering::SeqCst);
     let done = Arc::new(Done { flag: Mutex::new(false), changed: Condvar::new() });
     let slot = Arc::new(Mutex::new(None));
+    let cpus = cpus::of_this_thread();
     let job = {
         let (cancel, slot) = (cancel.clone(), slot.clone());
         Box::new(move || {
+            cpus::take(cpus);
             let out = catch_unwind(AssertUnwindSafe(|| work(&cancel)));
             *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(out);
         })
@@ -197,4 +201,47 @@ pub(crate) fn interruptible_kept<T: Send + 'static>(
     }
     let out = slot.lock().unwrap_or_else(|e| e.into_inner()).take();
     outcome(stopped, out)
+}
+
+/// The CPUs a thread may run on. A kept thread runs each call's work on its
+/// caller's, so that a caller pinned to some CPUs (or one whose pin changed
+/// since the thread was started) has its work run there, as it would on a
+/// thread started for the call.
+#[cfg(target_os = "linux")]
+mod cpus {
+    use std::mem::size_of;
+
+    pub(super) type Cpus = Option<libc::cpu_set_t>;
+
+    /// The calling thread's CPUs (None where the kernel's set is larger than
+    /// `cpu_set_t`'s 1,024 CPUs: then nothing is changed).
+    pub(super) fn of_this_thread() -> Cpus {
+        // SAFETY: a zeroed cpu_set_t is valid, and the kernel writes at most
+        // the size given
+        let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
+        let ok = unsafe { libc::sched_getaffinity(0, size_of::<libc::cpu_set_t>(), &mut set) } == 0;
+        ok.then_some(set)
+    }
+
+    /// This thread on `cpus`: a system call to read its own, and one more
+    /// only where they differ (about a microsecond in all).
+    pub(super) fn take(cpus: Cpus) {
+        let Some(set) = cpus else { return };
+        // SAFETY: both are valid sets
+        if of_this_thread().is_some_and(|c| unsafe { libc::CPU_EQUAL(&c, &set) }) {
+            return;
+        }
+        // SAFETY: as above; a failure (CPUs taken offline since) leaves this
+        // thread where it was
+        unsafe { libc::sched_setaffinity(0, size_of::<libc::cpu_set_t>(), &set) };
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+mod cpus {
+    pub(super) type Cpus = ();
+
+    pub(super) fn of_this_thread() -> Cpus {}
+
+    pub(super) fn take(_: Cpus) {}
 }
