@@ -237,11 +237,14 @@ mod cpus {
     }
 }
 
+/// Elsewhere a call's work runs where the OS puts the kept thread.
 #[cfg(not(target_os = "linux"))]
 mod cpus {
-    pub(super) type Cpus = ();
+    pub(super) struct Cpus;
 
-    pub(super) fn of_this_thread() -> Cpus {}
+    pub(super) fn of_this_thread() -> Cpus {
+        Cpus
+    }
 
     pub(super) fn take(_: Cpus) {}
 }
