@@ -339,10 +339,8 @@ def _leaf(data: dict[str, Any], path: Any) -> tuple[Any, Any, Any] | None:
         if where in _KINDED:
             if last or parts[depth + 1] == "kind":
                 return None
-            # as resolve() does: the table of another kind has that kind's defaults
-            kind = _canonical_kind(where, node[part]["kind"])
-            if kind != _canonical_kind(where, sub["kind"]):
-                sub = _DEFAULTS[where][kind]
+            # as resolve() does: the table has the defaults of its kind
+            sub = _DEFAULTS[where][_canonical_kind(where, node[part]["kind"])]
         if where in _TABLE_LISTS:
             if last or type(node[part]) is not list:
                 return None

@@ -5,7 +5,7 @@
 //! within a few thousand RK4 steps, and the exception propagates. A panic in the
 //! work becomes an `ftsc.errors.FtscError`, never an abort.
 //!
-//! The work goes to threads kept between calls ([`interruptible_kept`]): a
+//! The work goes to threads kept between calls ([`interruptible`]): a
 //! thread of its own per call cost about 90 µs (its creation, and its stack's
 //! pages faulted in and zeroed again, which glibc hands back at its exit),
 //! about 60 % of a 0.01 s run's time and 2 % of a 10 s run's (BENCHMARKS.md,
@@ -165,7 +165,7 @@ fn submit(job: Job) -> PyResult<()> {
     std::thread::Builder::new()
         .name("ftsc-run".into())
         .spawn(move || kept_thread(jobs, me))
-        .map_err(|e| FtscError::new_err(format!("cannot start a thread for the run: {e}")))?;
+        .map_err(|e| FtscError::new_err(format!("cannot start a thread for the work: {e}")))?;
     // the new thread holds its queue's receiving end until its first job
     send.send(job).map_err(|_| FtscError::new_err("internal error (please report): a new thread took no job"))
 }
@@ -174,7 +174,7 @@ fn submit(job: Job) -> PyResult<()> {
 /// module's docs say why), interruptible by Python signals: a thread of its
 /// own where none is idle, so no call waits for another.
 /// The work owns what it uses, since a kept thread outlives the call.
-pub(crate) fn interruptible_kept<T: Send + 'static>(
+pub(crate) fn interruptible<T: Send + 'static>(
     py: Python<'_>,
     work: impl FnOnce(&AtomicBool) -> T + Send + 'static,
 ) -> PyResult<T> {

@@ -65,7 +65,7 @@ pub(crate) fn parse(scenario_json: &str) -> PyResult<Scenario> {
 #[pyo3(signature = (scenario_json, record = true))]
 fn simulate<'py>(py: Python<'py>, scenario_json: &str, record: bool) -> PyResult<Bound<'py, PyDict>> {
     let sc = parse(scenario_json)?;
-    let run = interrupt::interruptible_kept(py, move |cancel| {
+    let run = interrupt::interruptible(py, move |cancel| {
         ftsc_core::simulate_opts(&sc, &ftsc_core::RunOptions { record, thin: 1, cancel: Some(cancel) })
     })?;
     match run {
@@ -162,7 +162,7 @@ fn monte_carlo_chunk<'py>(
     let s = sampler(scenario_json, vary_json)?;
     let traj = (trajectory_every > 0).then_some(TrajectorySpec { every: trajectory_every });
     let nv = s.len();
-    let outcomes = interrupt::interruptible_kept(py, move |cancel| {
+    let outcomes = interrupt::interruptible(py, move |cancel| {
         run_range_cancellable(&s, seed, start, stop, threads, traj, Some(cancel))
     })?
     .map_err(|e| to_py_err(py, e))?;
