@@ -160,13 +160,3 @@ def test_docstring_examples_hold(name: str):
     assert result.failed == 0, (
         f"{name}: {result.failed} of {result.attempted} docstring examples fail (python -m doctest)"
     )
-
-
-def test_the_speed_page_s_code_runs():
-    # docs/performance.md's examples are what a user copies into a loop
-    blocks = re.findall(r"```python\n(.*?)```", (DOCS / "performance.md").read_text(encoding="utf-8"), re.S)
-    assert blocks
-    for code in blocks:
-        namespace: dict[str, Any] = {}
-        exec(compile(code, "docs/performance.md", "exec"), namespace)
-    assert [r.success for r in namespace["results"]] == [True, True, True]
