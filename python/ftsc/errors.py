@@ -199,8 +199,10 @@ class DivergenceError(FtscError, RuntimeError):
     t : float
         Time of the first state out of range (s).
     state : ndarray or None
-        The plant state ``[P, η, Ṗ, η̇]`` there (for :class:`ftsc.Plant`: the last
-        state in range).
+        From :func:`ftsc.simulate`, the plant's 12 states there
+        (docs/semantics.md §21): ``[P, η, Ṗ, η̇]``, or ``[P, η, v, ω]`` with body
+        rates ``ω`` for the rigid body. From :class:`ftsc.Plant`, ``[P, η, Ṗ, η̇]``
+        of the last state in range.
     result : SimResult or None
         From :func:`ftsc.simulate`: everything recorded before, with
         ``success = False``.
