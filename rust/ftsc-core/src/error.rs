@@ -11,23 +11,48 @@ pub struct Divergence {
     /// Time (s) of the first state that is not finite or exceeds
     /// [`crate::simulation::closed_loop::DIVERGENCE_LIMIT`].
     pub t: f64,
-    /// That state: `P, η, Ṗ, η̇` (docs/semantics.md §3).
+    /// That state's 12 plant states (docs/semantics.md §15, §21): `P, η, Ṗ, η̇`
+    /// for the paper plant, `P, η, v, ω` with body rates `ω` for the rigid body.
     pub state: [f64; 12],
     /// Everything recorded before it.
     pub partial: Run,
 }
 
+/// Every error of the core. Display writes the message the Python front shows.
+///
+/// Non-exhaustive: variants may be added, so a `match` outside this crate needs a
+/// wildcard arm.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub enum Error {
     /// A scenario field has a value outside what is allowed.
-    Config { path: String, value: String, allowed: String },
+    Config {
+        /// The field (`simulation.dt`, `montecarlo.vary.plant.m`, …) or the
+        /// argument (`threads`, `runs`, `FTSC_SIMD`, …).
+        path: String,
+        /// The offending value as text ([`Error::config`] writes a long number in
+        /// exponent form).
+        value: String,
+        /// The rule it breaks.
+        allowed: String,
+    },
     /// The scenario text could not be read (unknown key, wrong type, bad syntax).
-    Parse { path: String, message: String },
-    /// The run produced a non-finite state.
+    Parse {
+        /// Where in the document, as a field path; empty or `.` for the whole
+        /// document.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// The run's state went non-finite or past the divergence limit
+    /// (docs/semantics.md §21); carries where, and the partial run.
     Diverged(Box<Divergence>),
     /// The caller asked the run to stop (Ctrl-C); it had reached `t` (s), NaN for
     /// a batch (its runs stop at their own times).
-    Cancelled { t: f64 },
+    Cancelled {
+        /// Time (s) the run had reached; NaN for a batch.
+        t: f64,
+    },
 }
 
 /// A number as Display writes it, or in exponent form where that is long (Display
@@ -42,6 +67,9 @@ pub(crate) fn short(x: f64) -> String {
 }
 
 impl Error {
+    /// An [`Error::Config`]. `value` is written with Display, except that a
+    /// number whose Display is longer than 24 characters (1e300 has 301 digits)
+    /// is written in exponent form.
     pub fn config(path: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
         let mut value = value.to_string();
         // a float's Display writes 1e300 in 301 digits; every integer ftsc reads
@@ -80,6 +108,7 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
+/// `Result` with the core's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
 #[cfg(test)]

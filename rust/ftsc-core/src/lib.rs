@@ -35,6 +35,8 @@
 //! key, reads TOML and its `[montecarlo]` table, and names the built-in scenario
 //! files).
 
+#![warn(missing_docs)]
+
 pub(crate) mod batch;
 pub(crate) mod control;
 pub mod error;

@@ -18,7 +18,7 @@ use crate::scenario::{
 use crate::simulation::block::BLOCK;
 use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
 use crate::simulation::metrics::{Metrics, CHANNELS, CONTROLS, SETTLING_BAND};
-use crate::simulation::run::{N_COLUMNS, SIGNALS};
+use crate::simulation::run::{Run, N_COLUMNS, SIGNALS};
 use crate::simulation::MAX_RECORD_BYTES;
 
 /// Metrics over the control channels; the others are over the tracking channels.
@@ -94,14 +94,7 @@ pub fn schema_json() -> String {
             json!({"name": s.name, "width": s.width(), "keys": keys, "symbols": symbols, "units": units})
         })
         .collect();
-    let columns: Vec<String> = SIGNALS
-        .iter()
-        .flat_map(|s| {
-            s.channels
-                .iter()
-                .map(move |c| if s.width() == 1 { s.name.to_string() } else { format!("{}.{}", s.name, c.0) })
-        })
-        .collect();
+    let columns: Vec<String> = Run::column_names().collect();
     debug_assert_eq!(columns.len(), N_COLUMNS);
     let metrics: Vec<Value> = Metrics::NAMES
         .iter()

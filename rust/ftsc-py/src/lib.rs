@@ -51,6 +51,9 @@ pub(crate) fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
                 Err(e) => e,
             }
         }
+        // `Error` is non-exhaustive: a variant this binding does not know yet is
+        // an `ftsc.errors.FtscError` (the base class) with its message
+        _ => interrupt::FtscError::new_err(message),
     }
 }
 

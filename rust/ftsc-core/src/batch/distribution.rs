@@ -13,20 +13,35 @@ use crate::numerics::{math, rng};
 #[serde(tag = "dist", rename_all = "lowercase", deny_unknown_fields)]
 pub enum Distribution {
     /// Uniform on `[low, high)`.
-    Uniform { low: f64, high: f64 },
+    Uniform {
+        /// Lower bound (finite, `< high`).
+        low: f64,
+        /// Upper bound (finite), excluded.
+        high: f64,
+    },
     /// Normal, optionally truncated to `[low, high]` (by rejection).
     Normal {
+        /// Mean (finite).
         mean: f64,
+        /// Standard deviation (finite, `> 0`).
         sd: f64,
+        /// Lower truncation bound, included; `None`: unbounded below.
         #[serde(default)]
         low: Option<f64>,
+        /// Upper truncation bound, included; `None`: unbounded above.
         #[serde(default)]
         high: Option<f64>,
     },
     /// Uniform on `nominal · [1 − fraction, 1 + fraction)`.
-    Relative { fraction: f64 },
+    Relative {
+        /// Half-width relative to the field's nominal value, `0 ≤ fraction < 1`.
+        fraction: f64,
+    },
     /// One of `values`, each equally likely.
-    Choice { values: Vec<f64> },
+    Choice {
+        /// The candidates (at least one, all finite).
+        values: Vec<f64>,
+    },
 }
 
 impl std::fmt::Display for Distribution {

@@ -20,6 +20,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Status {
+    /// The run finished and its step resolves every fast mode of its scenario.
     Ok = 0,
     /// The sampled scenario is not valid (e.g. a gain drawn out of range).
     Invalid = 1,
@@ -33,13 +34,21 @@ pub enum Status {
 }
 
 impl Status {
+    /// The name of each status, indexed by its `u8` value (the Python front's
+    /// status strings).
     pub const NAMES: [&'static str; 5] = ["ok", "invalid", "diverged", "failed", "unsound"];
 }
 
+/// What a batch keeps of one run.
 #[derive(Clone, Debug)]
 pub struct RunOutcome {
+    /// The sampled values, one per variation ([`Sampler::values`]; all NaN when
+    /// the draw itself failed).
     pub values: Vec<f64>,
+    /// How the run ended.
     pub status: Status,
+    /// Why, for a status other than [`Status::Ok`]: the error's (or the panic's)
+    /// text, or the step warning of an [`Status::Unsound`] run; empty for `Ok`.
     pub message: String,
     /// All NaN unless the run succeeded.
     pub metrics: Metrics,
@@ -51,6 +60,7 @@ pub struct RunOutcome {
 /// others are never stored).
 #[derive(Clone, Copy, Debug)]
 pub struct TrajectorySpec {
+    /// Thinning of the recorded rows (>= 1; [`crate::RunOptions::thin`]).
     pub every: u64,
 }
 

@@ -15,7 +15,10 @@ use crate::scenario::{PlantSpec, Scenario};
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Variation {
+    /// Dotted path of a numeric scenario field; list items by index. A `[plant]`
+    /// override absent from the base is allowed (its nominal is `[vehicle]`'s).
     pub path: String,
+    /// How the field is drawn.
     pub dist: Distribution,
 }
 
@@ -61,6 +64,8 @@ fn lookup_mut<'a>(v: &'a mut Value, path: &[String]) -> Option<&'a mut Value> {
 }
 
 impl Sampler {
+    /// Checks the base scenario, every distribution and that every path names a
+    /// numeric field of the base (or an absent plant override).
     pub fn new(base: &Scenario, vary: Vec<Variation>) -> Result<Self> {
         base.validate()?;
         let value = serde_json::to_value(base).expect("a scenario always serialises");
@@ -95,10 +100,12 @@ impl Sampler {
         Ok(Self { base: value, vary: prepared })
     }
 
+    /// Number of variations (the length of each run's values).
     pub fn len(&self) -> usize {
         self.vary.len()
     }
 
+    /// No variation: every run is the base scenario (with its own seed).
     pub fn is_empty(&self) -> bool {
         self.vary.is_empty()
     }

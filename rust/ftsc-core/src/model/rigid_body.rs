@@ -42,7 +42,7 @@
 //! `I = diag(Ix, Iy, Iz)` of Table 1):
 //!
 //! ```text
-//! I ω̇ = τ − ω × (I ω) − τ_gyro + I d[3..6]
+//! I ω̇ = τ − ω × (I ω) − τ_gyro + J_r Ω̇_r e3 + I d[3..6]
 //! ```
 //!
 //! The disturbance's angular channels `d[3..6]` enter as *body* angular
@@ -58,13 +58,17 @@
 //! −z) and `s2 = s4 = +1`. The rotors' angular momentum relative to the body is
 //! then `h_r = J_r Σ s_i ω_i e3 = −J_r Ω_r e3` with `Ω_r = ω1 − ω2 + ω3 − ω4`
 //! ([`PlantInput::rotor_speed_sum`]). The total angular momentum `I ω + h_r`
-//! obeys, in the rotating body frame, `d/dt (I ω + h_r) + ω × (I ω + h_r) = τ`;
-//! with `ḣ_r` (the rotor accelerations' reaction) already in `τz` through (6),
+//! obeys, in the rotating body frame, `d/dt (I ω + h_r) + ω × (I ω + h_r) = τ`,
+//! so with `ḣ_r = −J_r Ω̇_r e3`
 //!
 //! ```text
 //! τ_gyro = ω × h_r = −J_r Ω_r (ω × e3) = J_r Ω_r [−q, p, 0]
-//! I ω̇ = τ − ω × (I ω) + J_r Ω_r [q, −p, 0]
+//! I ω̇ = τ − ω × (I ω) + J_r Ω_r [q, −p, 0] + J_r Ω̇_r e3
 //! ```
+//!
+//! The last term, the yaw reaction of the rotors' acceleration, is there when
+//! the rotors lag (`Ω̇_r` from their lag, docs/semantics.md §16–17); rotors that
+//! follow their commands at once have no finite `Ω̇_r`, and it is left out.
 //!
 //! This is the gyroscopic term `−J_r (ω × e3) Ω` of S. Bouabdallah, *Design and
 //! control of quadrotors with application to autonomous flying*, EPFL thesis 3727,

@@ -10,6 +10,7 @@
 
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
+/// `N` lanes of `f64`, one per simulation (see the module documentation).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(transparent)]
 pub struct F<const N: usize>(pub [f64; N]);
@@ -19,16 +20,19 @@ pub struct F<const N: usize>(pub [f64; N]);
 pub struct M<const N: usize>(pub [bool; N]);
 
 impl<const N: usize> F<N> {
+    /// `x` on every lane.
     #[inline(always)]
     pub fn splat(x: f64) -> Self {
         F([x; N])
     }
 
+    /// Lane `k` is `f(k)`.
     #[inline(always)]
     pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
         F(std::array::from_fn(f))
     }
 
+    /// `f` on each lane.
     #[inline(always)]
     pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
         let mut out = self.0;
@@ -38,6 +42,7 @@ impl<const N: usize> F<N> {
         F(out)
     }
 
+    /// `f(self, o)` lane by lane.
     #[inline(always)]
     pub fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
         let mut out = self.0;
@@ -47,16 +52,19 @@ impl<const N: usize> F<N> {
         F(out)
     }
 
+    /// `f64::abs` per lane.
     #[inline(always)]
     pub fn abs(self) -> Self {
         self.map(f64::abs)
     }
 
+    /// `f64::sqrt` per lane (correctly rounded, NaN below 0).
     #[inline(always)]
     pub fn sqrt(self) -> Self {
         self.map(f64::sqrt)
     }
 
+    /// `f64::max` per lane (a NaN operand yields the other).
     #[inline(always)]
     pub fn max(self, o: Self) -> Self {
         self.zip(o, f64::max)
@@ -80,6 +88,7 @@ impl<const N: usize> F<N> {
         F(out)
     }
 
+    /// The condition `f(self, o)` lane by lane.
     #[inline(always)]
     pub fn cmp(self, o: Self, f: impl Fn(f64, f64) -> bool) -> M<N> {
         let mut out = [false; N];
@@ -89,6 +98,7 @@ impl<const N: usize> F<N> {
         M(out)
     }
 
+    /// Lanes equal to 0 (`-0.0` included, NaN not).
     #[inline(always)]
     pub fn eq_zero(self) -> M<N> {
         self.cmp(F::splat(0.0), |a, b| a == b)
@@ -108,6 +118,7 @@ impl<const N: usize> M<N> {
         F(out)
     }
 
+    /// Whether some lane is true.
     #[inline(always)]
     pub fn any(self) -> bool {
         self.0.iter().any(|&b| b)
@@ -188,6 +199,7 @@ pub fn flat<const N: usize, const C: usize>(x: &[F<N>; C]) -> &[f64] {
     unsafe { std::slice::from_raw_parts(x.as_ptr().cast::<f64>(), C * N) }
 }
 
+/// [`flat`], mutable.
 #[inline(always)]
 pub fn flat_mut<const N: usize, const C: usize>(x: &mut [F<N>; C]) -> &mut [f64] {
     // SAFETY: as in `flat`

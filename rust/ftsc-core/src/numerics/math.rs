@@ -32,11 +32,13 @@ pub fn fma(a: f64, b: f64, c: f64) -> f64 {
     a.mul_add(b, c)
 }
 
+/// `sin x` (`libm`).
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
     libm::sincos(x).0
 }
 
+/// `cos x` (`libm`).
 #[inline(always)]
 pub fn cos(x: f64) -> f64 {
     libm::sincos(x).1
@@ -48,11 +50,13 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
 
+/// `asin x` (`libm`).
 #[inline(always)]
 pub fn asin(x: f64) -> f64 {
     libm::asin(x)
 }
 
+/// `atan2(y, x)` (`libm`): the angle of `(x, y)` in `[−π, π]`.
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
     libm::atan2(y, x)
@@ -175,6 +179,7 @@ pub fn expm1(x: f64) -> f64 {
     libm::expm1(x)
 }
 
+/// `√x`, IEEE-754 correctly rounded (hardware).
 #[inline(always)]
 pub fn sqrt(x: f64) -> f64 {
     x.sqrt()
@@ -379,6 +384,7 @@ pub fn sin_f<const N: usize>(x: F<N>) -> F<N> {
     sin_cos_f(x).0
 }
 
+/// [`asin`] per lane, bit-identical to it on each lane.
 #[inline(always)]
 pub fn asin_f<const N: usize>(x: F<N>) -> F<N> {
     if N == 1 {
@@ -387,6 +393,7 @@ pub fn asin_f<const N: usize>(x: F<N>) -> F<N> {
     F(math_lanes::asin_lanes(&x.0))
 }
 
+/// [`atan2`] per lane, bit-identical to it on each lane.
 #[inline(always)]
 pub fn atan2_f<const N: usize>(y: F<N>, x: F<N>) -> F<N> {
     if N == 1 {

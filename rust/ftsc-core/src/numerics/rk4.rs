@@ -8,6 +8,7 @@ use crate::numerics::lanes::{flat, flat_mut, F};
 /// A right-hand side `ẋ = f(t, x)`. (A trait rather than a closure, so that the
 /// closed loop's stage inlines into code compiled for wider vector units.)
 pub trait System<T, const M: usize> {
+    /// `ẋ` at time `t` (s) and state `x`.
     fn rhs(&self, t: f64, x: &[T; M]) -> [T; M];
 }
 

@@ -62,6 +62,7 @@ pub fn normal(seed: u64, run: u64, stream: u64, k: u64) -> f64 {
 pub struct Stream(u64);
 
 impl Stream {
+    /// The stream of key `(seed, run, stream)`.
     #[inline]
     pub fn new(seed: u64, run: u64, stream: u64) -> Self {
         let mut z = mix(seed.wrapping_add(GOLDEN));
@@ -69,6 +70,7 @@ impl Stream {
         Stream(mix(z ^ stream.wrapping_mul(0xd1b5_4a32_d192_ed03).wrapping_add(0x8cb9_2ba7_2f3d_8dd7)))
     }
 
+    /// The 64 bits of counter `k`: [`bits`]`(seed, run, stream, k)`.
     #[inline(always)]
     pub fn bits(&self, k: u64) -> u64 {
         mix(self.0 ^ k.wrapping_mul(0xaef1_7502_108e_f2d9).wrapping_add(GOLDEN))

@@ -59,6 +59,7 @@ impl Scenario {
         Some(sc)
     }
 
+    /// The paper's four runs (docs/semantics.md §10), names for [`Scenario::paper`].
     pub const PAPER_NAMES: [&'static str; 4] = ["case1", "case1-tsmc", "case2", "case2-do"];
     /// The paper's runs and the PID baseline of Case I.
     pub const BUILTIN_NAMES: [&'static str; 5] = ["case1", "case1-tsmc", "case1-pid", "case2", "case2-do"];

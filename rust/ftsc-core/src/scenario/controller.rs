@@ -11,17 +11,27 @@ use crate::scenario::checks::{finite, positive};
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FtscGains {
+    /// `α` of the manifold (21), the linear error term (`> 0`).
     pub alpha: f64,
+    /// `β` of (21), weight of `sig(e, γ)` (`> 0`).
     pub beta: f64,
+    /// `γ` of (21), exponent of the error, `0 < γ < 1`.
     pub gamma: f64,
+    /// `p` of (25): the reaching exponent is `r/p`. An odd integer `> r`, held as
+    /// `f64`.
     pub p: f64,
+    /// `r` of (25): an odd integer, `0 < r < p`.
     pub r: f64,
+    /// `τ` of (25), the scale of `s` in `sig(s/τ, r/p)` (`> 0`).
     pub tau: f64,
+    /// `k_n` of (25), the linear reaching gain on `s` (`> 0`).
     pub kn: f64,
 }
 
 impl FtscGains {
+    /// The paper's position-group gains (docs/semantics.md §5).
     pub const PAPER_POSITION: Self = Self { alpha: 1.5, beta: 0.1, gamma: 0.8, p: 7.0, r: 5.0, tau: 0.2, kn: 1.0 };
+    /// The paper's attitude-group gains (docs/semantics.md §5).
     pub const PAPER_ATTITUDE: Self = Self { alpha: 2.0, beta: 0.1, gamma: 0.8, p: 7.0, r: 5.0, tau: 0.5, kn: 1.0 };
 }
 
@@ -29,16 +39,25 @@ impl FtscGains {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TsmcGains {
+    /// `α` of the surface `s = ė + α e + β sig(e, q/p)` (`> 0`).
     pub alpha: f64,
+    /// `β` of the surface (`> 0`).
     pub beta: f64,
+    /// The terminal exponent `q/p`, `0 < q/p < 1`.
     pub q_over_p: f64,
+    /// `k1`, the linear reaching gain on `s` (`> 0`).
     pub k1: f64,
+    /// `k2`, the switching gain on `sign(s)` (`> 0`).
     pub k2: f64,
+    /// Floor `e_min` on `|e|` in the slope `|e|^(q/p − 1)`, keeping it finite at
+    /// `e = 0` (`> 0`, channel units).
     pub e_min: f64,
 }
 
 impl TsmcGains {
+    /// Position-group defaults (docs/semantics.md §11; the paper gives none).
     pub const DEFAULT_POSITION: Self = Self { alpha: 1.5, beta: 0.1, q_over_p: 0.8, k1: 1.0, k2: 0.5, e_min: 1e-6 };
+    /// Attitude-group defaults (docs/semantics.md §11).
     pub const DEFAULT_ATTITUDE: Self = Self { alpha: 2.0, beta: 0.1, q_over_p: 0.8, k1: 1.0, k2: 2.0, e_min: 1e-6 };
 }
 
@@ -50,8 +69,11 @@ impl TsmcGains {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PidGains {
+    /// Proportional gain on `e` (`> 0`).
     pub kp: f64,
+    /// Integral gain on `∫e` (`≥ 0`; default 0, no integral action).
     pub ki: f64,
+    /// Derivative gain on `ė` (`> 0`).
     pub kd: f64,
 }
 
@@ -68,7 +90,9 @@ impl PidGains {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct FilterSpec {
+    /// Natural frequency `ω_c` (rad/s, `> 0`; default 50).
     pub omega: f64,
+    /// Damping ratio `ζ_c` (`> 0`; default 1, critical).
     pub zeta: f64,
 }
 
@@ -93,33 +117,47 @@ impl FilterSpec {
     }
 }
 
+/// `[controller]`: the control law (`kind`), its gains per channel group and the
+/// attitude command filter every kind has. An omitted key takes its default.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(tag = "kind", deny_unknown_fields)]
 pub enum ControllerSpec {
+    /// `kind = "ftsc"`: the paper's finite-time synergetic controller (§5).
     #[serde(rename = "ftsc")]
     Ftsc {
+        /// Gains of channels x, y, z (default: the paper's).
         #[serde(default = "ftsc_position")]
         position: FtscGains,
+        /// Gains of channels φ, θ, ψ (default: the paper's).
         #[serde(default = "ftsc_attitude")]
         attitude: FtscGains,
+        /// Attitude command filter (§7).
         #[serde(default)]
         filter: FilterSpec,
     },
+    /// `kind = "tsmc"`: the terminal sliding-mode baseline (§11).
     #[serde(rename = "tsmc")]
     Tsmc {
+        /// Gains of channels x, y, z.
         #[serde(default = "tsmc_position")]
         position: TsmcGains,
+        /// Gains of channels φ, θ, ψ.
         #[serde(default = "tsmc_attitude")]
         attitude: TsmcGains,
+        /// Attitude command filter (§7).
         #[serde(default)]
         filter: FilterSpec,
     },
+    /// `kind = "pid"`: the cascaded PID baseline (§14).
     #[serde(rename = "pid")]
     Pid {
+        /// Gains of channels x, y, z (the outer loop).
         #[serde(default = "pid_position")]
         position: PidGains,
+        /// Gains of channels φ, θ, ψ (the inner loop).
         #[serde(default = "pid_attitude")]
         attitude: PidGains,
+        /// Attitude command filter (§7).
         #[serde(default)]
         filter: FilterSpec,
     },
@@ -164,6 +202,7 @@ impl ControllerSpec {
         }
     }
 
+    /// The attitude command filter, whatever the kind.
     pub fn filter(&self) -> &FilterSpec {
         match self {
             ControllerSpec::Ftsc { filter, .. }
@@ -177,7 +216,10 @@ impl ControllerSpec {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct ObserverSpec {
+    /// Whether the observer runs; off, `D̂ = 0` and its states stay frozen.
     pub enabled: bool,
+    /// Observer gain `k_d` (1/s; default 50, `> 0` when enabled): the estimate
+    /// follows a constant disturbance at this rate.
     pub kd: f64,
 }
 
@@ -187,10 +229,13 @@ impl Default for ObserverSpec {
     }
 }
 
+/// `[observer]`: one disturbance observer per channel group (docs/semantics.md §8).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct Observers {
+    /// Observer of x, y, z (estimates `dx, dy, dz`, m/s²).
     pub position: ObserverSpec,
+    /// Observer of φ, θ, ψ (estimates `dφ, dθ, dψ`, rad/s²).
     pub attitude: ObserverSpec,
 }
 

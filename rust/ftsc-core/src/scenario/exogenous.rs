@@ -14,11 +14,14 @@ use crate::scenario::vehicle::{PlantModel, PlantSpec};
 pub struct WindSpec {
     /// Constant wind velocity (m/s, world frame).
     pub mean: [f64; 3],
+    /// Sinusoid gusts, added to the mean.
     pub gusts: Vec<GustSpec>,
+    /// Dryden turbulence, added to the mean and the gusts.
     pub turbulence: TurbulenceSpec,
 }
 
 impl WindSpec {
+    /// No wind at all: zero mean, no gust, no turbulence.
     pub fn is_calm(&self) -> bool {
         self.mean == [0.0; 3] && self.gusts.is_empty() && self.turbulence.intensity == Intensity::None
     }
@@ -43,10 +46,14 @@ pub struct GustSpec {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Intensity {
+    /// No turbulence (the default).
     #[default]
     None,
+    /// Light: 15 knots at 20 ft.
     Light,
+    /// Moderate: 30 knots at 20 ft.
     Moderate,
+    /// Severe: 45 knots at 20 ft.
     Severe,
 }
 
@@ -54,6 +61,7 @@ pub enum Intensity {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct TurbulenceSpec {
+    /// Intensity; [`Intensity::None`] switches the turbulence off.
     pub intensity: Intensity,
     /// Altitude above ground (m) for the scale lengths and intensities.
     pub altitude: f64,
@@ -100,6 +108,7 @@ impl Default for RandomDisturbanceSpec {
 }
 
 impl RandomDisturbanceSpec {
+    /// Every `sigma` is 0: no random disturbance.
     pub fn is_off(&self) -> bool {
         self.sigma == [0.0; 6]
     }
@@ -109,13 +118,18 @@ impl RandomDisturbanceSpec {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorChannels {
+    /// x, y, z (m).
     pub position: [f64; 3],
+    /// φ, θ, ψ (rad).
     pub attitude: [f64; 3],
+    /// ẋ, ẏ, ż (m/s).
     pub velocity: [f64; 3],
+    /// φ̇, θ̇, ψ̇ (rad/s; Euler-angle rates, not body rates).
     pub attitude_rate: [f64; 3],
 }
 
 impl SensorChannels {
+    /// The 12 values in output order `P, η, Ṗ, η̇`.
     pub fn flat(&self) -> [f64; 12] {
         let mut out = [0.0; 12];
         out[0..3].copy_from_slice(&self.position);
@@ -131,11 +145,14 @@ impl SensorChannels {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorSpec {
+    /// Standard deviation of the noise per component (`≥ 0`).
     pub noise: SensorChannels,
+    /// Constant offset per component.
     pub bias: SensorChannels,
 }
 
 impl SensorSpec {
+    /// No noise and no bias: the controller sees the true output.
     pub fn is_ideal(&self) -> bool {
         self.noise.flat() == [0.0; 12] && self.bias.flat() == [0.0; 12]
     }
@@ -145,24 +162,34 @@ impl SensorSpec {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum Channel {
+    /// x (m/s²).
     X,
+    /// y (m/s²).
     Y,
+    /// z (m/s², world z up).
     Z,
+    /// Roll φ (rad/s²).
     Phi,
+    /// Pitch θ (rad/s²).
     Theta,
+    /// Yaw ψ (rad/s²).
     Psi,
 }
 
 impl Channel {
+    /// Index in `d` and every per-channel array (x = 0 … ψ = 5).
     pub fn index(self) -> usize {
         self as usize
     }
 }
 
+/// Time shape of a disturbance term (docs/semantics.md §19).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum DisturbanceKind {
+    /// `amplitude`.
     Constant,
+    /// `amplitude · sin(frequency · t + phase)`, absolute time `t`.
     Sine,
 }
 
@@ -170,8 +197,11 @@ pub enum DisturbanceKind {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct DisturbanceTerm {
+    /// The channel of `d` it adds to (terms on one channel add up).
     pub channel: Channel,
+    /// Its time shape.
     pub kind: DisturbanceKind,
+    /// m/s² on x, y, z; rad/s² on φ, θ, ψ.
     pub amplitude: f64,
     /// rad/s (sine only)
     pub frequency: f64,

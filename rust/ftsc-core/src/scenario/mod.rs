@@ -29,19 +29,32 @@ pub use reference::{Bounded, ReferenceSpec, WaypointOrder, YawMode, MAX_WAYPOINT
 pub use simulation::Simulation;
 pub use vehicle::{ActuatorSpec, Initial, PlantModel, PlantSpec, Vehicle};
 
+/// Every input of one closed-loop run, one field per table of the format; an
+/// omitted table takes its defaults ([`Scenario::default`] is the paper's Case I).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct Scenario {
+    /// Free text, for labels and file names (default `"scenario"`).
     pub name: String,
+    /// Free text (default empty).
     pub description: String,
+    /// `[simulation]`: grid, recording, seed, control rate.
     pub simulation: Simulation,
+    /// `[vehicle]`: the controller's model (Table 1).
     pub vehicle: Vehicle,
+    /// `[plant]`: the simulated plant's model and its parameter overrides.
     pub plant: PlantSpec,
+    /// `[initial]`: the initial plant output.
     pub initial: Initial,
+    /// `[reference]`: `P_d(t)` and `ψ_d(t)`.
     pub reference: ReferenceSpec,
+    /// `[controller]`: law, gains and attitude command filter.
     pub controller: ControllerSpec,
+    /// `[observer]`: the disturbance observers.
     pub observer: Observers,
+    /// `[actuators]`: rotor saturation and motor lag.
     pub actuators: ActuatorSpec,
+    /// `[[disturbance]]`: deterministic terms of `d(t)`, summed per channel.
     pub disturbance: Vec<DisturbanceTerm>,
     /// Wind (rigid-body plant only: it acts through drag).
     pub wind: WindSpec,
@@ -84,6 +97,8 @@ impl Scenario {
         Ok(sc)
     }
 
+    /// The scenario as JSON, every table written out (absent `[plant]` overrides
+    /// omitted); [`Scenario::from_json`] reads it back equal.
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("a scenario always serialises")
     }

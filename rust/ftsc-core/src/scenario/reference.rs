@@ -79,6 +79,7 @@ pub enum ReferenceSpec {
         /// rad/s, added to `ψ̇_d` in both modes
         #[serde(default)]
         yaw_rate: f64,
+        /// Constant or tangent yaw (default constant).
         #[serde(default)]
         yaw_mode: YawMode,
     },
@@ -132,10 +133,13 @@ pub enum ReferenceSpec {
     /// the first point is held before `times[0]`, the last after the last time.
     #[serde(rename = "waypoints")]
     Waypoints {
+        /// `[x, y, z, ψ]` per waypoint (m, rad): 2 to [`MAX_WAYPOINTS`].
         #[serde(default = "default_waypoint_points")]
         points: Bounded<[f64; 4], MAX_WAYPOINTS>,
+        /// s, one per point, strictly increasing, within ±[`MAX_WAYPOINT_TIME`].
         #[serde(default = "default_waypoint_times")]
         times: Bounded<f64, MAX_WAYPOINTS>,
+        /// The cost minimised (default min-snap).
         #[serde(default)]
         order: WaypointOrder,
     },

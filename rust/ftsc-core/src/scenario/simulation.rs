@@ -6,6 +6,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::scenario::checks::{finite, positive};
 
+/// `[simulation]`: the integration grid, recording, seed and control rate
+/// (docs/semantics.md §23).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct Simulation {

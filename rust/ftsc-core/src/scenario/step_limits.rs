@@ -4,7 +4,7 @@
 //! scenario fixes. RK4 on a decaying mode of rate λ is unstable once `λ dt`
 //! exceeds about 2.785 (the real-axis edge of its stability region): such a step
 //! is rejected. Long before that the mode is integrated badly and the coupled
-//! loop may go unstable (Case I diverges at `ω dt = 2.5`), so past
+//! loop may go wrong (Case I at `ω dt = 2.5` swings out to 60 m), so past
 //! `λ dt = 1` — or, in sampled control, past `λ T = 1` for the filter and the
 //! observers held over the control period `T` — a run is flagged.
 
@@ -20,9 +20,14 @@ pub const SOUND_LIMIT: f64 = 1.0;
 /// whether RK4 integrates it (else it is held over the control period).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FastMode {
+    /// The scenario field that sets the rate (`"controller.filter.omega"`, …).
     pub path: &'static str,
+    /// What the mode is, as the error and warning messages name it.
     pub what: &'static str,
+    /// Its decay rate `λ` (1/s).
     pub rate: f64,
+    /// RK4 integrates it (judged by `λ dt`); else it is advanced only at the
+    /// controller updates (sampled control, judged by `λ T`).
     pub integrated: bool,
 }
 

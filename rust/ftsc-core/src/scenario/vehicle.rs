@@ -11,22 +11,31 @@ use crate::scenario::checks::{finite, finite3, nonnegative, positive};
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct Vehicle {
+    /// Mass `m` (kg).
     pub m: f64,
+    /// Arm length `L` (m), rotor axis to centre.
     #[serde(rename = "L")]
     pub l: f64,
+    /// Thrust coefficient `kF` (N/(rad/s)²).
     #[serde(rename = "kF")]
     pub kf: f64,
+    /// Drag-torque coefficient `kM` (N·m/(rad/s)²).
     #[serde(rename = "kM")]
     pub km: f64,
+    /// Moment of inertia `Ix` (kg·m²).
     #[serde(rename = "Ix")]
     pub ix: f64,
+    /// Moment of inertia `Iy` (kg·m²).
     #[serde(rename = "Iy")]
     pub iy: f64,
+    /// Moment of inertia `Iz` (kg·m²).
     #[serde(rename = "Iz")]
     pub iz: f64,
+    /// Gravity `g` (m/s²); the plant always uses this one too.
     pub g: f64,
 }
 
+/// `plant.model`: which equations the simulated vehicle follows.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum PlantModel {
     /// Model (4) of the paper (docs/semantics.md §3).
@@ -44,19 +53,27 @@ pub enum PlantModel {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlantSpec {
+    /// The plant's equations (default: model (4)).
     pub model: PlantModel,
+    /// Plant mass (kg); `None`: [`Vehicle::m`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub m: Option<f64>,
+    /// Plant arm length (m); `None`: [`Vehicle::l`].
     #[serde(rename = "L", skip_serializing_if = "Option::is_none")]
     pub l: Option<f64>,
+    /// Plant thrust coefficient (N/(rad/s)²); `None`: [`Vehicle::kf`].
     #[serde(rename = "kF", skip_serializing_if = "Option::is_none")]
     pub kf: Option<f64>,
+    /// Plant drag-torque coefficient (N·m/(rad/s)²); `None`: [`Vehicle::km`].
     #[serde(rename = "kM", skip_serializing_if = "Option::is_none")]
     pub km: Option<f64>,
+    /// Plant `Ix` (kg·m²); `None`: [`Vehicle::ix`].
     #[serde(rename = "Ix", skip_serializing_if = "Option::is_none")]
     pub ix: Option<f64>,
+    /// Plant `Iy` (kg·m²); `None`: [`Vehicle::iy`].
     #[serde(rename = "Iy", skip_serializing_if = "Option::is_none")]
     pub iy: Option<f64>,
+    /// Plant `Iz` (kg·m²); `None`: [`Vehicle::iz`].
     #[serde(rename = "Iz", skip_serializing_if = "Option::is_none")]
     pub iz: Option<f64>,
     /// Rotor (and motor) inertia about its axis, kg m² (rigid-body plant).
@@ -91,12 +108,19 @@ impl PlantSpec {
     }
 }
 
+/// `[initial]`: the true plant output at t = 0 (docs/semantics.md §15; default
+/// zero).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct Initial {
+    /// `P(0)` (m, world frame).
     pub position: [f64; 3],
+    /// `Ṗ(0)` (m/s, world frame).
     pub velocity: [f64; 3],
+    /// `η(0) = [φ, θ, ψ]` (rad).
     pub attitude: [f64; 3],
+    /// `η̇(0)` (rad/s, Euler-angle rates; the rigid body converts them to body
+    /// rates).
     pub attitude_rate: [f64; 3],
 }
 
@@ -116,10 +140,12 @@ impl Vehicle {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct ActuatorSpec {
+    /// Clamp each commanded `ωi²` of (7) to `[omega_min², omega_max²]`; off, they
+    /// go unclamped, a negative one included (docs/semantics.md §4).
     pub saturation: bool,
-    /// rad/s
+    /// Lowest rotor speed (rad/s, `≥ 0`), with `saturation`.
     pub omega_min: f64,
-    /// rad/s
+    /// Highest rotor speed (rad/s, `> omega_min`), with `saturation`.
     pub omega_max: f64,
     /// First-order motor lag `T_m` (s): `ω̇_i = (ω_cmd,i − ω_i) / T_m`; 0 means the
     /// rotors follow their commands instantly (docs/semantics.md §4).

@@ -91,7 +91,9 @@ fn intel_model() -> Option<(u32, u32)> {
 /// The copies run by single runs and by blocks, with the reason.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SimdPaths {
+    /// The copy single runs use ([`crate::simulate`]).
     pub single: Simd,
+    /// The copy blocks of [`crate::BLOCK`] lanes use.
     pub block: Simd,
     /// Why these: "auto", "cpu model" or "FTSC_SIMD".
     pub reason: &'static str,

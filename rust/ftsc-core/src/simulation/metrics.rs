@@ -16,6 +16,9 @@ pub const CONTROLS: [&str; 6] = ["Ux", "Uy", "Uz", "tau_x", "tau_y", "tau_z"];
 /// Width of the settling band, as a fraction of the step.
 pub const SETTLING_BAND: f64 = 0.02;
 
+/// The metrics of one run (docs/semantics.md §12): one value per tracking
+/// channel of [`CHANNELS`], or for `effort` and `chattering` per control channel
+/// of [`CONTROLS`]. Errors are of the true output, never the measured one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Metrics {
     /// ∫|e| dt
@@ -39,9 +42,12 @@ pub struct Metrics {
 }
 
 impl Metrics {
+    /// The metrics' names, in field order (as the Python front and the schema
+    /// spell them).
     pub const NAMES: [&'static str; 8] =
         ["IAE", "ISE", "ITAE", "final_error", "overshoot", "settling_time", "effort", "chattering"];
 
+    /// `(name, values)` of every metric, in [`Metrics::NAMES`] order.
     pub fn arrays(&self) -> [(&'static str, [f64; 6]); 8] {
         [
             ("IAE", self.iae),

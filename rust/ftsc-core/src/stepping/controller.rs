@@ -38,13 +38,15 @@ const PERIOD_TOLERANCE: f64 = 1e-9;
 /// What the controller commands, per vehicle, as flat row-major arrays.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Commands {
+    /// Number of vehicles.
     pub n: usize,
     /// Rotor speeds `ω_i = sqrt(max(ω_i², 0))` (n × 4, rad/s).
     pub rotor_speed: Vec<f64>,
     /// The clamped `ω_i²` of (7) (n × 4): what the rotors are asked for, exactly.
     pub rotor_speed_squared: Vec<f64>,
-    /// Commanded thrust `U_F` (n, N) and torques `τ` (n × 3, N·m).
+    /// Commanded thrust `U_F` of (5) (n, N).
     pub thrust: Vec<f64>,
+    /// Commanded torques `τ` (n × 3, N·m).
     pub torque: Vec<f64>,
     /// `U_p = [Ux, Uy, Uz]` (n × 3, m/s²).
     pub virtual_control: Vec<f64>,
@@ -54,10 +56,13 @@ pub struct Commands {
     pub attitude_command: Vec<f64>,
     /// The filtered attitude reference `[φ_d, θ_d, ψ_d]` (n × 3, rad).
     pub attitude_ref: Vec<f64>,
-    /// `D̂` of both observers (n × 6).
+    /// `D̂ = [D̂_p, D̂_a]` of both observers (n × 6, m/s² and rad/s²; 0 where an
+    /// observer is off).
     pub disturbance_estimate: Vec<f64>,
-    /// The manifold `s` (n × 6) and the error `e = X − X_d` (n × 6).
+    /// The manifold `s`, channels x, y, z, φ, θ, ψ (n × 6).
     pub sliding: Vec<f64>,
+    /// The error `e = X − X_d` of the measured state, channels x, y, z, φ, θ, ψ
+    /// (n × 6, m and rad).
     pub error: Vec<f64>,
 }
 

@@ -34,13 +34,25 @@ const NS: usize = NQ + 4;
 pub enum PlantCommand<'a> {
     /// A controller's command exactly: `thrust` (n), `torque` (n × 3) and the
     /// clamped `ω_i²` of (7) (n × 4), as [`crate::stepping::Commands`] holds them.
-    Exact { thrust: &'a [f64], torque: &'a [f64], rotor_speed_squared: &'a [f64] },
+    Exact {
+        /// `U_F` (n, N).
+        thrust: &'a [f64],
+        /// `τ` (n × 3, N·m).
+        torque: &'a [f64],
+        /// The clamped `ω_i²` (n × 4, (rad/s)²).
+        rotor_speed_squared: &'a [f64],
+    },
     /// Rotor speeds (n × 4, rad/s), clamped to the rotors' limits when saturation
     /// is on.
     RotorSpeeds(&'a [f64]),
     /// Thrust (n) and torques (n × 3), turned into rotor speeds by (7) with the
     /// scenario's model and its limits, as the controller's inverter does.
-    Wrench { thrust: &'a [f64], torque: &'a [f64] },
+    Wrench {
+        /// `U_F` (n, N).
+        thrust: &'a [f64],
+        /// `τ` (n × 3, N·m).
+        torque: &'a [f64],
+    },
 }
 
 /// One block of lanes.
@@ -595,6 +607,7 @@ impl PlantStepper {
         Ok(out)
     }
 
+    /// Number of vehicles.
     pub fn n(&self) -> usize {
         self.n
     }
@@ -873,11 +886,14 @@ fn hover_speeds(scs: &[Scenario]) -> Vec<f64> {
 pub struct Inputs {
     /// Rotor speeds (n × 4, rad/s).
     pub rotor_speed: Vec<f64>,
-    /// The applied thrust (n, N) and torques (n × 3, N·m).
+    /// The applied thrust (n, N; docs/semantics.md §4, §16).
     pub thrust: Vec<f64>,
+    /// The applied torques (n × 3, N·m).
     pub torque: Vec<f64>,
-    /// The disturbance accelerations `d` (n × 6) and the wind (n × 3, m/s, world frame).
+    /// The disturbance accelerations `d`, channels x, y, z, φ, θ, ψ (n × 6, m/s²
+    /// and rad/s²).
     pub disturbance: Vec<f64>,
+    /// The wind velocity (n × 3, m/s, world frame).
     pub wind: Vec<f64>,
 }
 
