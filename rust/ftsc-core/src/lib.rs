@@ -37,6 +37,11 @@
 
 #![warn(missing_docs)]
 
+// README.md's Rust example runs as a doc test, so it stays true
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeExample;
+
 pub(crate) mod batch;
 pub(crate) mod control;
 pub mod error;
