@@ -122,6 +122,16 @@ def test_an_invalid_set_is_marked_and_the_others_run():
         r.scenario_of(1, 0)
 
 
+def test_a_set_cannot_set_the_runs_seed():
+    # the batch seeds sample j of every set alike, so a set's own seed would be
+    # overwritten: both sets would run the same draws (docs/semantics.md §22)
+    with pytest.raises(ftsc.ConfigError, match=r"^params\.simulation\.seed: a parameter set cannot set the runs' seed"):
+        evaluate(BASE, {"simulation.seed": [1, 2]}, n=2, progress=False)
+    # varying it over the samples is the way to get other draws
+    r = evaluate(BASE, [{}], vary={"simulation.seed": "choice([1, 2])"}, n=2, progress=False)
+    assert r.table["status"].tolist() == ["ok", "ok"]
+
+
 def test_one_set_of_the_scenario_itself_and_kind_changes():
     r = evaluate(BASE, [{}], n=1, progress=False)
     assert np.array_equal(r.table["IAE.x"], [ftsc.simulate(BASE).metrics["IAE"][0]])

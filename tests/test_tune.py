@@ -140,6 +140,7 @@ def test_space_forms():
         ({"controller.position.p/r": "odd_pair(9)", "controller.position.p": "3:9:int"}, "already tuned"),
         ({"controller.position.alpha": "1.5:2.5:int"}, "must be integers"),
         ({}, "give a mapping"),
+        ({"simulation.seed": "0:100:int"}, r"^space\.simulation\.seed: a parameter set cannot set the runs' seed"),
     ],
 )
 def test_bad_space_is_a_config_error(space, match):

@@ -182,6 +182,19 @@ def _check_paths(base: Scenario, paths: Sequence[str], first: Mapping[str, Any])
         raise ConfigError(f"params[0]: {e}") from None
     for p in paths:
         _checked_nominal(probe, p, f"params.{named(p)}")
+        refuse_seed(p, f"params.{named(p)}")
+
+
+def refuse_seed(path: str, where: str) -> None:
+    """A parameter set cannot set ``simulation.seed``: the batch gives sample
+    ``j`` of every set the seed of run ``j`` (docs/semantics.md §22), so a set's
+    own seed would be overwritten and the sets would be run alike."""
+    if path == "simulation.seed":
+        raise ConfigError(
+            f"{where}: a parameter set cannot set the runs' seed; sample j of every set runs with the "
+            "seed of run j of the batch, so all sets see the same draws (change seed=, or vary "
+            "simulation.seed over the samples)"
+        )
 
 
 # --- the expression language of objectives and constraints --------------------------------
@@ -715,7 +728,7 @@ def evaluate(
     ------
     ConfigError
         For params that are not parameter sets, an unknown field path, a path
-        both set and varied, a bad `vary`, `n`, `seed`, `threads` or `chunk_size`,
+        both set and varied, a set that sets ``simulation.seed``, a bad `vary`, `n`, `seed`, `threads` or `chunk_size`,
         a varied grid field with `signals` kept, an `executor` that is no
         ``concurrent.futures.Executor``, or an evaluation that would not fit in
         `max_memory`.

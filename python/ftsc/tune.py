@@ -38,7 +38,7 @@ import numpy as np
 from .distributions import _checked_nominal, _nominal, parse
 from .errors import ConfigError, quote
 from .errors import name as named
-from .evaluate import EvaluateResult, Expression, evaluate
+from .evaluate import EvaluateResult, Expression, evaluate, refuse_seed
 from .montecarlo import _progress
 from .montecarlo_result import MonteCarloResult
 from .scenario import N_LIMIT, SEED_LIMIT, Scenario, ScenarioLike, as_scenario, count
@@ -327,6 +327,7 @@ def parse_space(scenario: Scenario, space: Mapping[str, Any]) -> dict[str, Param
 def _check_field(scenario: Scenario, path: str, key: str, numeric: bool, odd: bool = False) -> None:
     where = f"space.{named(key)}"
     nominal = _checked_nominal(scenario, path, where, f"{named(path)}: no such field")
+    refuse_seed(path, where)
     if numeric and (isinstance(nominal, bool) or not isinstance(nominal, (int, float))):
         raise ConfigError(
             f"{where}: {named(path)} = {quote(nominal)} is not a number; tune numeric fields (or use choice)"
