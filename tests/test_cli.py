@@ -296,6 +296,43 @@ def test_python_dash_m(tmp_path):
     assert done.stdout.strip() == f"ftsc {ftsc.__version__}"
 
 
+# a subprocess whose Ctrl-C arrives while `import ftsc.cli` runs (a finder that
+# signals the process when that import starts), then runs ENTRY
+_CTRL_C_IN_IMPORT = """
+import os, signal, sys
+class CtrlC:
+    def find_spec(self, name, path=None, target=None):
+        if name == "ftsc.cli":
+            os.kill(os.getpid(), signal.SIGINT)
+        return None
+sys.meta_path.insert(0, CtrlC())
+sys.argv = ["ftsc", "list"]
+{entry}
+"""
+
+
+def test_the_command_s_entry_point_is_the_launcher():
+    import importlib.metadata
+
+    (script,) = [e for e in importlib.metadata.entry_points(group="console_scripts") if e.name == "ftsc"]
+    assert script.value == "_ftsc_cli:main"
+
+
+def test_ctrl_c_while_ftsc_imports_ends_quietly():
+    # the `ftsc` command's entry point holds it until the import is done
+    entry = "import _ftsc_cli; sys.exit(_ftsc_cli.main())"
+    done = subprocess.run([sys.executable, "-c", _CTRL_C_IN_IMPORT.format(entry=entry)], capture_output=True, text=True)
+    assert (done.returncode, done.stdout, done.stderr) == (130, "", "ftsc: interrupted\n")
+    # without it, the Ctrl-C ends in a traceback (what the launcher is for)
+    entry = "from ftsc.cli import main; sys.exit(main())"
+    done = subprocess.run([sys.executable, "-c", _CTRL_C_IN_IMPORT.format(entry=entry)], capture_output=True, text=True)
+    assert "Traceback" in done.stderr and "KeyboardInterrupt" in done.stderr
+    # no Ctrl-C: the command as ever
+    code = "import sys; sys.argv = ['ftsc', 'list']\nimport _ftsc_cli; sys.exit(_ftsc_cli.main())"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0 and re.search(r"^case2-do\s", done.stdout, re.M), done.stderr
+
+
 # --- the committed copy -----------------------------------------------------------------------
 DOCS = ROOT / "docs" / "figures"
 

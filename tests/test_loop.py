@@ -153,6 +153,21 @@ def test_n_vehicles_at_once_equal_single_vehicles(threads):
         assert_same_as_simulate(sc, looped, vehicle=i)
 
 
+def test_vehicles_of_other_lengths_and_recordings_share_a_stepper():
+    # a loop's length and recording are its caller's, not the scenario's, so
+    # vehicles may differ in them (a Monte Carlo block may not)
+    base = noisy_windy(duration=0.5)
+    other = base.replace({"simulation.duration": 3.0, "simulation.record_every": 7, "plant.m": 0.65})
+    looped = run_loop(ftsc.Plant([base, other]), ftsc.Controller([base, other]), updates_of(base))
+    for i, sc in enumerate((base, other)):
+        assert_same_as_simulate(sc.replace({"simulation.duration": 0.5, "simulation.record_every": 1}), looped, i)
+    # the rest of the structure is still one for all
+    for bad in ({"simulation.dt": 5e-4}, {"simulation.control_rate": 250.0}, {"actuators.time_constant": 0.0}):
+        for make in (ftsc.Plant, ftsc.Controller):
+            with pytest.raises(ftsc.ConfigError, match=r"^vehicle 1 = .*must have the structure of vehicle 0"):
+                make([base, base.replace(bad)])
+
+
 def test_n_copies_of_one_scenario_take_seed_plus_i():
     sc = noisy_windy(duration=0.3)
     plant = ftsc.Plant(sc, n=3, seed=40)

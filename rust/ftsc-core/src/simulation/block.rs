@@ -18,17 +18,22 @@ use std::sync::atomic::AtomicBool;
 pub const BLOCK: usize = 8;
 
 /// Whether scenarios can share a block: the same controller kind, plant model,
-/// reference structure, integration grid and control rate, observer, saturation
-/// and lag switches, actuator pass-through, and disturbance, wind and sensor
-/// structure. Values (gains, parameters, amplitudes, initial state, references,
-/// seeds) may differ.
+/// reference structure, integration grid (`dt`, steps, `record_every`) and
+/// control rate, observer, saturation and lag switches, actuator pass-through,
+/// and disturbance, wind and sensor structure. Values (gains, parameters,
+/// amplitudes, initial state, references, seeds) may differ.
 pub fn compatible(a: &Scenario, b: &Scenario) -> bool {
+    a.n_steps() == b.n_steps() && a.simulation.record_every == b.simulation.record_every && same_lanes(a, b)
+}
+
+/// Whether scenarios can be lanes of one stepper (`ControllerStepper`,
+/// `PlantStepper`): [`compatible`] but for the run's length and recording, which
+/// a stepper's caller sets, not the scenario.
+pub fn same_lanes(a: &Scenario, b: &Scenario) -> bool {
     std::mem::discriminant(&a.controller) == std::mem::discriminant(&b.controller)
         && a.plant.model == b.plant.model
         && ReferenceSpec::same_structure(&a.reference, &b.reference)
         && a.simulation.dt == b.simulation.dt
-        && a.n_steps() == b.n_steps()
-        && a.simulation.record_every == b.simulation.record_every
         && a.control_every() == b.control_every()
         && a.observer.position.enabled == b.observer.position.enabled
         && a.observer.attitude.enabled == b.observer.attitude.enabled

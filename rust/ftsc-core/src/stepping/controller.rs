@@ -541,7 +541,7 @@ impl ControllerStepper {
             let kind = |c: &ControllerSpec| std::mem::discriminant(c);
             let ours = each_engine!(&self.engine, lanes => lanes.blocks[0].scenarios[0].clone());
             if scs.iter().any(|s| {
-                !crate::simulation::block::compatible(&ours, s) || kind(&s.controller) != kind(&ours.controller)
+                !crate::simulation::block::same_lanes(&ours, s) || kind(&s.controller) != kind(&ours.controller)
             }) {
                 return Err(Error::config("scenarios", "[…]", "must have the structure of the stepper's vehicles"));
             }

@@ -6,7 +6,7 @@
 use crate::error::{Error, Result};
 use crate::numerics::lanes::F;
 use crate::scenario::Scenario;
-use crate::simulation::block::compatible;
+use crate::simulation::block::same_lanes;
 use crate::simulation::closed_loop::DIVERGENCE_LIMIT;
 
 pub(crate) use crate::simulation::block::BLOCK;
@@ -57,12 +57,12 @@ pub(crate) fn check_scenarios(scs: &[Scenario]) -> Result<()> {
             }
             other => other,
         })?;
-        if !compatible(first, sc) {
+        if !same_lanes(first, sc) {
             return Err(Error::config(
                 format!("vehicle {i}"),
                 &sc.name,
-                "must have the structure of vehicle 0 (controller kind, plant model, reference kind, grid, switches); \
-                 values may differ",
+                "must have the structure of vehicle 0 (controller kind, plant model, reference kind, dt, control \
+                 rate, switches); values may differ",
             ));
         }
     }

@@ -706,7 +706,7 @@ impl PlantStepper {
                     return Err(Error::config("scenarios", scs.len(), format!("must be one per vehicle reset ({k})")));
                 }
                 check_scenarios(scs)?;
-                if let Some(bad) = scs.iter().position(|s| !crate::simulation::block::compatible(&self.scenarios[0], s))
+                if let Some(bad) = scs.iter().position(|s| !crate::simulation::block::same_lanes(&self.scenarios[0], s))
                 {
                     return Err(Error::config(
                         format!("scenarios[{bad}]"),
