@@ -86,6 +86,18 @@ def test_in_a_notebook_without_ipywidgets_a_text_bar_and_no_warning(monkeypatch)
     assert "4/10" in shown and "8/8" in shown  # both bars drew on the kernel's stderr
 
 
+def test_each_bar_draws_its_own_name_from_the_first_line(monkeypatch):
+    # a notebook's text bar keeps every line it draws: evaluate's and tune's bars
+    # must not first draw as "monte carlo"
+    pytest.importorskip("optuna")
+    err = _notebook(monkeypatch, widgets=False)
+    ftsc.evaluate(SHORT, {"controller.position.alpha": [1.5, 2.0]}, n=2, vary=MASS, progress=True)
+    ftsc.tune(SHORT, {"controller.position.alpha": "1:3"}, "mean(IAE.x)", n=2, trials=2, batch=2, progress=True)
+    shown = err.getvalue()
+    assert "evaluate:" in shown and "tune:" in shown and "trial" in shown
+    assert "monte carlo" not in shown
+
+
 def test_in_a_notebook_with_ipywidgets_the_widget(monkeypatch):
     import tqdm.auto
 

@@ -6,13 +6,15 @@ vehicle, and per-vehicle arrays in two forms — ``(w,)`` for a single vehicle,
 from __future__ import annotations
 
 import numbers
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from .errors import ConfigError, quote
 from .scenario import Scenario, ScenarioLike, as_scenario
+
+#: One scenario per vehicle: a list or a tuple (another sequence is not taken as one).
+Vehicles = list[ScenarioLike] | tuple[ScenarioLike, ...]
 
 __all__ = ["MAX_THREADS", "control_period", "count", "real_array", "rows", "scalars", "threads", "vehicle_scenarios"]
 
@@ -30,12 +32,14 @@ def count(n: Any) -> int:
 def threads(value: Any) -> int:
     """`value` as the core's thread count: 1 (the caller's thread), 0 (all cores)
     or up to :data:`MAX_THREADS`."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 0 <= value <= MAX_THREADS:
+    # typeshed's numbers.Integral has __le__/__lt__ but no __ge__, so `0 <= value` is refused; ints and
+    # numpy integers compare with ints
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 0 <= value <= MAX_THREADS:  # type: ignore[operator]
         raise ConfigError(f"threads = {value!r}: must be an integer in [0, {MAX_THREADS}] (0: all cores)")
     return int(value)
 
 
-def vehicle_scenarios(scenario: ScenarioLike | Sequence[ScenarioLike], n: int | None) -> tuple[list[Scenario], bool]:
+def vehicle_scenarios(scenario: ScenarioLike | Vehicles, n: int | None) -> tuple[list[Scenario], bool]:
     """One :class:`Scenario` per vehicle, and whether the caller asked for ``n``
     vehicles (a list, or ``n > 1``) rather than a single one.
 

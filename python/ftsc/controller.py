@@ -14,13 +14,12 @@ with the GIL released.
 from __future__ import annotations
 
 import numbers
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from . import _core, schema
-from ._vehicles import control_period, rows, vehicle_scenarios
+from ._vehicles import Vehicles, control_period, rows, vehicle_scenarios
 from ._vehicles import threads as _threads
 from .errors import ConfigError, DivergenceError, quote
 from .scenario import Scenario, ScenarioLike
@@ -198,7 +197,7 @@ def _finite(raw: dict[str, np.ndarray], t: float, states: np.ndarray) -> None:
         t=t,
         state=states.reshape(len(f), -1)[k].copy(),
     )
-    err.vehicles = vehicles.tolist()  # type: ignore[attr-defined]
+    err.vehicles = vehicles.tolist()
     raise err
 
 
@@ -231,7 +230,7 @@ class Controller:
     (the last one is kept for reuse). See docs/loop.md for the conventions.
     """
 
-    def __init__(self, scenario: ScenarioLike | Sequence[ScenarioLike], n: int | None = None, *, threads: int = 1):
+    def __init__(self, scenario: ScenarioLike | Vehicles, n: int | None = None, *, threads: int = 1):
         scs, _ = vehicle_scenarios(scenario, n)
         self._threads = _threads(threads)
         jsons = [s.to_json() for s in scs]

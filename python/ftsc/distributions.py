@@ -23,9 +23,9 @@ import json
 import math
 import numbers
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 from . import _core, schema
 from .errors import MESSAGE_LIMIT, ConfigError, did_you_mean, one_line, quote, shorten
@@ -216,7 +216,12 @@ def choice(values: Sequence[float]) -> Distribution:
     return Distribution("choice", (("values", tuple(_real("choice", f"values[{k}]", v) for k, v in enumerate(items))),))
 
 
-_FACTORIES = {"uniform": uniform, "normal": normal, "relative": relative, "choice": choice}
+_FACTORIES: dict[str, Callable[..., Distribution]] = {
+    "uniform": uniform,
+    "normal": normal,
+    "relative": relative,
+    "choice": choice,
+}
 
 
 class _Unknown(Exception):
@@ -281,7 +286,8 @@ def parse(field: str, spec: Any) -> Distribution:
         for k in kwargs:
             if k not in params:
                 raise ValueError(f"{name}() has no parameter {k!r}{did_you_mean(k, params)} ({', '.join(params)})")
-        return factory(*args, **kwargs)
+        # str keys: each was checked above to be one of the factory's parameters
+        return factory(*args, **cast("dict[str, Any]", kwargs))
     except _Unknown as e:
         name = e.args[0]
         raise ConfigError(

@@ -17,7 +17,7 @@ _REPR.maxstring = _REPR.maxother = _REPR.maxlong = QUOTE_LIMIT - 20
 _REPR.maxlist = _REPR.maxtuple = _REPR.maxset = _REPR.maxfrozenset = _REPR.maxdeque = _REPR.maxarray = 12
 _REPR.maxdict = 6
 _REPR.maxlevel = 4
-_REPR.fillvalue = "…"  # Python >= 3.11; "..." before
+_REPR.fillvalue = "…"  # type: ignore[attr-defined]  # Python >= 3.11 (typeshed has it from 3.11); "..." before
 
 
 def quote(value: Any) -> str:
@@ -212,13 +212,17 @@ class DivergenceError(FtscError, RuntimeError):
         From :meth:`ftsc.Plant.step` only: the vehicles that diverged in that step.
     """
 
+    # set by Plant.step and Controller.step only (no class attribute: absent elsewhere)
+    vehicles: list[int]
+
     def __init__(self, message: str, t: float = float("nan"), state: Any = None, partial: Any = None):
         super().__init__(message)
         self.message = message
         self.t = t
         self.state = state
         self.partial = partial
-        self.result = None
+        # a SimResult or None (Any: importing ftsc.result here, even for typing, would make an import cycle)
+        self.result: Any = None
 
     def __str__(self) -> str:
         return self.message

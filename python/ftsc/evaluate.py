@@ -785,9 +785,7 @@ def evaluate(
         for a in range(0, inputs.n, size)
     )
     runs = sum(inputs.n for sc in scenarios if sc is not None)
-    bar = _progress(runs, progress)
-    if bar is not None:
-        bar.set_description("evaluate")
+    bar = _progress(runs, progress, desc="evaluate")
 
     def collect(out: dict[str, Any]) -> None:
         collectors[out["set"]].add(out)

@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -407,16 +407,20 @@ def compute(
     step = step_sizes(result)
     # overshoot and settling: the step response against the final set-point
     offset = np.hstack([result.position, result.attitude])[mask] - result.set_point
-    return {
-        "IAE": iae(t, e),
-        "ISE": ise(t, e),
-        "ITAE": itae(t, e),
-        "final_error": final_error(e),
-        "overshoot": overshoot(offset, step),
-        "settling_time": settling_time(t, offset, step),
-        "effort": effort(t, u),
-        "chattering": total_variation(u),
-    }
+    # samples of the six channels (two-dimensional): every metric is a (6,) array, never a float
+    return cast(
+        "dict[str, np.ndarray]",
+        {
+            "IAE": iae(t, e),
+            "ISE": ise(t, e),
+            "ITAE": itae(t, e),
+            "final_error": final_error(e),
+            "overshoot": overshoot(offset, step),
+            "settling_time": settling_time(t, offset, step),
+            "effort": effort(t, u),
+            "chattering": total_variation(u),
+        },
+    )
 
 
 # --- several runs --------------------------------------------------------------------

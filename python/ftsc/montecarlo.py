@@ -28,7 +28,7 @@ import sys
 import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -37,6 +37,9 @@ from .distributions import vary_spec
 from .errors import ConfigError, did_you_mean, one_line, quote
 from .montecarlo_result import METRIC_COLUMNS, MonteCarloResult
 from .scenario import N_LIMIT, SEED_LIMIT, Scenario, ScenarioLike, as_scenario, count
+
+if TYPE_CHECKING:  # for the annotations only
+    from numpy.typing import ArrayLike
 
 __all__ = ["monte_carlo", "run_chunk"]
 
@@ -300,7 +303,8 @@ def _widgets() -> bool:
     ``tqdm.notebook`` finds it (without it tqdm.auto warns "IProgress not found"
     and draws nothing)."""
     try:
-        from tqdm.notebook import IProgress
+        # tqdm.notebook's ipywidgets import (None without ipywidgets), not in types-tqdm's stubs
+        from tqdm.notebook import IProgress  # type: ignore[attr-defined]
     except Exception:  # an ipywidgets that fails to import is as good as none
         return False
     return IProgress is not None
@@ -317,16 +321,18 @@ def _interactive() -> bool:
         return False
 
 
-def _progress(total: int, enabled: bool):
+def _progress(total: int, enabled: bool, desc: str = "monte carlo", unit: str = "run"):
     """A progress bar, or None when `enabled` is false or nobody is looking
     (stderr redirected, no notebook). In Jupyter with ipywidgets it is tqdm's
     widget (tqdm.auto), else — a terminal, or a notebook without ipywidgets — the
-    text bar, which Jupyter shows too, without tqdm's "IProgress not found"."""
+    text bar, which Jupyter shows too, without tqdm's "IProgress not found".
+    `desc` and `unit` are set before it is first drawn: a text bar in a
+    notebook keeps every line it draws."""
     if not (enabled and _interactive()):
         return None
     from tqdm.std import tqdm as text
 
-    options = {"total": total, "unit": "run", "desc": "monte carlo", "smoothing": 0.1}
+    options: dict[str, Any] = {"total": total, "unit": unit, "desc": desc, "smoothing": 0.1}
     if _in_notebook() and _widgets():
         from tqdm.auto import tqdm as auto
 
@@ -446,9 +452,8 @@ class _Collector:
             run = np.arange(self.n, dtype=np.int64)
             metrics, values, codes = self.metrics, self.values, self.codes
         else:
-            run = np.concatenate([np.arange(s, self.ranges[s], dtype=np.int64) for s in starts] or [[]]).astype(
-                np.int64
-            )
+            pieces: list[ArrayLike] = [np.arange(s, self.ranges[s], dtype=np.int64) for s in starts]
+            run = np.concatenate(pieces or [[]]).astype(np.int64)
             metrics, values, codes = self.metrics[:, run], self.values[:, run], self.codes[run]
         table: dict[str, np.ndarray] = {"run": run}
         for j, v in enumerate(inputs.vary):
@@ -675,7 +680,7 @@ def monte_carlo(
     _check_executor(executor)
     local = executor is None
     inputs = _resolve_inputs(scenario, n, seed, vary, threads, local)
-    workers = (inputs.threads or os.cpu_count() or 1) if local else _executor_workers(executor)
+    workers = (inputs.threads or os.cpu_count() or 1) if executor is None else _executor_workers(executor)
     plan = _plan(inputs, metrics_only, record_every, signals, chunk_size, local, workers, max_memory)
     # locally every worker thread runs its chunks on one Rust thread
     per_chunk = 1 if local else inputs.threads
@@ -696,7 +701,7 @@ def monte_carlo(
     )
     bar = _progress(inputs.n, progress)
     try:
-        with _local_executor(workers) if local else contextlib.nullcontext(executor) as ex:
+        with _local_executor(workers) if executor is None else contextlib.nullcontext(executor) as ex:
             partial = _run_chunks(
                 ex,
                 tasks,

@@ -521,7 +521,8 @@ class MonteCarloResult:
                 for i in range(len(self)):
                     w.writerow([_csv_cell(self.table[c][i]) for c in columns])
         elif p.suffix == ".npz":
-            np.savez_compressed(p, __meta__=np.array(meta), **self.table)
+            # mypy matches a **dict against numpy's keyword allow_pickle: bool too; no column is allow_pickle
+            np.savez_compressed(p, __meta__=np.array(meta), **self.table)  # type: ignore[arg-type]
         return p
 
 
@@ -535,7 +536,9 @@ def _percentiles(percentiles: Any) -> list[float]:
         )
     ps = list(ps)
     for p in ps:
-        if isinstance(p, bool) or not isinstance(p, numbers.Real) or not 0 <= p <= 100:
+        # typeshed's numbers.Real has __le__/__lt__ but no __ge__, so `0 <= p` is refused; ints, floats and
+        # numpy numbers compare with ints
+        if isinstance(p, bool) or not isinstance(p, numbers.Real) or not 0 <= p <= 100:  # type: ignore[operator]
             raise ConfigError(
                 f"percentiles = {quote(percentiles)}: {quote(p)} is not a percentile (each must be a number in [0, 100])"
             )

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, schema
-from ._vehicles import control_period, rows, scalars, vehicle_scenarios
+from ._vehicles import Vehicles, control_period, rows, scalars, vehicle_scenarios
 from ._vehicles import threads as _threads
 from .controller import ROTORS, STATE_WIDTH, Command
 from .errors import ConfigError, DivergenceError
@@ -91,7 +91,7 @@ class Plant:
 
     def __init__(
         self,
-        scenario: ScenarioLike | Sequence[ScenarioLike],
+        scenario: ScenarioLike | Vehicles,
         n: int | None = None,
         seed: int | Sequence[int] | None = None,
         *,
@@ -512,7 +512,7 @@ class Plant:
             t=float(at[first]),
             state=state,
         )
-        err.vehicles = vehicles.tolist()  # type: ignore[attr-defined]
+        err.vehicles = vehicles.tolist()
         raise err
 
     def __repr__(self) -> str:

@@ -132,7 +132,8 @@ def style() -> Iterator[None]:
     """
     import matplotlib as mpl
 
-    with mpl.rc_context(STYLE):
+    # matplotlib's stubs take only dict[Literal[<rcParams key>], Any]; STYLE's keys are all rcParams keys
+    with mpl.rc_context(STYLE):  # type: ignore[arg-type]
         try:
             yield
         finally:

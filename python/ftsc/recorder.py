@@ -7,13 +7,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from . import _core, schema
-from ._vehicles import rows, scalars, vehicle_scenarios
+from ._vehicles import Vehicles, rows, scalars, vehicle_scenarios
 from .controller import STATE_WIDTH, Command, Controller
 from .errors import ConfigError
 from .plant import Plant
@@ -88,7 +87,7 @@ class Recorder:
     >>> res = rec.result()                  # a SimResult: metrics, plot(), save()  # doctest: +SKIP
     """
 
-    def __init__(self, source: Plant | Controller | ScenarioLike | Sequence[ScenarioLike], n: int | None = None):
+    def __init__(self, source: Plant | Controller | ScenarioLike | Vehicles, n: int | None = None):
         self._plant: Plant | None = None
         if isinstance(source, Plant):
             self._scenarios = source.scenarios
@@ -207,8 +206,7 @@ class Recorder:
         # the reference, sampled in result(), where neither given nor commanded
         reference = "position_ref" not in row, "attitude_ref" not in row
         self._rows.append((t, row, reference))
-        diverged = plant is not None and plant._any_diverged
-        self._kept.append(~np.reshape(plant.diverged, n) if diverged else None)
+        self._kept.append(~np.reshape(plant.diverged, n) if plant is not None and plant._any_diverged else None)
         self._t_last = t
 
     def _sampled_references(self) -> tuple[np.ndarray, np.ndarray]:
@@ -280,9 +278,9 @@ class Recorder:
         }
         success, message = True, ""
         if self._plant is not None:
-            at = float(np.reshape(self._plant.diverged_at, self._n)[vehicle])
-            if not np.isnan(at):
-                success, message = False, f"diverged at t = {at:g} s"
+            diverged_at = float(np.reshape(self._plant.diverged_at, self._n)[vehicle])
+            if not np.isnan(diverged_at):
+                success, message = False, f"diverged at t = {diverged_at:g} s"
         return SimResult.from_arrays(self._scenario_of(vehicle), signals, success=success, message=message)
 
     def results(self) -> list[SimResult]:

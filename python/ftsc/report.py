@@ -647,8 +647,8 @@ def reproduce(
         cols = list(theory_rows[0])
         w = csv.writer(f)
         w.writerow(["run", *cols])
-        for r in theory_rows:
-            w.writerow(["case1", *(repr(r[c]) if isinstance(r[c], float) else r[c] for c in cols)])
+        for row in theory_rows:
+            w.writerow(["case1", *(repr(row[c]) if isinstance(row[c], float) else row[c] for c in cols)])
     files.append(th_path)
     say(f"  theory   {th_path}")
 

@@ -398,7 +398,8 @@ class SimResult:
             ),
             step=self.step,
             set_point=self.set_point,
-            **{f"metric.{k}": v for k, v in self.metrics.items()},
+            # mypy matches a **dict against numpy's keyword allow_pickle: bool too; no key here is allow_pickle
+            **{f"metric.{k}": v for k, v in self.metrics.items()},  # type: ignore[arg-type]
         )
         return p
 

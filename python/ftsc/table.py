@@ -16,7 +16,7 @@ import math
 import os
 from collections.abc import Hashable, Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -165,7 +165,8 @@ class Table:
 
     def _index_fields(self, key: Hashable) -> dict[str, Any]:
         if isinstance(self._index_name, tuple):
-            return dict(zip(self._index_name, key))
+            # several levels: each key is a tuple, one value per level
+            return dict(zip(self._index_name, cast("tuple[Hashable, ...]", key)))
         return {self._index_name: key}
 
     def rows(self) -> list[dict[str, Any]]:
@@ -201,8 +202,10 @@ class Table:
             import pandas as pd
         except ImportError as e:
             raise ImportError("Table.to_pandas() needs pandas: pip install 'ftsc[pandas]'") from e
+        index: pd.Index
         if isinstance(self._index_name, tuple):
-            index = pd.MultiIndex.from_tuples(list(self._index), names=list(self._index_name))
+            keys = cast("list[tuple[Hashable, ...]]", list(self._index))  # several levels: tuple keys
+            index = pd.MultiIndex.from_tuples(keys, names=list(self._index_name))
         else:
             index = pd.Index(list(self._index), name=self._index_name)
         df = pd.DataFrame(dict(self._columns), index=index)

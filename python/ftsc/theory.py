@@ -98,7 +98,7 @@ def lemma_time(a: float, b: float, g: float, v0: float) -> float:
     return 1.0 / (a * (1.0 - g)) * math.log((a * v0 ** (1.0 - g) + b) / b)
 
 
-def reaching_time_bound(s0: float, tau: float, r: int, p: int, kn: float, epsilon: float = 0.0) -> float:
+def reaching_time_bound(s0: float, tau: float, r: float, p: float, kn: float, epsilon: float = 0.0) -> float:
     """``T_r1`` of (31) for one channel: the time to reach the manifold ``s = 0``
     from ``s(0)`` (docs/semantics.md §13), Lemma 3.1 with ``a = 2 kn``,
     ``g = (r + p) / (2p)``, ``b = (τ^(−r/p) − ε) 2^g`` and ``V0 = s(0)²/2``.

@@ -609,7 +609,7 @@ def _sampler(name: Any, seed: int, batch: int) -> Any:
         raise ConfigError(f"sampler = {quote(name)}: use one of {', '.join(SAMPLERS)} or an optuna sampler")
     if name == "cmaes":
         try:  # Optuna imports it (and scipy) at the first CMA-ES trial: here, once, with a clear message
-            import cmaes  # type: ignore[import-untyped]  # noqa: F401
+            import cmaes  # noqa: F401
         except ImportError as e:
             raise ImportError("the CMA-ES sampler needs cmaes: pip install 'ftsc[tune]'") from e
         # one generation per batch, from the middle of the space (Optuna deprecates x0:
@@ -1001,10 +1001,8 @@ def _run(
     t0 = time.perf_counter()
     batch_seconds, runs = 0.0, 0
     done = _finished(study)
-    bar = _progress(trials, progress)
+    bar = _progress(trials, progress, desc="tune", unit="trial")
     if bar is not None:
-        bar.set_description("tune")
-        bar.unit = "trial"
         bar.update(min(done, trials))
     pending: list[Any] = []
     interrupted = False

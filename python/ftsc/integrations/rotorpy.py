@@ -89,7 +89,7 @@ UNMAPPED = ("k_d", "k_z", "k_h", "k_flap", "motor_noise_std", "rI", "rotor_radiu
 #: Geometric tolerance of the layout checks (relative to the arm length).
 LAYOUT_TOLERANCE = 1e-6
 
-_REQUIRED = ("mass", "Ixx", "Iyy", "Izz", "rotor_pos", "rotor_directions", "k_eta", "k_m")
+_REQUIRED: tuple[str, ...] = ("mass", "Ixx", "Iyy", "Izz", "rotor_pos", "rotor_directions", "k_eta", "k_m")
 _REQUIRED += ("rotor_speed_min", "rotor_speed_max", "tau_m")
 
 # What is read of RotorPy's state: its Multirotor's states and its motion-capture
