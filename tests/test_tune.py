@@ -239,6 +239,25 @@ def test_plot(study):
     plt.close(fig)
 
 
+def test_a_log_axis_is_labelled_in_plain_numbers():
+    # tau's log axis spans a decade or so: matplotlib's default labels its minor
+    # ticks 2×10⁻¹, 3×10⁻¹, … into each other; ours says 0.05, 0.1, 0.2, 0.5, 1
+    import matplotlib.pyplot as plt
+
+    study = _study(trials=4)
+    fig = study.plot()
+    fig.canvas.draw()
+    tau = next(a for a in fig.axes if a.get_xlabel() == "controller.position.tau")
+    assert tau.get_xscale() == "log"
+    labels = [t.get_text() for t in tau.get_xticklabels(minor=False) + tau.get_xticklabels(minor=True)]
+    shown = [x for x in labels if x]
+    assert shown and all(float(x) > 0 for x in shown), labels  # plain numbers only, no mathtext
+    lo, hi = tau.get_xlim()
+    minor = [t for t in tau.get_xticklabels(minor=True) if t.get_text()]
+    assert all(t.get_text().lstrip("0.")[0] in "25" for t in minor) and (hi > 30 * lo or minor), labels
+    plt.close(fig)
+
+
 # --- constraints and failures -------------------------------------------------------------------
 def test_constraints_make_trials_infeasible_with_the_reason():
     import sys

@@ -340,6 +340,22 @@ def _check_field(scenario: Scenario, path: str, key: str, numeric: bool, odd: bo
         )
 
 
+def _plain_log_labels(axis: Any) -> None:
+    """A log axis labelled in plain numbers (0.2, 1, 10), and over less than about
+    a decade and a half also at 2 and 5 of each decade: matplotlib's default
+    labels every minor tick of a short axis as 2×10⁻¹, 3×10⁻¹, …, which run into
+    each other."""
+    from matplotlib.ticker import FuncFormatter
+
+    def minor(v: float, _: Any) -> str:
+        lo, hi = axis.get_view_interval()
+        lead = round(v / 10 ** math.floor(math.log10(v))) if v > 0 else 0
+        return f"{v:g}" if 0 < lo < hi <= 30 * lo and lead in (2, 5) else ""
+
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(FuncFormatter(minor))
+
+
 # --- the result -----------------------------------------------------------------------------
 class TuneResult:
     """The outcome of :func:`ftsc.tune`.
@@ -559,6 +575,7 @@ class TuneResult:
             a.set_ylabel("objective")
             if np.any(ok) and np.nanmin(value[ok]) > 0 and np.nanmax(value[ok]) > 10 * np.nanmin(value[ok]):
                 a.set_yscale("log")
+                _plain_log_labels(a.yaxis)
             a.legend(loc="best")
             if ax is None:
                 for i, (key, label) in enumerate(fields, 1):
@@ -577,6 +594,7 @@ class TuneResult:
                     a.scatter(x[ok], value[ok], s=10, c=number[ok], cmap="viridis")
                     if p.log:
                         a.set_xscale("log")
+                        _plain_log_labels(a.xaxis)
                     if self.best_trial is not None:
                         bx = x[list(table.index).index(self.best_trial.number)]
                         a.scatter([bx], [self.best_value], marker="*", s=90, color="C3", zorder=3)
@@ -584,6 +602,7 @@ class TuneResult:
                     a.set_ylabel("objective")
                     if axes[0].get_yscale() == "log":
                         a.set_yscale("log")
+                        _plain_log_labels(a.yaxis)
                 for extra in list(axes)[1 + len(fields) :]:
                     extra.set_visible(False)
             done = int(ok.sum())
