@@ -127,6 +127,9 @@ def test_a_set_cannot_set_the_runs_seed():
     # overwritten: both sets would run the same draws (docs/semantics.md §22)
     with pytest.raises(ftsc.ConfigError, match=r"^params\.simulation\.seed: a parameter set cannot set the runs' seed"):
         evaluate(BASE, {"simulation.seed": [1, 2]}, n=2, progress=False)
+    # nor by a whole [simulation] table
+    with pytest.raises(ftsc.ConfigError, match=r"^params\[0\]: a parameter set cannot set the runs' seed"):
+        evaluate(BASE, [{"simulation": {"seed": 5}}, {"simulation": {"seed": 9}}], n=2, progress=False)
     # varying it over the samples is the way to get other draws
     r = evaluate(BASE, [{}], vary={"simulation.seed": "choice([1, 2])"}, n=2, progress=False)
     assert r.table["status"].tolist() == ["ok", "ok"]

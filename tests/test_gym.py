@@ -187,6 +187,10 @@ def test_time_limit_and_max_episode_steps():
     assert env.config.max_steps == 2000 and env.config.task is None
     assert env.config.vary_paths == ["plant.m", "plant.Ix", "plant.Iy", "plant.Iz"]
     assert env.config.substeps == 10 and env.config.period == 0.01
+    # an episode's length is the environment's: varying the scenario's is refused
+    for path in ("simulation.duration", "simulation.record_every"):
+        with pytest.raises(ftsc.ConfigError, match=rf"^vary\['{path}'\]: has no effect on an episode"):
+            fg.QuadrotorEnv("hover", vary={path: "choice([2, 4])"})
 
 
 def test_a_vary_that_switches_a_term_on_is_named():

@@ -7,6 +7,7 @@ bad arguments are named and change nothing; the conventions of docs/loop.md
 
 from __future__ import annotations
 
+import collections
 import math
 import warnings
 
@@ -161,6 +162,8 @@ def test_vehicles_of_other_lengths_and_recordings_share_a_stepper():
     looped = run_loop(ftsc.Plant([base, other]), ftsc.Controller([base, other]), updates_of(base))
     for i, sc in enumerate((base, other)):
         assert_same_as_simulate(sc.replace({"simulation.duration": 0.5, "simulation.record_every": 1}), looped, i)
+    # any sequence of scenarios but a string is one per vehicle
+    assert ftsc.Plant(collections.deque([base, other])).n == 2
     # the rest of the structure is still one for all
     for bad in ({"simulation.dt": 5e-4}, {"simulation.control_rate": 250.0}, {"actuators.time_constant": 0.0}):
         for make in (ftsc.Plant, ftsc.Controller):

@@ -6,6 +6,7 @@ vehicle, and per-vehicle arrays in two forms — ``(w,)`` for a single vehicle,
 from __future__ import annotations
 
 import numbers
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -13,8 +14,8 @@ import numpy as np
 from .errors import ConfigError, quote
 from .scenario import Scenario, ScenarioLike, as_scenario
 
-#: One scenario per vehicle: a list or a tuple (another sequence is not taken as one).
-Vehicles = list[ScenarioLike] | tuple[ScenarioLike, ...]
+#: One scenario per vehicle: a list, a tuple or any other sequence but a string.
+Vehicles = Sequence[ScenarioLike]
 
 __all__ = ["MAX_THREADS", "control_period", "count", "real_array", "rows", "scalars", "threads", "vehicle_scenarios"]
 
@@ -51,7 +52,7 @@ def vehicle_scenarios(scenario: ScenarioLike | Vehicles, n: int | None) -> tuple
     n : int, optional
         The number of vehicles: 1 by default, the list's length for a list.
     """
-    if isinstance(scenario, (list, tuple)):
+    if isinstance(scenario, Sequence) and not isinstance(scenario, (str, bytes)):
         if not scenario:
             raise ConfigError("scenario = []: give at least one scenario (one per vehicle)")
         scs = [as_scenario(s) for s in scenario]

@@ -756,6 +756,10 @@ def evaluate(
         except ConfigError as e:
             scenarios.append(None)
             errors.append(f"set {k}: {e}")
+        # a whole [simulation] table may set the seed too, past the paths' check
+        changed = scenarios[-1]
+        if changed is not None and changed["simulation.seed"] != base["simulation.seed"]:
+            refuse_seed("simulation.seed", f"params[{k}]")
     workers = _executor_workers(executor) if executor is not None else (inputs.threads or os.cpu_count() or 1)
     # a set may set the grid (simulation.duration, say), so each keeps its own rows; the
     # memory check counts every set at the longest grid, a bound for them all

@@ -54,6 +54,10 @@ OBSERVATION: tuple[tuple[str, int, str], ...] = (
 )
 OBSERVATION_SIZE = sum(w for _, w, _ in OBSERVATION)
 
+# scenario fields a run's length and recording come from: an environment's
+# episodes take theirs from its own arguments, so varying these changes nothing
+_EPISODE_FIELDS = ("simulation.duration", "simulation.record_every")
+
 #: The reward's terms and their default weights (docs/gym.md): the reward is
 #: ``alive − min(position ‖e_p‖² + attitude (φ² + θ² + e_ψ²) + velocity ‖e_v‖² +
 #: rate ‖η̇ − [0, 0, ψ̇_d]‖² + action ‖a‖², COST_CAP)`` per step.
@@ -210,6 +214,12 @@ class Config:
         if vary is None:
             vary = dict(spec.vary) if spec is not None else sc.montecarlo.get("vary", {})
         vspec = vary_spec(sc, vary)
+        for path in (d["path"] for d in vspec):
+            if path in _EPISODE_FIELDS:
+                raise ConfigError(
+                    f"vary[{path!r}]: has no effect on an episode, whose length is the environment's "
+                    "(time_limit= or max_episode_steps=) and which records nothing"
+                )
         dt = float(sc["simulation.dt"])
         substeps = round(1.0 / (rate * dt))
         period = substeps * dt
