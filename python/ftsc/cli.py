@@ -42,7 +42,7 @@ import time
 import warnings
 from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from .plot import FIGURE_FORMATS
 
@@ -58,7 +58,7 @@ class _UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         # one line (not the usage block), and no SystemExit out of main()
         raise _UsageError(f"{self.prog}: error: {message} (see {self.prog} --help)")
 
