@@ -42,15 +42,16 @@ def threads(value: Any) -> int:
 
 def vehicle_scenarios(scenario: ScenarioLike | Vehicles, n: int | None) -> tuple[list[Scenario], bool]:
     """One :class:`Scenario` per vehicle, and whether the caller asked for ``n``
-    vehicles (a list, or ``n > 1``) rather than a single one.
+    vehicles (a sequence, or ``n > 1``) rather than a single one.
 
     Parameters
     ----------
-    scenario : scenario or list of scenarios
+    scenario : scenario or sequence of scenarios
         Anything :func:`ftsc.simulate` takes, used for every vehicle; or one
-        scenario per vehicle (the same structure, values may differ).
+        scenario per vehicle in a list, a tuple or any sequence but a string
+        (the same structure, values may differ).
     n : int, optional
-        The number of vehicles: 1 by default, the list's length for a list.
+        The number of vehicles: 1 by default, the sequence's length for one.
     """
     if isinstance(scenario, Sequence) and not isinstance(scenario, (str, bytes)):
         if not scenario:

@@ -206,7 +206,7 @@ class Controller:
 
     Parameters
     ----------
-    scenario : str, path, dict, Scenario, or list of them
+    scenario : str, path, dict, Scenario, or a list (any sequence) of them
         Anything :func:`ftsc.simulate` takes: its ``[vehicle]`` model, controller,
         observers, actuators and reference are used (the plant, wind and sensors
         are :class:`ftsc.Plant`'s). A list gives one scenario per vehicle (the same

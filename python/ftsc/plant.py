@@ -58,7 +58,7 @@ class Plant:
 
     Parameters
     ----------
-    scenario : str, path, dict, Scenario, or list of them
+    scenario : str, path, dict, Scenario, or a list (any sequence) of them
         Anything :func:`ftsc.simulate` takes; its plant, actuators, disturbances,
         wind, random inputs, sensors, ``[initial]`` state and ``dt`` are used. A
         list gives one scenario per vehicle (the same structure, values may differ).
