@@ -963,3 +963,14 @@ def test_the_claim3_note_agrees_with_its_table():
         late = res.t >= res.t[-1] - 2.0
         assert np.abs(y[late]).max() > band  # it does leave the band near the end: "keeps leaving it"
         assert "keeps leaving it" in note
+
+
+def test_a_misspelt_keyword_of_simulate_is_named_as_one():
+    # extra keywords are fields, so `overides=` used to be "did you mean 'vehicle'"
+    with pytest.raises(
+        ftsc.ConfigError, match=r"^overides=: simulate\(\) has no such keyword.*did you mean 'overrides'"
+    ):
+        ftsc.simulate("case1", overides={"simulation.duration": 1.0})
+    # a misspelt table is still a misspelt table
+    with pytest.raises(ftsc.ConfigError, match=r"^vehicel: unknown key; did you mean 'vehicle'"):
+        ftsc.simulate("case1", vehicel={"m": 0.6})

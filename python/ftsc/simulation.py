@@ -2,16 +2,37 @@
 
 from __future__ import annotations
 
+import difflib
 import warnings
 from collections.abc import Mapping
 from typing import Any
 
 from . import _core
-from .errors import DivergenceError, NumericalWarning
+from .errors import ConfigError, DivergenceError, NumericalWarning, did_you_mean
 from .result import SimResult
-from .scenario import ScenarioLike, as_scenario
+from .scenario import Scenario, ScenarioLike, as_scenario
 
 __all__ = ["simulate"]
+
+
+#: simulate's own keywords, which a misspelt keyword is closer to than to a field
+_KEYWORDS = ("scenario", "overrides")
+
+
+def _check_keywords(sc: Scenario, kwargs: Mapping[str, Any]) -> None:
+    """A keyword that is no field of `sc` but close to one of simulate's own
+    (``overides=``) is a misspelt keyword: say so, not which table it is near."""
+    tables = list(sc.to_dict())
+    for key in kwargs:
+        if "__" in key or key in tables:
+            continue
+        # closer to one of ours than to any table (did_you_mean's cutoff)
+        close = difflib.get_close_matches(key, [*_KEYWORDS, *tables], n=1, cutoff=0.5)
+        if close and close[0] in _KEYWORDS:
+            raise ConfigError(
+                f"{key}=: simulate() has no such keyword, and the scenario no such table{did_you_mean(key, close)} "
+                f"(keywords: {', '.join(_KEYWORDS)}; fields as keywords use __ for the dots)"
+            )
 
 
 def simulate(scenario: ScenarioLike = "case1", overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> SimResult:
@@ -61,6 +82,7 @@ def simulate(scenario: ScenarioLike = "case1", overrides: Mapping[str, Any] | No
     True
     """
     sc = as_scenario(scenario)
+    _check_keywords(sc, kwargs)
     if overrides or kwargs:
         sc = sc.replace(overrides, **kwargs)
     try:
