@@ -376,3 +376,13 @@ def test_robustness_figure(local):
         assert len(scatter.collections[0].get_offsets()) == len(local)
     finally:
         plt.close(fig)
+    # one name alone is one column, not its letters; a misspelt one gets the closest
+    fig = ftsc.plot.montecarlo(local, metrics="IAE.z")
+    assert len(fig.axes) == 1 and fig.axes[0].get_xlabel().startswith("IAE.z [")
+    plt.close(fig)
+    with pytest.raises(
+        ftsc.ConfigError, match=r"'IAE\.zz': not a column of the batch's table; did you mean 'IAE\.z'\?"
+    ):
+        ftsc.plot.montecarlo(local, metrics=["IAE.zz"])
+    with pytest.raises(ftsc.ConfigError, match=r"'plant\.M': .*did you mean 'plant\.m'\?"):
+        ftsc.plot.montecarlo(local, against="plant.M")

@@ -49,7 +49,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import schema
-from .errors import ConfigError, quote
+from .errors import ConfigError, did_you_mean, quote
 from .labels import TEX_LABELS, TEX_SYMBOLS, TIME_LABEL, column_label, panel_label, run_labels
 from .table import Table
 
@@ -1220,7 +1220,7 @@ def overview(
 
 def montecarlo(
     result: Any,
-    metrics: Sequence[str] = ("IAE.x", "IAE.y", "IAE.z"),
+    metrics: str | Sequence[str] = ("IAE.x", "IAE.y", "IAE.z"),
     against: str | None = None,
     *,
     bins: int = 40,
@@ -1237,8 +1237,9 @@ def montecarlo(
     ----------
     result : MonteCarloResult
         The batch.
-    metrics : sequence of str
-        Metric columns (``"IAE.x"``, ``"settling_time.z"``, …), one column of panels each.
+    metrics : str or sequence of str
+        Metric columns (``"IAE.x"``, ``"settling_time.z"``, …), one column of panels
+        each; one name alone is one column.
     against : str, optional
         A varied field path: adds a row of scatter plots of each metric against it.
     bins : int
@@ -1263,10 +1264,13 @@ def montecarlo(
     ConfigError
         When a column is not in the table, or `ax` does not hold one axes per panel.
     """
-    metrics = list(metrics)
+    metrics = [metrics] if isinstance(metrics, str) else list(metrics)  # one name is one column
     for c in [*metrics, *([against] if against else [])]:
         if c not in result.table:
-            raise ConfigError(f"{quote(c)}: not a column of the batch's table (e.g. IAE.x, or a varied path)")
+            raise ConfigError(
+                f"{quote(c)}: not a column of the batch's table{did_you_mean(c, list(result.table))} "
+                "(e.g. IAE.x, or a varied path)"
+            )
     ok = result.ok
     rows = 2 if against else 1
     with style():
