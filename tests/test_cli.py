@@ -386,7 +386,10 @@ def test_tune_without_a_feasible_trial_still_writes_its_trials(tmp_path, capsys)
     args += ["--storage", f"sqlite:///{tmp_path / 't.db'}", "--out", str(tmp_path / "best.toml")]
     assert cli.main([*args, "--trials-out", str(csv_out), "--plot", str(png)]) == 1
     out, err = capsys.readouterr()
-    assert "no trial is feasible yet: no best scenario to write" in err
+    # which constraint never held, how close the best trial came, once
+    assert "ftsc tune: no best scenario to write: no trial of 3 is feasible: " in err
+    assert "constraint mean(IAE.x) < 0 does not hold in 3 of 3 (closest " in err
+    assert err.count("does not hold in") == 1
     rows = list(csv.DictReader(csv_out.open()))
     assert len(rows) == 3 and {float(r["feasible"]) for r in rows} == {0.0}
     assert png.read_bytes()[:4] == b"\x89PNG" and not (tmp_path / "best.toml").exists()

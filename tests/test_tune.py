@@ -288,7 +288,8 @@ def test_constraints_make_trials_infeasible_with_the_reason():
 
 
 def test_no_feasible_trial():
-    res = _study(trials=4, batch=4, constraints=["max(IAE.x) < 0"])
+    with pytest.warns(RuntimeWarning, match="no trial of 4 is feasible"):
+        res = _study(trials=4, batch=4, constraints=["max(IAE.x) < 0"])
     assert res.best_params is None and res.best_scenario is None and math.isnan(res.best_value)
     assert not any(res.trials["feasible"]) and not res.baseline_feasible
     # the baseline's objective is known even so
@@ -541,17 +542,18 @@ def test_without_optuna_the_error_says_what_to_install(monkeypatch, tmp_path, ca
 def test_a_saturation_time_constraint():
     sc = BASE.replace({"actuators.saturation": True, "actuators.omega_max": 1200.0})
     limit = "max(saturation_time) <= 0.3"
-    res = tune(
-        sc,
-        {"controller.position.kn": "0.5:3"},
-        OBJECTIVE,
-        vary=VARY,
-        n=3,
-        trials=4,
-        batch=4,
-        constraints=[limit],
-        progress=False,
-    )
+    with pytest.warns(RuntimeWarning, match=r"constraint max\(saturation_time\) <= 0\.3 does not hold in 4 of 4"):
+        res = tune(
+            sc,
+            {"controller.position.kn": "0.5:3"},
+            OBJECTIVE,
+            vary=VARY,
+            n=3,
+            trials=4,
+            batch=4,
+            constraints=[limit],
+            progress=False,
+        )
     t = res.trials
     for k in range(len(t)):
         runs = evaluate(
@@ -572,3 +574,18 @@ def test_an_odd_pair_is_for_odd_integer_fields():
     assert set(parse_space(sc, {"controller.attitude.p/r": "odd_pair(15)"})) == {"controller.attitude.p/r"}
     with pytest.raises(ftsc.ConfigError, match=r"controller\.position\.alpha = 1\.5 is not an odd integer; odd_pair"):
         parse_space(sc, {"controller.position.alpha/beta": "odd_pair(15)"})
+
+
+def test_a_study_without_a_feasible_trial_says_why():
+    # which constraint never held, in how many trials, and the closest one
+    with pytest.warns(RuntimeWarning, match=r"^ftsc\.tune: no trial of 3 is feasible: constraint mean\(IAE\.x\) < 0 "):
+        res = tune(BASE, SPACE, OBJECTIVE, constraints=["mean(IAE.x) < 0"], n=2, trials=3, batch=3, progress=False)
+    assert res.best_params is None
+    closest = min(res.trials["mean(IAE.x) < 0"])
+    assert res.why_infeasible == (
+        f"no trial of 3 is feasible: constraint mean(IAE.x) < 0 does not hold in 3 of 3 (closest {closest:.4g} vs 0)"
+    )
+    with pytest.raises(ftsc.ConfigError, match=r"^compare: nothing to compare: no trial of 3 is feasible"):
+        res.compare()
+    # a study with a feasible trial has nothing to say
+    assert _study(trials=2).why_infeasible == ""

@@ -760,6 +760,8 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         res = _tune_call(tune, sc, space, args)
     broke = False
     for w in said:  # one line each; a failing executor's stops the study like Ctrl-C, but is no Ctrl-C
+        if res.best_params is None and str(w.message) == f"ftsc.tune: {res.why_infeasible}":
+            continue  # the report below says it, as why there is no best scenario
         print(f"ftsc tune: warning: {_line(w.message)}", file=sys.stderr)
         broke |= str(w.message).startswith("the executor failed")
     return _tune_report(res, args, out, trials_out, broke)
@@ -802,7 +804,8 @@ def _tune_report(res: Any, args: argparse.Namespace, out: Path | None, trials_ou
     best = res.best_params
     if best is None:
         # the trials and the figure still say why none is feasible
-        print("ftsc tune: no trial is feasible yet: no best scenario to write", file=sys.stderr)
+        why = res.why_infeasible or "no trial is feasible yet"
+        print(f"ftsc tune: no best scenario to write: {why}", file=sys.stderr)
         status = status or 1
     else:
         print(

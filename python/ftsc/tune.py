@@ -63,6 +63,8 @@ PENALTY = 1e9
 # the largest violation told (so that the value stays finite)
 _MAX_VIOLATION = 1e6
 _INTERRUPTED = "interrupted"
+# a broken constraint's part of a trial's reason, as _judge writes it
+_BROKEN = re.compile(r"constraint (?P<text>.+) does not hold \((?P<left>\S+) vs (?P<right>\S+)\)")
 
 
 def _optuna() -> Any:
@@ -494,6 +496,35 @@ class TuneResult:
                 cols[f] = [str(v) for v in cols[f]]
         return Table(cols, index=[t.number for t in rows], index_name="trial")
 
+    @property
+    def why_infeasible(self) -> str:
+        """Why no trial is feasible, summed over the trials: each reason, in how
+        many trials it held, and of a constraint the trial closest to meeting it
+        (``""`` when a trial is feasible or none has finished). Each trial's own
+        reason is in :attr:`trials`."""
+        if self.best_trial is not None:
+            return ""
+        done = [t for t in self.study.trials if t.state.name == "COMPLETE" and _info(t).get("reason") != _INTERRUPTED]
+        counts: dict[str, int] = {}
+        closest: dict[str, tuple[float, str]] = {}
+        for t in done:
+            for part in str(_info(t).get("reason", "")).split("; "):
+                m = _BROKEN.fullmatch(part)
+                key = f"constraint {m['text']} does not hold" if m else part.split(" (")[0]
+                counts[key] = counts.get(key, 0) + 1
+                if m:  # how far off, relative to the bound's size
+                    left, right = float(m["left"]), float(m["right"])
+                    off = abs(left - right) / max(abs(right), 1e-300)
+                    if key not in closest or off < closest[key][0]:
+                        closest[key] = (off, f"closest {m['left']} vs {m['right']}")
+        if not counts:
+            return ""
+        parts = [
+            f"{key} in {k} of {len(done)}" + (f" ({closest[key][1]})" if key in closest else "")
+            for key, k in sorted(counts.items(), key=lambda kv: -kv[1])
+        ]
+        return f"no trial of {len(done)} is feasible: " + "; ".join(parts)
+
     def compare(
         self,
         n: int | None = None,
@@ -507,7 +538,9 @@ class TuneResult:
         Other keywords go to :func:`ftsc.evaluate`."""
         best = self.best_params
         if best is None:
-            raise ConfigError("compare: no trial of the study is feasible: nothing to compare")
+            raise ConfigError(
+                f"compare: nothing to compare: {self.why_infeasible or 'no trial of the study is feasible'}"
+            )
         own = {p: _nominal(self.scenario, p) for p in best}
         seed = self.meta["seed"] + 1 if seed is None else seed
         return evaluate(
@@ -1103,7 +1136,12 @@ def _run(
             if bar is not None:
                 bar.close()
     result = stored if stored is not None else study
-    return TuneResult(result, sc, params, meta, interrupted, time.perf_counter() - t0, batch_seconds, runs)
+    out = TuneResult(result, sc, params, meta, interrupted, time.perf_counter() - t0, batch_seconds, runs)
+    why = out.why_infeasible
+    if why and not interrupted:
+        # best_value is NaN and best_params None: say why rather than leave it to be found
+        warnings.warn(f"ftsc.tune: {why}", RuntimeWarning, stacklevel=3)
+    return out
 
 
 def _interrupt(study: Any, trial: Any) -> None:
