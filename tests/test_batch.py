@@ -229,7 +229,7 @@ def test_montecarlo_table_in_toml(tmp_path):
 @pytest.mark.parametrize(
     "vary,message",
     [
-        ({"plant.mass": "relative(0.1)"}, "montecarlo.vary.plant.mass: plant.mass: unknown key"),
+        ({"plant.mass": "relative(0.1)"}, "montecarlo.vary.plant.mass: unknown key"),
         ({"controller.position.alpah": "relative(0.1)"}, "did you mean 'alpha'?"),
         (
             {"vehicle.m": "uniform(2, 1)"},

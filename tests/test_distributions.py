@@ -112,7 +112,7 @@ def test_vary_spec_is_the_cores_list():
             "montecarlo.vary.vehicle.m = uniform(0, inf): the parameters must be finite",
         ),
         # paths: the front's, with the closest key suggested
-        ({"vehicle.mas": "relative(0.1)"}, "montecarlo.vary.vehicle.mas: vehicle.mas: unknown key; did you mean 'm'?"),
+        ({"vehicle.mas": "relative(0.1)"}, "montecarlo.vary.vehicle.mas: unknown key; did you mean 'm'?"),
         (
             {"reference.kind": "choice([1])"},
             "montecarlo.vary.reference.kind: reference.kind = 'constant' is not a number",

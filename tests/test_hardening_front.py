@@ -115,9 +115,7 @@ def test_override_keys_and_mappings_must_be_what_they_say():
 def test_a_misspelt_vary_path_in_a_file_is_named(tmp_path):
     path = tmp_path / "mc.toml"
     path.write_text('[montecarlo]\nn = 4\n[montecarlo.vary]\n"plant.mm" = "relative(0.1)"\n', encoding="utf-8")
-    with pytest.raises(
-        ConfigError, match=r"mc\.toml: montecarlo\.vary\.plant\.mm: plant\.mm: unknown key; did you mean 'm'"
-    ):
+    with pytest.raises(ConfigError, match=r"mc\.toml: montecarlo\.vary\.plant\.mm: unknown key; did you mean 'm'"):
         Scenario.from_toml(path)
 
 
@@ -974,3 +972,11 @@ def test_a_misspelt_keyword_of_simulate_is_named_as_one():
     # a misspelt table is still a misspelt table
     with pytest.raises(ftsc.ConfigError, match=r"^vehicel: unknown key; did you mean 'vehicle'"):
         ftsc.simulate("case1", vehicel={"m": 0.6})
+
+
+def test_a_key_the_scenario_sets_is_listed_once_among_the_valid_ones():
+    sc = ftsc.Scenario.builtin("case1").replace({"plant.m": 0.7})
+    with pytest.raises(ConfigError) as e:
+        sc.replace({"plant.mass": 1.0})
+    valid = str(e.value).split("valid keys here: ")[1].rstrip(")").split(", ")
+    assert valid.count("m") == 1 and len(valid) == len(set(valid)), valid

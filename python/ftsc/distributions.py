@@ -336,7 +336,9 @@ def _checked_nominal(scenario: Any, path: str, where: str, missing: str = "no su
         try:
             scenario.replace({path: 0.0})
         except ConfigError as e:
-            raise ConfigError(f"{where}: {e}") from None
+            # the scenario's message starts with the path, which `where` names already
+            said = str(e).removeprefix(f"{named(path)}: ")
+            raise ConfigError(f"{where}: {said}") from None
         raise ConfigError(f"{where}: {missing}") from None
 
 

@@ -48,6 +48,7 @@ def _fail(path: str, value: Any, allowed: str) -> ConfigError:
 
 
 def _unknown(path: str, key: str, valid: Sequence[str]) -> ConfigError:
+    valid = list(dict.fromkeys(valid))  # a key given and also a default one (plant.m) once
     if not _PLAIN_KEY.fullmatch(key):  # an empty key, or one with spaces, dots, quotes: quoted
         where = f"{name(path or 'scenario')}: key {quote(key)}"
         return ConfigError(f"{where}: unknown key (valid keys here: {', '.join(valid)})")
