@@ -288,6 +288,18 @@ def test_run_rejects_bad_input(capsys):
     assert "formats are png, pdf, svg" in capsys.readouterr().err
 
 
+def test_run_warns_of_a_vehicle_that_flipped(capsys):
+    # the run finishes "ok" with a finite state; the tilt says it did not fly
+    assert cli.main(["run", "case1", "--set", "initial.attitude=[1.0, 0, 0]", "--set", "simulation.duration=2"]) == 0
+    err = capsys.readouterr().err
+    assert re.search(r"^ftsc run: warning: case1: the vehicle tilted past 90° \(up to 110° at t = 0\.652 s\)", err)
+    res = ftsc.simulate("case1", {"initial.attitude": [1.0, 0.0, 0.0], "simulation.duration": 2.0})
+    tilt = np.degrees(np.arccos(np.cos(res.attitude[:, 0]) * np.cos(res.attitude[:, 1])))
+    assert round(float(tilt.max())) == 110 and float(res.t[np.argmax(tilt)]) == 0.652
+    assert cli.main(["run", "case1", "--set", "simulation.duration=2"]) == 0
+    assert "tilted" not in capsys.readouterr().err
+
+
 def test_python_dash_m(tmp_path):
     done = subprocess.run([sys.executable, "-m", "ftsc", "list"], capture_output=True, text=True, check=True)
     for name in ("case1", "case1-tsmc", "case2", "case2-do"):

@@ -519,6 +519,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - t0
     if result.warning:
         print(f"ftsc run: warning: {sc.name}: {_line(result.warning)}", file=sys.stderr)
+    flipped = _flipped(result)
+    if flipped:
+        print(f"ftsc run: warning: {sc.name}: {flipped}", file=sys.stderr)
     desc = sc["description"]
     print(f"{result.name}: {desc}" if desc else result.name)
     print(
@@ -537,6 +540,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
         for f in files:
             print(f"  wrote {f}")
     return status
+
+
+def _flipped(result: Any) -> str:
+    """What to say of a run whose vehicle tilted past 90° (its thrust pointing
+    down), or "": such a run finishes "ok", with a finite state, yet it did not
+    fly (a figure shows it; a status does not)."""
+    import numpy as np
+
+    if len(result) == 0:
+        return ""
+    phi, theta = result.attitude[:, 0], result.attitude[:, 1]
+    tilt = np.degrees(np.arccos(np.clip(np.cos(phi) * np.cos(theta), -1.0, 1.0)))
+    k = int(np.argmax(tilt))
+    if not tilt[k] > 90.0:
+        return ""
+    return (
+        f"the vehicle tilted past 90° (up to {tilt[k]:.0f}° at t = {result.t[k]:g} s): the run finished, "
+        "but it flipped; its metrics describe a vehicle out of control"
+    )
 
 
 def _save_table(res: Any, out: str) -> int:
