@@ -288,6 +288,19 @@ def test_run_rejects_bad_input(capsys):
     assert "formats are png, pdf, svg" in capsys.readouterr().err
 
 
+def test_a_misspelt_command_or_option_gets_the_closest(capsys):
+    assert cli.main(["runn", "case1"]) == 2
+    assert "invalid choice: 'runn'" in (err := capsys.readouterr().err) and "did you mean 'run'?" in err
+    # the options of the command given: run has --set, montecarlo --seed
+    assert cli.main(["run", "case1", "--sett", "simulation.duration=1"]) == 2
+    assert "unrecognized arguments: --sett simulation.duration=1; did you mean '--set'?" in capsys.readouterr().err
+    assert cli.main(["montecarlo", "case1", "--seeed", "2"]) == 2
+    assert "did you mean '--seed'?" in capsys.readouterr().err
+    # nothing close: no guess
+    assert cli.main(["run", "case1", "--xyz"]) == 2
+    assert "did you mean" not in capsys.readouterr().err
+
+
 def test_run_warns_of_a_vehicle_that_flipped(capsys):
     # the run finishes "ok" with a finite state; the tilt says it did not fly
     assert cli.main(["run", "case1", "--set", "initial.attitude=[1.0, 0, 0]", "--set", "simulation.duration=2"]) == 0

@@ -58,9 +58,40 @@ class _UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    #: the command line being parsed (main() sets it), for the closest option of its command
+    given: tuple[str, ...] = ()
+
     def error(self, message: str) -> NoReturn:
         # one line (not the usage block), and no SystemExit out of main()
-        raise _UsageError(f"{self.prog}: error: {message} (see {self.prog} --help)")
+        raise _UsageError(f"{self.prog}: error: {message}{self._closest(message)} (see {self.prog} --help)")
+
+    def _closest(self, message: str) -> str:
+        """The closest command or option to the one argparse refuses (Python
+        3.14's argparse suggests them itself; 3.10–3.13's do not)."""
+        from .errors import did_you_mean
+
+        commands: dict[str, argparse.ArgumentParser] = {}
+        for a in self._actions:
+            if isinstance(a, argparse._SubParsersAction):
+                commands.update(a.choices)
+        choice = re.search(r"invalid choice: '([^']*)'", message)
+        if choice:
+            return did_you_mean(choice[1], list(commands))
+        unknown = re.match(r"unrecognized arguments: (.*)", message)
+        if not unknown:
+            return ""
+        # the options of the command given (main() hands over the arguments), by name
+        used = next((commands[w] for w in self.given if w in commands), None)
+        options = {
+            o.lstrip("-"): o for q in (self, used) if q is not None for a in q._actions for o in a.option_strings
+        }
+        for token in unknown[1].split():
+            if token.startswith("--"):
+                hint = did_you_mean(token.split("=")[0].lstrip("-"), list(options))
+                if hint:
+                    near = hint.split("'")[1]
+                    return f"; did you mean {options[near]!r}?"
+        return ""
 
 
 def _line(text: object) -> str:
@@ -137,7 +168,7 @@ def _vary(text: str) -> tuple[str, str]:
     return path, dist
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser() -> _Parser:
     from ._core import __version__
 
     p = _Parser(
@@ -875,6 +906,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .errors import ConfigError, FtscError
 
     parser = _parser()
+    parser.given = tuple(sys.argv[1:] if argv is None else argv)
     try:
         args = parser.parse_args(argv)
     except _UsageError as e:
