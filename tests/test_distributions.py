@@ -66,7 +66,7 @@ def test_relative_takes_a_plus_minus():
     [
         (
             "gauss(1, 2)",
-            "f = 'gauss(1, 2)': unknown distribution 'gauss'; use one of uniform, normal, relative, choice",
+            "f = 'gauss(1, 2)': unknown distribution 'gauss' (the distributions: uniform, normal, relative, choice)",
         ),
         ({"dist": "beta", "a": 1}, "unknown distribution 'beta'"),
         ("uniform(1", "f = 'uniform(1': not a distribution"),
@@ -146,12 +146,20 @@ def test_a_scenario_file_keeps_the_string_form():
         ("uniform(-inf, 2)", r"-inf is not a finite number"),
         ("uniform(a, b)", r"'a' is not a number"),
         ("uniform(±0.5, 0.7)", r"invalid character '±'"),
+        ("relative(20%)", r"not a call of numbers, such as relative\(0\.2\); a percentage is a fraction: 20 % is 0\.2"),
+        ("uniform(1 2)", r"invalid syntax\. Perhaps you forgot a comma\?\)"),
+        ("uniform(1, 2", r"'\(' was never closed\)"),
+        ("unifrom(1, 2)", None),
         ({"dist": "uniform", "low": 1, "hi": 2}, r"uniform\(\) has no parameter 'hi'; did you mean 'high'\?"),
         ("normal(0, 1, lo=0)", r"normal\(\) has no parameter 'lo'; did you mean 'low'\?"),
         ({"low": 1, "high": 2}, r"no 'dist' key, the distribution: uniform, normal, relative, choice"),
     ],
 )
 def test_a_malformed_distribution_says_what_is_wrong_with_it(spec, why):
+    if why is None:  # a misspelt name: the closest one
+        with pytest.raises(ftsc.ConfigError, match=r"unknown distribution 'unifrom'; did you mean 'uniform'\?"):
+            ftsc.distributions.parse("plant.m", spec)
+        return
     with pytest.raises(ftsc.ConfigError, match=rf"^plant\.m = .*: not a distribution \({why}") as info:
         ftsc.distributions.parse("plant.m", spec)
     assert "ast." not in str(info.value) and "object at 0x" not in str(info.value)

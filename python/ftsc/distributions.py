@@ -291,12 +291,20 @@ def parse(field: str, spec: Any) -> Distribution:
     except _Unknown as e:
         name = e.args[0]
         raise ConfigError(
-            f"{field} = {quote(spec)}: unknown distribution {quote(name)}; use one of {', '.join(_FACTORIES)}"
+            f"{field} = {quote(spec)}: unknown distribution {quote(name)}{did_you_mean(name, list(_FACTORIES))} "
+            f"(the distributions: {', '.join(_FACTORIES)})"
         ) from None
     except ConfigError as e:
         raise ConfigError(f"{field} = {quote(spec)}: {e}") from None
     except (ValueError, TypeError, SyntaxError, ArithmeticError, RecursionError, MemoryError) as e:
-        why = "nested too deeply" if isinstance(e, (RecursionError, MemoryError)) else one_line(e)
+        if isinstance(e, (RecursionError, MemoryError)):
+            why = "nested too deeply"
+        elif isinstance(e, SyntaxError):  # its words without "(<unknown>, line 1)"
+            why = e.msg if e.msg != "invalid syntax" else "not a call of numbers, such as relative(0.2)"
+            if isinstance(spec, str) and "%" in spec:
+                why += "; a percentage is a fraction: 20 % is 0.2"
+        else:
+            why = one_line(e)
         raise ConfigError(
             f"{field} = {quote(spec)}: not a distribution ({why}); write uniform(low, high), "
             "normal(mean, sd[, low, high]), relative(fraction) or choice([v1, v2, ...])"

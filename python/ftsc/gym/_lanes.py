@@ -25,7 +25,7 @@ import numpy as np
 from ftsc import _core
 from ftsc._vehicles import real_array
 from ftsc.distributions import vary_spec
-from ftsc.errors import ConfigError, quote
+from ftsc.errors import ConfigError, did_you_mean, quote
 from ftsc.gym._reference import References
 from ftsc.scenario import Scenario, ScenarioLike, as_scenario
 
@@ -200,9 +200,13 @@ class Config:
         obs_clip: float = 100.0,
     ) -> Config:
         if action not in ACTIONS:
-            raise ConfigError(f"action = {quote(action)}: must be one of {', '.join(map(repr, ACTIONS))}")
+            raise ConfigError(
+                f"action = {quote(action)}: must be one of {', '.join(map(repr, ACTIONS))}{did_you_mean(action, ACTIONS)}"
+            )
         if not isinstance(task, str) or task not in TASKS:
-            raise ConfigError(f"task = {quote(task)}: must be one of {', '.join(map(repr, TASKS))}")
+            raise ConfigError(
+                f"task = {quote(task)}: must be one of {', '.join(map(repr, TASKS))}{did_you_mean(task, TASKS)}"
+            )
         spec: Task | None = None
         if scenario is None:
             spec = TASKS[task]
