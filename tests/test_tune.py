@@ -509,6 +509,30 @@ def test_cli_tune_end_to_end(tmp_path, capsys, monkeypatch):
     assert "8 trials" in text and "this session: 12 runs" in text
 
 
+def test_cli_tune_counts_the_trials_that_count(tmp_path, capsys, monkeypatch):
+    # interrupted trials are run anew and do not count toward --trials: the count says so
+    import sys
+
+    module = sys.modules["ftsc.tune"]
+    monkeypatch.chdir(tmp_path)
+    real_evaluate, calls = module.evaluate, []
+
+    def interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:  # the check, the first batch of 4, then Ctrl-C
+            raise KeyboardInterrupt
+        return real_evaluate(*args, **kwargs)
+
+    monkeypatch.setattr(module, "evaluate", interrupted)
+    assert _cli(tmp_path, "--trials", "8") == 130
+    assert ": 4 trials (+4 interrupted, not counted) (interrupted; run the same command to resume)" in (
+        capsys.readouterr().out
+    )
+    monkeypatch.setattr(module, "evaluate", real_evaluate)
+    assert _cli(tmp_path, "--trials", "8") == 0
+    assert ": 8 trials (+4 interrupted, not counted)\n" in capsys.readouterr().out
+
+
 @pytest.mark.parametrize(
     ("extra", "match"),
     [

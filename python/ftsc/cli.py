@@ -843,8 +843,13 @@ def _tune_call(tune: Any, sc: Any, space: dict[str, str], args: argparse.Namespa
 def _tune_report(res: Any, args: argparse.Namespace, out: Path | None, trials_out: Path | None, broke: bool) -> int:
     """Prints a study's outcome and writes its files; the exit status."""
     study = res.study
+    from .tune import _finished
+
+    done = _finished(study)  # what counts toward --trials; interrupted trials are run anew
+    stopped = len(study.trials) - done
     print(
-        f"study {study.study_name!r} in {args.storage}: {len(study.trials)} trials"
+        f"study {study.study_name!r} in {args.storage}: {done} trials"
+        + (f" (+{stopped} interrupted, not counted)" if stopped else "")
         + (" (interrupted; run the same command to resume)" if res.interrupted else "")
     )
     if res.runs:
