@@ -637,3 +637,10 @@ def test_rotorpy_is_imported_by_nothing_of_ftsc():
                 assert node.level == 0, f"{path.name}: relative import"
                 if node.module and node.module.startswith("ftsc."):
                     assert node.module.count(".") == 1 and node.module != "ftsc.integrations", path.name
+
+
+def test_a_result_from_something_else_than_a_run_is_named():
+    with pytest.raises(ftsc.ConfigError, match=r"^run: no 'state', 'control', 'flat': give what RotorPy's Environment"):
+        frp.result({"time": [0.0]}, "case1")
+    with pytest.raises(ftsc.ConfigError, match=r"^run = 5: give what RotorPy's Environment\.run\(\) returns"):
+        frp.result(5, "case1")  # type: ignore[arg-type]

@@ -1231,6 +1231,15 @@ def result(run: Mapping[str, Any], sc: ScenarioLike, quad_params: Mapping[str, A
     SimResult
     """
     scn = as_scenario(sc)
+    if not isinstance(run, Mapping):
+        raise ConfigError(f"run = {quote(run)}: give what RotorPy's Environment.run() returns (a dict)")
+    # what Environment.run() returns, and what is read of it
+    missing = [k for k in ("time", "state", "control", "flat") if k not in run]
+    if missing:
+        raise ConfigError(
+            f"run: no {', '.join(repr(k) for k in missing)}: give what RotorPy's Environment.run() returns "
+            f"(time, state, control, flat, …; this one has {sorted(map(str, run))})"
+        )
     t = np.asarray(run["time"], dtype=np.float64)
     st, ctl, flat = run["state"], run["control"], run["flat"]
     n = len(t)

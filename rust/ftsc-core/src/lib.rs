@@ -29,11 +29,23 @@
 //! opt-level = 2
 //! ```
 //!
-//! **What the Python front adds.** [`Scenario::from_json`] takes the full JSON a
-//! scenario resolves to: every table may be omitted, but a table given is whole
-//! (the Python package, `ftsc`, fills a partial table from its defaults key by
-//! key, reads TOML and its `[montecarlo]` table, and names the built-in scenario
-//! files).
+//! **What the Python front adds.** [`Scenario::from_json`] takes the JSON a
+//! scenario resolves to. An omitted key takes its default, except in the two
+//! kinded tables: a `controller` or `reference` table given needs its `kind`, and
+//! a controller gain table given (`position`, `attitude`) has all its keys. The
+//! Python package, `ftsc`, fills those from the kind's defaults too, reads TOML
+//! and its `[montecarlo]` table, and names the built-in scenario files.
+//!
+//! The control law is an enum by kind, so a gain is changed through its variant:
+//!
+//! ```
+//! use ftsc_core::scenario::ControllerSpec;
+//! let mut sc = ftsc_core::Scenario::paper("case1").unwrap();
+//! if let ControllerSpec::Ftsc { position, .. } = &mut sc.controller {
+//!     position.alpha = 2.0;
+//! }
+//! assert!(ftsc_core::simulate(&sc).is_ok());
+//! ```
 
 #![warn(missing_docs)]
 

@@ -118,7 +118,8 @@ impl FilterSpec {
 }
 
 /// `[controller]`: the control law (`kind`), its gains per channel group and the
-/// attitude command filter every kind has. An omitted key takes its default.
+/// attitude command filter every kind has. `kind` is required; an omitted gain
+/// table or filter takes its defaults, but a gain table given has all its keys.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(tag = "kind", deny_unknown_fields)]
 pub enum ControllerSpec {

@@ -86,9 +86,11 @@ impl Default for Scenario {
 }
 
 impl Scenario {
-    /// Reads a scenario from JSON of the documented shape: an omitted table takes
-    /// its defaults, a table given has all its keys (the Python front fills a
-    /// partial one); unknown keys and wrong types are errors naming the field path.
+    /// Reads a scenario from JSON of the documented shape: an omitted key takes
+    /// its default, but a `controller` or `reference` table given needs its
+    /// `kind`, and a controller gain table given has all its keys (the Python
+    /// front fills those from the kind's defaults); unknown keys and wrong types
+    /// are errors naming the field path.
     pub fn from_json(text: &str) -> Result<Scenario> {
         let de = &mut serde_json::Deserializer::from_str(text);
         let sc: Scenario = serde_path_to_error::deserialize(de)
