@@ -80,3 +80,14 @@ def test_plot_overview_is_a_figure(paper_runs):
     assert len(fig.axes) >= 4
     for ax in fig.axes:
         assert ax.get_xlabel() or ax.get_ylabel()
+
+
+def test_tilt_and_a_flip_in_the_display():
+    # tilt = arccos(cos φ cos θ): 0 level, 90° on its side; a flip shows in repr
+    res = ftsc.simulate("case1", {"initial.attitude": [1.0, 0.0, 0.0], "simulation.duration": 2.0})
+    phi, theta = res.attitude[:, 0], res.attitude[:, 1]
+    np.testing.assert_allclose(np.cos(np.radians(res.tilt)), np.cos(phi) * np.cos(theta), rtol=0, atol=1e-12)
+    assert res.tilt[0] == pytest.approx(np.degrees(1.0)) and round(res.max_tilt) == 110
+    assert "ok, flipped (tilt up to 110°)" in repr(res) and "flipped" in res._repr_html_()
+    level = ftsc.simulate("case1", simulation__duration=1.0)
+    assert level.max_tilt < 90 and "flipped" not in repr(level)

@@ -577,17 +577,11 @@ def _flipped(result: Any) -> str:
     """What to say of a run whose vehicle tilted past 90° (its thrust pointing
     down), or "": such a run finishes "ok", with a finite state, yet it did not
     fly (a figure shows it; a status does not)."""
-    import numpy as np
-
-    if len(result) == 0:
+    if not result.max_tilt > 90.0:
         return ""
-    phi, theta = result.attitude[:, 0], result.attitude[:, 1]
-    tilt = np.degrees(np.arccos(np.clip(np.cos(phi) * np.cos(theta), -1.0, 1.0)))
-    k = int(np.argmax(tilt))
-    if not tilt[k] > 90.0:
-        return ""
+    k = int(result.tilt.argmax())
     return (
-        f"the vehicle tilted past 90° (up to {tilt[k]:.0f}° at t = {result.t[k]:g} s): the run finished, "
+        f"the vehicle tilted past 90° (up to {result.tilt[k]:.0f}° at t = {result.t[k]:g} s): the run finished, "
         "but it flipped; its metrics describe a vehicle out of control"
     )
 

@@ -228,6 +228,20 @@ class SimResult:
         return np.hstack([self.position - self.position_ref, self.attitude - self.attitude_ref])
 
     @property
+    def tilt(self) -> np.ndarray:
+        """The angle between the body's thrust axis and the vertical,
+        ``arccos(cos φ cos θ)`` in degrees, ``(n,)``. Past 90° the thrust points
+        down: the vehicle has flipped (a run that does so may still finish ``ok``,
+        with a finite state)."""
+        c = np.cos(self.attitude[:, 0]) * np.cos(self.attitude[:, 1])
+        return np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
+
+    @property
+    def max_tilt(self) -> float:
+        """The largest :attr:`tilt` over the recorded rows (degrees; NaN without rows)."""
+        return float(self.tilt.max()) if len(self) else float("nan")
+
+    @property
     def name(self) -> str:
         """The scenario's name."""
         return self.scenario.name
@@ -237,7 +251,9 @@ class SimResult:
 
     # --- display ------------------------------------------------------------------
     def _status(self) -> str:
-        return schema.OK if self.success else f"FAILED: {self.message}"
+        status = schema.OK if self.success else f"FAILED: {self.message}"
+        # finished is not flown: a flip finishes with a finite state too
+        return status + (f", flipped (tilt up to {self.max_tilt:.0f}°)" if self.max_tilt > 90.0 else "")
 
     def _span(self) -> str:
         if not len(self):
