@@ -68,7 +68,7 @@ class _Parser(argparse.ArgumentParser):
     def _closest(self, message: str) -> str:
         """The closest command or option to the one argparse refuses (Python
         3.14's argparse suggests them itself; 3.10–3.13's do not)."""
-        from .errors import did_you_mean
+        from .errors import closest, did_you_mean
 
         commands: dict[str, argparse.ArgumentParser] = {}
         for a in self._actions:
@@ -86,11 +86,9 @@ class _Parser(argparse.ArgumentParser):
             o.lstrip("-"): o for q in (self, used) if q is not None for a in q._actions for o in a.option_strings
         }
         for token in unknown[1].split():
-            if token.startswith("--"):
-                hint = did_you_mean(token.split("=")[0].lstrip("-"), list(options))
-                if hint:
-                    near = hint.split("'")[1]
-                    return f"; did you mean {options[near]!r}?"
+            near = closest(token.split("=")[0].lstrip("-"), list(options)) if token.startswith("--") else None
+            if near is not None:
+                return f"; did you mean {options[near]!r}?"
         return ""
 
 

@@ -121,6 +121,33 @@ def shorten(text: str, limit: int = QUOTE_LIMIT) -> str:
     return text[:head] + "…" + text[len(text) - (limit - 1 - head) :]
 
 
+def closest(name: Any, valid: Iterable[str]) -> str | None:
+    """The valid name closest to `name`: difflib's ratio at least 0.5 (as
+    :func:`difflib.get_close_matches`), the first in `valid` of names equally
+    close; None when none is close or `name` is no string.
+
+    Examples
+    --------
+    >>> closest("IAE.q", ["IAE.x", "IAE.y", "ISE.x"])
+    'IAE.x'
+    """
+    # a name of a megabyte is no misspelling: difflib would take long to say so
+    if not isinstance(name, str) or len(name) > 100:
+        return None
+    # get_close_matches breaks ties by the larger string ('IAE.z' for 'IAE.q'); the
+    # first in the caller's order reads better
+    matcher = difflib.SequenceMatcher()
+    matcher.set_seq2(name)
+    best, score = None, 0.5
+    for v in valid:
+        matcher.set_seq1(v)
+        if matcher.real_quick_ratio() >= score and matcher.quick_ratio() >= score:
+            r = matcher.ratio()
+            if r > score or (best is None and r >= score):
+                best, score = v, r
+    return best
+
+
 def did_you_mean(name: Any, valid: Iterable[str]) -> str:
     """The hint a message about an unknown name ends in: the closest valid name.
 
@@ -145,20 +172,7 @@ def did_you_mean(name: Any, valid: Iterable[str]) -> str:
     >>> did_you_mean("xyz", ["IAE.x"])
     ''
     """
-    # a name of a megabyte is no misspelling: difflib would take long to say so
-    if not isinstance(name, str) or len(name) > 100:
-        return ""
-    # get_close_matches breaks ties by the larger string ('IAE.z' for 'IAE.q'); the
-    # first in the caller's order reads better
-    matcher = difflib.SequenceMatcher()
-    matcher.set_seq2(name)
-    best, score = None, 0.5
-    for v in valid:
-        matcher.set_seq1(v)
-        if matcher.real_quick_ratio() >= score and matcher.quick_ratio() >= score:
-            r = matcher.ratio()
-            if r > score or (best is None and r >= score):
-                best, score = v, r
+    best = closest(name, valid)
     return f"; did you mean {best!r}?" if best is not None else ""
 
 

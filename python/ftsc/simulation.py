@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import difflib
 import warnings
 from collections.abc import Mapping
 from typing import Any
 
 from . import _core
-from .errors import ConfigError, DivergenceError, NumericalWarning, did_you_mean
+from .errors import ConfigError, DivergenceError, NumericalWarning, closest
 from .result import SimResult
 from .scenario import Scenario, ScenarioLike, as_scenario
 
@@ -19,20 +18,21 @@ __all__ = ["simulate"]
 _KEYWORDS = ("scenario", "overrides")
 
 
-def _check_keywords(sc: Scenario, kwargs: Mapping[str, Any]) -> None:
-    """A keyword that is no field of `sc` but close to one of simulate's own
-    (``overides=``) is a misspelt keyword: say so, not which table it is near."""
+def _misspelt_keyword(sc: Scenario, kwargs: Mapping[str, Any]) -> ConfigError | None:
+    """When the scenario refused the keywords: one that is no table of `sc` and
+    closer to one of simulate's own than to any table (``overides=``) is a
+    misspelt keyword, said as such rather than as the table it is near."""
     tables = list(sc.to_dict())
     for key in kwargs:
         if "__" in key or key in tables:
             continue
-        # closer to one of ours than to any table (did_you_mean's cutoff)
-        close = difflib.get_close_matches(key, [*_KEYWORDS, *tables], n=1, cutoff=0.5)
-        if close and close[0] in _KEYWORDS:
-            raise ConfigError(
-                f"{key}=: simulate() has no such keyword, and the scenario no such table{did_you_mean(key, close)} "
+        near = closest(key, [*_KEYWORDS, *tables])
+        if near in _KEYWORDS:
+            return ConfigError(
+                f"{key}=: simulate() has no such keyword, and the scenario no such table; did you mean {near!r}? "
                 f"(keywords: {', '.join(_KEYWORDS)}; fields as keywords use __ for the dots)"
             )
+    return None
 
 
 def simulate(scenario: ScenarioLike = "case1", overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> SimResult:
@@ -82,9 +82,14 @@ def simulate(scenario: ScenarioLike = "case1", overrides: Mapping[str, Any] | No
     True
     """
     sc = as_scenario(scenario)
-    _check_keywords(sc, kwargs)
     if overrides or kwargs:
-        sc = sc.replace(overrides, **kwargs)
+        try:
+            sc = sc.replace(overrides, **kwargs)
+        except ConfigError:
+            better = _misspelt_keyword(sc, kwargs)
+            if better is None:
+                raise
+            raise better from None
     try:
         raw = _core.simulate(sc.to_json())
     except DivergenceError as e:

@@ -56,15 +56,14 @@ MAX_ODD = 99
 #: The user attribute of a trial that holds what ftsc knows of it, one dict (one
 #: write to a storage): ``objective``, ``feasible``, ``failure_rate``,
 #: ``constraints`` (each one's left side), ``reason`` (why it is infeasible or was
-#: interrupted) and ``baseline`` (the scenario's own values).
+#: interrupted), ``broken`` (each broken constraint's two sides), ``failures``
+#: (the other reasons, by kind) and ``baseline`` (the scenario's own values).
 ATTRS = "ftsc"
 #: What an infeasible trial is told, times (1 + its violation): above any objective a study should have.
 PENALTY = 1e9
 # the largest violation told (so that the value stays finite)
 _MAX_VIOLATION = 1e6
 _INTERRUPTED = "interrupted"
-# a broken constraint's part of a trial's reason, as _judge writes it
-_BROKEN = re.compile(r"constraint (?P<text>.+) does not hold \((?P<left>\S+) vs (?P<right>\S+)\)")
 
 
 def _optuna() -> Any:
@@ -508,15 +507,16 @@ class TuneResult:
         counts: dict[str, int] = {}
         closest: dict[str, tuple[float, str]] = {}
         for t in done:
-            for part in str(_info(t).get("reason", "")).split("; "):
-                m = _BROKEN.fullmatch(part)
-                key = f"constraint {m['text']} does not hold" if m else part.split(" (")[0]
+            info = _info(t)
+            broken = info.get("broken", {})  # constraint → [left, right], as _judge keeps them
+            for text, (left, right) in broken.items():
+                key = f"constraint {text} does not hold"
                 counts[key] = counts.get(key, 0) + 1
-                if m:  # how far off, relative to the bound's size
-                    left, right = float(m["left"]), float(m["right"])
-                    off = abs(left - right) / max(abs(right), 1e-300)
-                    if key not in closest or off < closest[key][0]:
-                        closest[key] = (off, f"closest {m['left']} vs {m['right']}")
+                off = abs(left - right) / max(abs(right), 1e-300)  # how far off, relative to the bound
+                if key not in closest or off < closest[key][0]:
+                    closest[key] = (off, f"closest {left:.4g} vs {right:.4g}")
+            for key in info.get("failures", []):  # the other reasons, whole
+                counts[key] = counts.get(key, 0) + 1
         if not counts:
             return ""
         parts = [
@@ -1170,22 +1170,31 @@ def _judge(
         if expr is not None:
             raise
         value, why = math.nan, f"objective raised {type(e).__name__}: {e}"
-    reasons = [why] if why else []
+    # what TuneResult.why_infeasible sums up: the reasons other than constraints
+    # (objective, failure rate) by their kind, the broken constraints with their sides
+    failures = [why.split(":")[0]] if why else []  # "objective is nan", "objective raised ValueError"
     violation = _MAX_VIOLATION if why else 0.0
+    reasons = [why] if why else []
     if rate > max_failure_rate:
         bad = ~runs.ok
         first = str(runs.table["message"][bad][0]) if np.any(bad) else ""
         reasons.append(f"failure rate {rate:.3g} > {max_failure_rate:g} (e.g. {first[:200]})")
+        failures.append(f"failure rate > {max_failure_rate:g}")
         violation += rate - max_failure_rate
-    sides = {}
+    sides, broken = {}, {}
     for c in checks:
         left, right = c.sides(runs)
         sides[c.text] = left
         if not c.holds(runs):
             reasons.append(f"constraint {c.text} does not hold ({left:.4g} vs {right:.4g})")
+            broken[c.text] = [left, right]
             violation += c.violation(runs)
     reason = "; ".join(reasons)
     info: dict[str, Any] = {"objective": value, "failure_rate": rate, "feasible": not reason, "reason": reason}
+    if failures:
+        info["failures"] = failures
+    if broken:
+        info["broken"] = broken
     if checks:
         info["constraints"] = sides
     return value, violation, info
